@@ -1,0 +1,124 @@
+"""Frozen OWL class expressions, normalized when built (And/Or flattened and de-duplicated).
+
+Properties are ints: a named property is its term id ``p >= 0``; its inverse is ``~p`` (negative).
+Member order is kept as written (it decides agenda order), duplicates are dropped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+INF = None  # an unbounded max cardinality
+
+
+def inv(p: int) -> int:
+    """The inverse of a property reference (an involution: inv(inv(p)) == p)."""
+    return ~p
+
+
+@dataclass(frozen=True, slots=True)
+class Named:
+    id: int
+
+
+@dataclass(frozen=True, slots=True)
+class And:
+    members: tuple
+
+    def __post_init__(self) -> None:
+        if not self.members:
+            raise ValueError("an intersection needs at least one member")
+
+
+@dataclass(frozen=True, slots=True)
+class Or:
+    members: tuple
+
+    def __post_init__(self) -> None:
+        if not self.members:
+            raise ValueError("a union needs at least one member")
+
+
+@dataclass(frozen=True, slots=True)
+class Not:
+    arg: object
+
+
+@dataclass(frozen=True, slots=True)
+class OneOf:
+    items: tuple
+
+
+@dataclass(frozen=True, slots=True)
+class Some:
+    prop: int
+    filler: object
+
+
+@dataclass(frozen=True, slots=True)
+class Only:
+    prop: int
+    filler: object
+
+
+@dataclass(frozen=True, slots=True)
+class Value:
+    prop: int
+    value: int
+
+
+@dataclass(frozen=True, slots=True)
+class Card:
+    """min/max/exact cardinality. ``max is None`` means unbounded.
+
+    ``qualified_minmax`` marks owl:min/maxQualifiedCardinality, which the reference reasoner ignores.
+    """
+
+    prop: int
+    min: int
+    max: int | None
+    filler: object
+    qualified_minmax: bool = False
+
+    def __post_init__(self) -> None:
+        if self.min < 0 or (self.max is not None and self.max < 0):
+            raise ValueError("cardinalities are non-negative")
+
+
+Restriction = Some | Only | Value | Card
+ClassExpr = Named | And | Or | Not | OneOf | Some | Only | Value | Card
+RESTRICTIONS = (Some, Only, Value, Card)
+
+
+def _flatten(kind, members):
+    out: list = []
+    seen: set = set()
+    for m in members:
+        sub = m.members if type(m) is kind else (m,)
+        for x in sub:
+            if x not in seen:
+                seen.add(x)
+                out.append(x)
+    return tuple(out)
+
+
+def and_of(*members) -> ClassExpr:
+    ms = _flatten(And, members)
+    return ms[0] if len(ms) == 1 else And(ms)
+
+
+def or_of(*members) -> ClassExpr:
+    ms = _flatten(Or, members)
+    return ms[0] if len(ms) == 1 else Or(ms)
+
+
+def is_restriction(e) -> bool:
+    return type(e) in RESTRICTIONS
+
+
+def restriction_filler(e):
+    """The class a restriction qualifies (Thing is returned as None)."""
+    t = type(e)
+    if t is Some or t is Only or t is Card:
+        return e.filler
+    return None

@@ -1,0 +1,166 @@
+"""The knowledge base: terms + triple store + the compiled TBox, loaded all-or-nothing."""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from . import vocab as V
+from .errors import LoadError, UnknownTermError
+from .ontology.loader import Loader, LoadReport, Resolver
+from .store import TripleStore
+from .tbox import TBox
+from .terms import BNode, IRI, Literal, TermTable
+
+_IRI_OK = re.compile(r"^[A-Za-z][A-Za-z0-9+.\-]*:[^\s<>\"{}|\\^`]*$")
+
+
+@dataclass(frozen=True)
+class Summary:
+    files: int
+    triples: int
+    classes: int
+    properties: int
+    individuals: int
+
+
+class KnowledgeBase:
+    """Holds what the robot knows (ABox) and the terminology (TBox) over one indexed store."""
+
+    def __init__(self) -> None:
+        self.terms = TermTable()
+        self.store = TripleStore()
+        self.prefixes: dict[str, str] = dict(V.WELL_KNOWN_PREFIXES)
+        self.reports: list[LoadReport] = []
+        self.ontologies: dict[str, str] = {}
+        self._tbox: TBox | None = None
+        self.RDF_TYPE = self.terms.iri(V.RDF_TYPE)
+
+    # ------------------------------------------------------------------ loading
+    @classmethod
+    def from_files(cls, files: Iterable[str | os.PathLike], package_paths: Iterable[str] = (), *,
+                   catalog: dict[str, str] | None = None, strict: bool = False) -> "KnowledgeBase":
+        kb = cls()
+        kb.load(files, package_paths, catalog=catalog, strict=strict)
+        return kb
+
+    def load(self, files: Iterable[str | os.PathLike], package_paths: Iterable[str] = (), *,
+             catalog: dict[str, str] | None = None, strict: bool = False) -> LoadReport:
+        """Load files and their import closure. On any error nothing is added (all-or-nothing)."""
+        files = [os.fspath(f) for f in files]
+        if not files:
+            raise LoadError("no ontology file given")
+        loader = Loader(Resolver(package_paths, catalog), strict=strict)
+        docs, report = loader.load_closure(files, self.ontologies)
+        terms, store = self.terms, self.store
+        n_terms = len(terms)
+        with store.transaction():
+            added = 0
+            for doc in docs:
+                intern = terms.intern
+                for s, p, o in doc.triples:
+                    if type(p) is not IRI:
+                        raise LoadError(f"predicate {p} is not an IRI", file=doc.path)
+                    added += store.add(intern(s), intern(p), intern(o))
+        del n_terms
+        report.triples_added = added
+        for ont, path in report.ontologies.items():
+            self.ontologies[ont] = path
+            m = re.match(r"^.*/([A-Za-z_][\w\-]*)(?:\.owl|\.ttl|\.rdf)?$", ont)
+            if m and m.group(1) not in self.prefixes:
+                self.prefixes[m.group(1)] = ont + ("" if ont.endswith(("#", "/")) else "#")
+        self.reports.append(report)
+        self._tbox = None
+        return report
+
+    @property
+    def tbox(self) -> TBox:
+        if self._tbox is None:
+            self._tbox = TBox(self.terms, self.store)
+        return self._tbox
+
+    def invalidate_tbox(self) -> None:
+        self._tbox = None
+
+    # ------------------------------------------------------------------ names
+    def iri(self, name: str, *, create: bool = False) -> int:
+        """Resolve a full IRI, ``<IRI>``, ``prefix:local`` or a unique local name to a term id."""
+        full = self.expand(name)
+        tid = self.terms.find_iri(full)
+        if tid is None and create:
+            if not _IRI_OK.match(full):
+                raise ValueError(f"not a valid IRI: {full!r}")
+            return self.terms.iri(full)
+        if tid is None or not (any(True for _ in self.store.match(tid, None, None)) or
+                               any(True for _ in self.store.match(None, None, tid)) or
+                               any(True for _ in self.store.match(None, tid, None))):
+            raise UnknownTermError(name, "IRI", hint="check the spelling or the prefix; "
+                                   "`owlassembly load FILE` lists what was loaded")
+        return tid
+
+    def expand(self, name: str) -> str:
+        name = name.strip()
+        if name.startswith("<") and name.endswith(">"):
+            return name[1:-1]
+        if "://" in name or name.startswith("urn:"):
+            return name
+        if ":" in name:
+            pfx, local = name.split(":", 1)
+            if pfx in self.prefixes:
+                return self.prefixes[pfx] + local
+            raise UnknownTermError(name, "prefix", hint=f"known prefixes: {', '.join(sorted(self.prefixes))}")
+        # a bare local name: unique match among IRIs
+        matches = [t.value for t in self.terms._terms if type(t) is IRI and
+                   (t.value.endswith("#" + name) or t.value.endswith("/" + name))]
+        if len(matches) == 1:
+            return matches[0]
+        if not matches:
+            raise UnknownTermError(name, "IRI", hint="use a full IRI or prefix:name")
+        raise UnknownTermError(name, "IRI", hint="ambiguous local name: " + ", ".join(matches[:5]))
+
+    def name(self, tid: int) -> str:
+        """Short display name: the local part of an IRI."""
+        t = self.terms.term(tid)
+        if type(t) is IRI:
+            v = t.value
+            for sep in ("#", "/"):
+                if sep in v:
+                    tail = v.rsplit(sep, 1)[1]
+                    if tail:
+                        return tail
+            return v
+        if type(t) is BNode:
+            return "_:" + t.label
+        return str(t)
+
+    def text(self, tid: int) -> str:
+        return self.terms.text(tid)
+
+    def qname(self, tid: int) -> str:
+        t = self.terms.term(tid)
+        if type(t) is not IRI:
+            return str(t)
+        best = None
+        for pfx, ns in self.prefixes.items():
+            if t.value.startswith(ns) and (best is None or len(ns) > len(self.prefixes[best])):
+                best = pfx
+        return f"{best}:{t.value[len(self.prefixes[best]):]}" if best else t.value
+
+    # ------------------------------------------------------------------ summary
+    def summary(self) -> Summary:
+        tb = self.tbox
+        named_ind = set(self.store.subjects(self.RDF_TYPE, tb.NAMED_INDIVIDUAL))
+        classish = set(tb.named_classes)
+        inds = set()
+        for s, _, o in self.store.match(None, self.RDF_TYPE, None):
+            if self.terms.is_iri(s) and s not in classish and s not in tb.properties:
+                inds.add(s)
+        inds |= named_ind
+        return Summary(sum(len(r.files) for r in self.reports), len(self.store), len(tb.named_classes),
+                       len(tb.properties), len(inds))
+
+    def literal(self, tid: int) -> Literal | None:
+        t = self.terms.term(tid)
+        return t if type(t) is Literal else None
