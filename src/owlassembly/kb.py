@@ -53,18 +53,25 @@ class KnowledgeBase:
         if not files:
             raise LoadError("no ontology file given")
         loader = Loader(Resolver(package_paths, catalog), strict=strict)
-        docs, report = loader.load_closure(files, self.ontologies)
+        docs, report = loader.load_closure(files, self.ontologies,
+                                           tag_start=sum(len(r.files) for r in self.reports))
         terms, store = self.terms, self.store
         n_terms = len(terms)
-        with store.transaction():
-            added = 0
-            for doc in docs:
-                intern = terms.intern
-                for s, p, o in doc.triples:
-                    if type(p) is not IRI:
-                        raise LoadError(f"predicate {p} is not an IRI", file=doc.path)
-                    added += store.add(intern(s), intern(p), intern(o))
-        del n_terms
+        try:
+            with store.transaction():
+                added = 0
+                for doc in docs:
+                    intern = terms.intern
+                    for s, p, o in doc.triples:
+                        if type(p) is not IRI:
+                            raise LoadError(f"predicate {p} is not an IRI", file=doc.path)
+                        added += store.add(intern(s), intern(p), intern(o))
+        except BaseException:
+            # the store rolled back; forget the terms this load interned (all-or-nothing)
+            for t in terms._terms[n_terms:]:
+                del terms._ids[t]
+            del terms._terms[n_terms:]
+            raise
         report.triples_added = added
         for ont, path in report.ontologies.items():
             self.ontologies[ont] = path

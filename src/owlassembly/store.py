@@ -15,6 +15,14 @@ Triple = tuple[int, int, int]
 _EMPTY: dict = {}
 
 
+def _keys_after(d: dict, key) -> list:
+    it = iter(d)
+    for k in it:
+        if k == key:
+            break
+    return list(it)
+
+
 class Op(Enum):
     ASSERT = "+"
     RETRACT = "-"
@@ -34,7 +42,7 @@ class TripleStore:
     Changes made inside :meth:`transaction` are logged and undone together if the block raises.
     """
 
-    __slots__ = ("_spo", "_pos", "_osp", "_size", "version", "_log", "_tx_depth")
+    __slots__ = ("_spo", "_pos", "_osp", "_size", "version", "_log", "_tx_depth", "_positions")
 
     def __init__(self) -> None:
         self._spo: dict[int, dict[int, dict[int, None]]] = {}
@@ -44,6 +52,9 @@ class TripleStore:
         self.version = 0
         self._log: list[Change] = []
         self._tx_depth = 0
+        # version of a RETRACT made in a transaction -> where its keys sat, so that a rollback
+        # puts them back in place (enumeration order is part of the contract)
+        self._positions: dict[int, list] = {}
 
     def __len__(self) -> int:
         return self._size
@@ -73,22 +84,53 @@ class TripleStore:
         os_ = self._spo.get(s, _EMPTY).get(p)
         if os_ is None or o not in os_:
             return False
+        if self._tx_depth:
+            positions = self._record_positions(s, p, o)
         del os_[o]
         if not os_:
             del self._spo[s][p]
+            if not self._spo[s]:
+                del self._spo[s]
         ss = self._pos[p][o]
         del ss[s]
         if not ss:
             del self._pos[p][o]
+            if not self._pos[p]:
+                del self._pos[p]
         pp = self._osp[o][s]
         del pp[p]
         if not pp:
             del self._osp[o][s]
+            if not self._osp[o]:
+                del self._osp[o]
         self._size -= 1
         self.version += 1
         if self._tx_depth:
             self._log.append(Change(Op.RETRACT, (s, p, o), self.version))
+            self._positions[self.version] = positions
         return True
+
+    def _record_positions(self, s: int, p: int, o: int) -> list:
+        """For each index level that loses a key when (s, p, o) goes: (path, key, keys after it)."""
+        out = []
+        for idx, (a, b, c) in enumerate(((s, p, o), (p, o, s), (o, s, p))):
+            top = (self._spo, self._pos, self._osp)[idx]
+            mid = top[a]
+            inner = mid[b]
+            out.append(((idx, a, b), c, _keys_after(inner, c)))
+            if len(inner) == 1:
+                out.append(((idx, a), b, _keys_after(mid, b)))
+                if len(mid) == 1:
+                    out.append(((idx,), a, _keys_after(top, a)))
+        return out
+
+    def _restore_positions(self, positions: list) -> None:
+        for path, _key, after in positions:
+            d = (self._spo, self._pos, self._osp)[path[0]]
+            for k in path[1:]:
+                d = d[k]
+            for k in after:  # move the keys that followed the restored one back behind it
+                d[k] = d.pop(k)
 
     def add_many(self, triples) -> int:
         n = 0
@@ -118,13 +160,17 @@ class TripleStore:
                     self.remove(*ch.triple)
                 else:
                     self.add(*ch.triple)
+                    self._restore_positions(self._positions.pop(ch.version, ()))
             self._tx_depth = depth
+            if not depth:
+                self._positions.clear()
             raise
         else:
             self._tx_depth -= 1
             changes.extend(self._log[start:])
             if not self._tx_depth:
                 del self._log[start:]
+                self._positions.clear()
 
     # -- reads -------------------------------------------------------------------------------
     def objects(self, s: int, p: int):

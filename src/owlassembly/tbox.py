@@ -152,11 +152,13 @@ class TBox:
         v = get(node, ids["and"])
         if v is not None:
             self.profile["intersectionOf"] += 1
-            return and_of(*[self.expr(m, stack) for m in self._list(v)]) if self._list(v) else self.THING
+            ms = self._list(v)
+            return and_of(*[self.expr(m, stack) for m in ms]) if ms else self.THING
         v = get(node, ids["or"])
         if v is not None:
             self.profile["unionOf"] += 1
-            return or_of(*[self.expr(m, stack) for m in self._list(v)]) if self._list(v) else self.NOTHING
+            ms = self._list(v)
+            return or_of(*[self.expr(m, stack) for m in ms]) if ms else self.NOTHING
         v = get(node, ids["not"])
         if v is not None:
             self.profile["complementOf"] += 1
@@ -262,8 +264,11 @@ class TBox:
             pid = self.terms.find_iri(pred)
             if pid is not None:
                 for s, _, _o in st.match(None, pid, None):
-                    msg = f"{what} at {self.terms.text(s)}"
-                    if msg not in self.unsupported and not any(msg.split(" at ")[0] in u for u in self.unsupported):
+                    where = self.terms.text(s)
+                    msg = f"{what} at {where}"
+                    # skip restrictions already reported while compiling ("... (node N)")
+                    if msg not in self.unsupported and not any(u.startswith(what) and f"(node {where})" in u
+                                                               for u in self.unsupported):
                         self.unsupported.append(msg)
 
     # ------------------------------------------------------------------ classes
@@ -325,10 +330,6 @@ class TBox:
         if ta is And and any(self.is_subclass(m, b) for m in a.members):
             return True
         if type(b) is Or and any(self.is_subclass(a, m) for m in b.members):
-            return True
-        if type(b) is And and all(self.is_subclass(a, m) for m in b.members):
-            return True
-        if ta is Or and all(self.is_subclass(m, b) for m in a.members):
             return True
         return False
 

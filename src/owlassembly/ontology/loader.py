@@ -167,12 +167,15 @@ class Loader:
         self.resolver = resolver
         self.strict = strict
 
-    def load_closure(self, files, known_ontologies: dict[str, str] | None = None) -> tuple[list[Document], LoadReport]:
+    def load_closure(self, files, known_ontologies: dict[str, str] | None = None, *,
+                     tag_start: int | None = None) -> tuple[list[Document], LoadReport]:
+        """``tag_start``: documents already loaded into the target (blank-node labels are
+        prefixed with a per-document tag that must not repeat within one knowledge base)."""
         report = LoadReport()
         docs: list[Document] = []
         seen_paths: dict[str, Document] = {}
         known = dict(known_ontologies or {})
-        counter = [len(known)]
+        counter = [len(known) if tag_start is None else tag_start]
 
         def visit(path: str, importer: str | None, stack: tuple[str, ...]) -> None:
             real = os.path.realpath(path)

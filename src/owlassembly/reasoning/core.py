@@ -1,0 +1,667 @@
+"""The reasoner: instance and value queries, ranges, cardinalities, specializability and
+satisfied-up-to, with the (incomplete, closed-world counting) semantics of the reference
+planner (reference §2.0–2.4). TBox-level results are cached for the life of the TBox;
+ABox-dependent results are cached per store version.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv, or_of
+from ..terms import Literal
+from ..vocab import RDFS
+from .explain import Classify, Detach, Individual, Individuals, Specify
+
+_RDFS_LITERAL = RDFS + "Literal"
+_MAX_DEPTH = 40
+
+
+@dataclass(frozen=True)
+class Options:
+    """Named behaviour switches where we deliberately differ from the reference implementation.
+
+    ``abox_rule``: ``"strict"`` (the reference code: an individual is specializable to a named
+    class C when one of its most specific types T has C ⊑ T) or ``"paper"`` (paper Figure 2:
+    T and C have a common sub-class).
+    ``detach_count``: ``"excess"`` (paper §4.3: detach card − max values) or ``"total"``
+    (the reference code: detach card values).
+    ``qualified_minmax``: ``"ignore"`` (the reference: owl:min/maxQualifiedCardinality are never
+    checked) or ``"enforce"``.
+    """
+
+    abox_rule: str = "strict"
+    detach_count: str = "excess"
+    qualified_minmax: str = "ignore"
+
+    def __post_init__(self) -> None:
+        if self.abox_rule not in ("strict", "paper"):
+            raise ValueError(f"abox_rule must be 'strict' or 'paper', not {self.abox_rule!r}")
+        if self.detach_count not in ("excess", "total"):
+            raise ValueError(f"detach_count must be 'excess' or 'total', not {self.detach_count!r}")
+        if self.qualified_minmax not in ("ignore", "enforce"):
+            raise ValueError(f"qualified_minmax must be 'ignore' or 'enforce', not {self.qualified_minmax!r}")
+
+
+@dataclass
+class _Caches:
+    version: int = -1
+    values: dict = field(default_factory=dict)
+    asserted: dict = field(default_factory=dict)
+    instance: dict = field(default_factory=dict)
+    types: dict = field(default_factory=dict)
+    spec: dict = field(default_factory=dict)
+    subj_range: dict = field(default_factory=dict)
+    unsat: dict = field(default_factory=dict)
+
+
+class Reasoner:
+    """Reasoning over one knowledge base. Create it after loading (it compiles the TBox)."""
+
+    def __init__(self, kb, options: Options | None = None) -> None:
+        self.kb = kb
+        self.tbox = kb.tbox
+        self.store = kb.store
+        self.terms = kb.terms
+        self.options = options or Options()
+        self.RDF_TYPE = self.tbox.RDF_TYPE
+        self.THING = self.tbox.THING
+        self._c = _Caches()
+        self._range_cache: dict = {}
+        self._card_cache: dict = {}
+        self._cls_spec_cache: dict = {}
+        self._range_guard: set = set()
+        self._literal_id = kb.terms.iri(_RDFS_LITERAL)
+
+    # ------------------------------------------------------------------ caches
+    def _cache(self) -> _Caches:
+        c = self._c
+        if c.version != self.store.version:
+            c = self._c = _Caches(self.store.version)
+        return c
+
+    # ------------------------------------------------------------------ asserted data
+    def types(self, x: int) -> tuple:
+        """Asserted types of x as class expressions (owl:NamedIndividual left out)."""
+        c = self._cache()
+        t = c.types.get(x)
+        if t is None:
+            tb = self.tbox
+            skip = (tb.NAMED_INDIVIDUAL, tb.THING_ID)
+            t = c.types[x] = tuple(tb.expr(o) for o in self.store.objects(x, self.RDF_TYPE) if o not in skip)
+        return t
+
+    def most_specific_types(self, x: int) -> list:
+        ts = self.types(x)
+        return self.tbox.most_specific(ts) if ts else [self.THING]
+
+    def asserted_values(self, s: int, p: int) -> tuple[int, ...]:
+        """Told values of p on s, through sub-properties (rdf_has), no chains or inverses of names."""
+        c = self._cache()
+        key = (s, p)
+        r = c.asserted.get(key)
+        if r is None:
+            out: dict[int, None] = {}
+            st = self.store
+            for q in self.tbox.subprops(p):
+                if q >= 0:
+                    out.update(dict.fromkeys(st.objects(s, q)))
+                else:
+                    out.update(dict.fromkeys(st.subjects(inv(q), s)))
+            r = c.asserted[key] = tuple(out)
+        return r
+
+    def values(self, s: int, p: int) -> tuple[int, ...]:
+        """owl_has: values of p on s through sub-properties, inverses (named and anonymous),
+        property chains, symmetry, transitivity and class-level hasValue restrictions."""
+        c = self._cache()
+        key = (s, p)
+        r = c.values.get(key)
+        if r is not None:
+            return r
+        c.values[key] = ()  # guard against recursive chains
+        tb, st = self.tbox, self.store
+        out: dict[int, None] = {}
+        for form in tb.equivalent_forms(p):
+            for q in tb.subprops(form):
+                if q >= 0:
+                    out.update(dict.fromkeys(st.objects(s, q)))
+                else:
+                    out.update(dict.fromkeys(st.subjects(inv(q), s)))
+        base = p if p >= 0 else inv(p)
+        if base in tb.symmetric:
+            out.update(dict.fromkeys(st.subjects(base, s) if p >= 0 else st.objects(s, base)))
+        chain = tb.chain(p)
+        if chain:
+            frontier = [s]
+            for step in chain:
+                nxt: dict[int, None] = {}
+                for x in frontier:
+                    nxt.update(dict.fromkeys(self.values(x, step)))
+                frontier = list(nxt)
+                if not frontier:
+                    break
+            out.update(dict.fromkeys(frontier))
+        if p >= 0:
+            for t in self.types(s):
+                for r_ in tb.has_value_restrictions(t):
+                    if tb.is_subproperty(r_.prop, p):
+                        out[r_.value] = None
+        if base in tb.transitive:
+            todo = list(out)
+            while todo:
+                x = todo.pop()
+                for y in self.values(x, p):
+                    if y not in out:
+                        out[y] = None
+                        todo.append(y)
+        r = c.values[key] = tuple(out)
+        return r
+
+    # ------------------------------------------------------------------ instances
+    def is_instance(self, x: int, cls) -> bool:
+        """owl_individual_of: told types through the class closure, equivalent-class definitions,
+        restriction satisfaction (closed-world counting), structural unions/intersections/complements,
+        and rdfs:range typing of incoming triples."""
+        if cls == self.THING:
+            return not self.terms.is_literal(x)
+        c = self._cache()
+        key = (x, cls)
+        r = c.instance.get(key)
+        if r is None:
+            c.instance[key] = False  # cycle guard
+            r = c.instance[key] = self._is_instance(x, cls)
+        return r
+
+    def _is_instance(self, x: int, cls) -> bool:
+        t = type(cls)
+        tb = self.tbox
+        if t is Named:
+            term = self.terms.term(x)
+            if type(term) is Literal:
+                return cls.id == self._literal_id or self.terms.find_iri(term.datatype) == cls.id
+            for ty in self.types(x):
+                if cls in tb.supers(ty):
+                    return True
+            for sup in tb.supers(cls)[1:]:
+                # owl:equivalentClass definitions count (the closure holds them in both directions)
+                if type(sup) is not Named and cls in tb.supers(sup) and self.is_instance(x, sup):
+                    return True
+            for s, p in self.store.incoming(x):
+                for rng in tb.declared_ranges(p):
+                    if cls in tb.supers(rng):
+                        return True
+            return False
+        if t is And:
+            return all(self.is_instance(x, m) for m in cls.members)
+        if t is Or:
+            return any(self.is_instance(x, m) for m in cls.members)
+        if t is Not:
+            return not self.is_instance(x, cls.arg)
+        if t is OneOf:
+            return x in cls.items
+        return self.satisfies(x, cls)
+
+    def satisfies(self, x: int, r) -> bool:
+        t = type(r)
+        if t is Some:
+            f = r.filler
+            return any(self.is_instance(v, f) for v in self.values(x, r.prop))
+        if t is Only:
+            f = r.filler
+            return all(self.is_instance(v, f) for v in self.values(x, r.prop))
+        if t is Value:
+            return r.value in self.values(x, r.prop)
+        if t is Card:
+            if r.qualified_minmax and self.options.qualified_minmax == "ignore":
+                return True
+            n = self.count(x, r.prop, r.filler)
+            return r.min <= n and (r.max is None or n <= r.max)
+        return self.is_instance(x, r)
+
+    def count(self, x: int, p: int, filler) -> int:
+        vs = self.values(x, p)
+        if filler == self.THING:
+            return len(vs)
+        return sum(1 for v in vs if self.is_instance(v, filler))
+
+    def unsatisfied_restrictions(self, x: int) -> tuple:
+        """Restrictions among the super-classes of x's asserted types that x does not satisfy."""
+        c = self._cache()
+        r = c.unsat.get(x)
+        if r is None:
+            out: dict = {}
+            for ty in self.types(x):
+                for res in self.tbox.restrictions(ty):
+                    if res not in out and not self.satisfies(x, res):
+                        out[res] = None
+            r = c.unsat[x] = tuple(out)
+        return r
+
+    def instances_of(self, cls) -> list[int]:
+        """Individuals that are instances of cls, in store order of their type assertions."""
+        tb = self.tbox
+        cands: dict[int, None] = {}
+        names = tb.named_parts(cls) if type(cls) in (Named, And) else []
+        if names:
+            for sub in tb.named_subclasses(names[0]):
+                cands.update(dict.fromkeys(self.store.subjects(self.RDF_TYPE, sub)))
+        else:
+            for s, _p, o in self.store.match(None, self.RDF_TYPE, None):
+                if not self.terms.is_iri(o) or o not in tb._named_subs:
+                    cands[s] = None
+            cands.update(dict.fromkeys(s for s, _p, o in self.store.match(None, self.RDF_TYPE, None)))
+        return [x for x in cands if self.is_instance(x, cls)]
+
+    # ------------------------------------------------------------------ §4.1 ranges
+    def range_on_class(self, cls, p: int) -> tuple:
+        """ρ(P, C): the set of ranges a value of p on an instance of cls must be in."""
+        key = (cls, p)
+        r = self._range_cache.get(key)
+        if r is not None:
+            return r
+        if key in self._range_guard:
+            return (self.THING,)
+        self._range_guard.add(key)
+        try:
+            tb = self.tbox
+            cands = self._ranges_from_class(cls, p)
+            cands.extend(tb.declared_ranges(p))
+            cands = [c for c in cands if c != self.THING]
+            if not cands:
+                r = (self.THING,)
+            else:
+                r = tuple(dict.fromkeys(self._refine(cls, p, rs) for rs in tb.most_specific(cands)))
+        finally:
+            self._range_guard.discard(key)
+        self._range_cache[key] = r
+        return r
+
+    def _ranges_from_class(self, cls, p: int) -> list:
+        if cls == self.THING:
+            return []
+        t = type(cls)
+        if t is Or:
+            parts = []
+            for m in cls.members:
+                rs = [x for x in self.range_on_class(m, p) if x != self.THING]
+                if not rs:
+                    return []
+                parts.append(rs[0])
+            return [or_of(*parts)]
+        if t is And:
+            out = []
+            for m in cls.members:
+                out.extend(self._ranges_from_class(m, p))
+            return out
+        out = []
+        for res in self.tbox.restrictions(cls):
+            x = self._range_on_restriction(res, p)
+            if x is not None:
+                out.append(x)
+        return out
+
+    def _range_on_restriction(self, res, p: int):
+        t = type(res)
+        if res.prop == p:
+            if t is Only:
+                return res.filler
+            if t is Value:
+                return OneOf((res.value,))
+            return None
+        if t is Value:
+            return None
+        d = res.filler
+        if d == self.THING or (t is Card and res.min == 0):
+            return None
+        for k in self.range_on_class(d, inv(res.prop)):
+            if k == self.THING:
+                continue
+            rk = [x for x in self.range_on_class(k, p) if x != self.THING]
+            return rk[0] if rk else Some(inv(p), k)
+        return None
+
+    def _refine(self, cls, p: int, rng):
+        """Cardinality refinement (reference §2.1 step 2): drop leaf sub-classes of the range whose
+        cardinality on cls must be zero."""
+        if type(rng) is not Named:
+            return rng
+        leaves = self.tbox.leaves(rng.id)
+        if len(leaves) < 2 or len(leaves) >= 20:
+            return rng
+        on = cls
+        if type(cls) in (Some, Only, Card) and cls.filler != self.THING:
+            ks = [k for k in self.range_on_class(cls.filler, inv(cls.prop)) if k != self.THING]
+            if ks:
+                on = ks[0]
+        keep = [leaf for leaf in leaves if self.card_on_class(on, p, Named(leaf))[0] > 0]
+        if not keep or len(keep) == len(leaves):
+            return rng
+        return or_of(*(Named(k) for k in keep))
+
+    def range_on_subject(self, s: int, p: int) -> tuple:
+        """ρ(P, s) for an individual (reference §2.1, 'on an individual')."""
+        c = self._cache()
+        key = (s, p)
+        r = c.subj_range.get(key)
+        if r is not None:
+            return r
+        tb = self.tbox
+        if tb.is_functional(p):
+            vs = self.values(s, p)
+            if vs:
+                ts = self.types(vs[0])
+                r = c.subj_range[key] = tuple(ts) if ts else (self.THING,)
+                return r
+        out: dict = {}
+        for ty in self.types(s):
+            for x in self.range_on_class(ty, p):
+                if x != self.THING:
+                    out[x] = None
+        r = c.subj_range[key] = tuple(out) if out else (self.THING,)
+        return r
+
+    def ranges(self, s, p: int) -> tuple:
+        return self.range_on_subject(s, p) if type(s) is int else self.range_on_class(s, p)
+
+    # ------------------------------------------------------------------ cardinality
+    def card_on_class(self, cls, p: int, d) -> tuple[int, int | None]:
+        """card(C, P, D) = (min, max) from functional properties, qualified cardinality restrictions
+        on sub-properties of P with filler D, and the sibling rule."""
+        key = (cls, p, d)
+        r = self._card_cache.get(key)
+        if r is None:
+            self._card_cache[key] = (0, None)
+            lo, hi = self._card_direct(cls, p, d)
+            if type(d) is Named:
+                for parent in self.tbox._up.get(d.id, ()):
+                    if not self.terms.is_iri(parent):
+                        continue
+                    pmax = self._card_direct(cls, p, Named(parent))[1]
+                    if pmax is None:
+                        continue
+                    sib_min = sum(self._card_direct(cls, p, Named(sib))[0]
+                                  for sib in self._direct_named_subs(parent) if sib != d.id)
+                    m = max(pmax - sib_min, 0)
+                    hi = m if hi is None else min(hi, m)
+            r = self._card_cache[key] = (lo, hi)
+        return r
+
+    def _direct_named_subs(self, cid: int) -> list[int]:
+        return [x for x in self.tbox.named_subclasses(cid) if cid in self.tbox._up.get(x, ())]
+
+    def _card_direct(self, cls, p: int, d) -> tuple[int, int | None]:
+        tb = self.tbox
+        lo, hi = 0, None
+        if tb.is_functional(p):
+            hi = 1
+        for res in tb.restrictions(cls) if type(cls) is not And else \
+                [x for m in cls.members for x in tb.restrictions(m)]:
+            if type(res) is not Card or res.filler != d or not tb.is_subproperty(res.prop, p):
+                continue
+            if res.qualified_minmax and self.options.qualified_minmax == "ignore":
+                continue
+            lo = max(lo, res.min)
+            if res.max is not None:
+                hi = res.max if hi is None else min(hi, res.max)
+        return lo, hi
+
+    def card_on_subject(self, s: int, p: int, d) -> tuple[int, int | None]:
+        lo, hi = 0, None
+        for ty in self.types(s):
+            a, b = self.card_on_class(ty, p, d)
+            lo = max(lo, a)
+            if b is not None:
+                hi = b if hi is None else min(hi, b)
+        return lo, hi
+
+    def decomposable(self, s, p: int, d, n: int) -> bool:
+        """decomposable(s, P, C, n) (§4.2): n more values of p in d fit under the max cardinality."""
+        hi = (self.card_on_subject(s, p, d) if type(s) is int else self.card_on_class(s, p, d))[1]
+        if hi is None:
+            return True
+        cur = self.count(s, p, d) if type(s) is int else 0
+        return hi >= cur + n
+
+    # ------------------------------------------------------------------ §4.2 specializability
+    def specializable(self, s, d, outer: bool = True) -> bool:
+        """s ≫ d: s (an individual id or a class expression) can be specialized to d."""
+        if type(s) is int:
+            c = self._cache()
+            key = (s, d, outer)
+            r = c.spec.get(key)
+            if r is None:
+                c.spec[key] = False
+                r = c.spec[key] = self._spec(s, d, outer)
+            return r
+        key = (s, d, outer)
+        r = self._cls_spec_cache.get(key)
+        if r is None:
+            self._cls_spec_cache[key] = False
+            r = self._cls_spec_cache[key] = self._spec(s, d, outer)
+        return r
+
+    def _spec(self, s, d, outer: bool) -> bool:
+        tb = self.tbox
+        ind = type(s) is int
+        if outer:
+            if s == d:
+                return True
+            if ind:
+                if self.is_instance(s, d):
+                    return True
+            elif tb.is_subclass(s, d):
+                return True
+        if s == self.THING:
+            return True
+        td = type(d)
+        if td is Named:
+            return self._spec_named(s, d)
+        if td is OneOf:
+            if ind:
+                return s in d.items
+            return any(self.specializable(i, s) for i in d.items)
+        if td in (Some, Only, Value, Card) and not ind and type(s) in (Some, Only, Value, Card):
+            return self._spec_restriction_pair(s, d)
+        if td is Only:
+            if not ind:
+                return True
+            return all(self.specializable(o, d.filler, outer=False) for o in self.values(s, d.prop))
+        if td is Some:
+            if ind and any(self.specializable(o, d.filler, outer=False) for o in self.values(s, d.prop)):
+                return True
+            return self.decomposable(s, d.prop, d.filler, 1) and self._range_checks(s, d.prop, d.filler)
+        if td is Card:
+            c = self.count(s, d.prop, d.filler) if ind else 0
+            if d.min <= c and (d.max is None or c <= d.max):
+                return True
+            if c < d.min:
+                return self.decomposable(s, d.prop, d.filler, d.min - c) and self._range_checks(s, d.prop, d.filler)
+            return False
+        if td is Value:
+            o = d.value
+            if ind and o in self.values(s, d.prop):
+                return True
+            ots = self.types(o)
+            otype = ots[0] if ots else self.THING
+            if not self.decomposable(s, d.prop, otype, 1):
+                return False
+            if not all(self.specializable(o, r) for r in self.ranges(s, d.prop)):
+                return False
+            return all(self.specializable(s, r) for r in self.range_on_subject(o, inv(d.prop)))
+        if td is And:
+            return all(self.specializable(s, m) for m in d.members)
+        if td is Or:
+            return any(self.specializable(s, m) for m in d.members)
+        if td is Not:
+            if ind:
+                return not self.is_instance(s, d.arg)
+            return not tb.is_subclass(s, d.arg)
+        return False
+
+    def _range_checks(self, s, p: int, f) -> bool:
+        """Forward ρ(P, s) and backward ρ(P⁻, F) checks of §4.2."""
+        for r in self.ranges(s, p):
+            if r != self.THING and not self.specializable(f, r):
+                return False
+        for r in self.range_on_class(f, inv(p)):
+            if r != self.THING and not self.specializable(s, r):
+                return False
+        return True
+
+    def _spec_named(self, s, d: Named) -> bool:
+        tb = self.tbox
+        if type(s) is int:
+            for t in self.most_specific_types(s):
+                if tb.is_subclass(d, t):
+                    return True
+                if self.options.abox_rule == "paper" and self._common_subclass(t, d):
+                    return True
+            return False
+        ts = type(s)
+        if ts in (Some, Only, Card) and (ts is not Card or s.min > 0):
+            f = s.filler
+            if not all(x == self.THING or self.specializable(x, f) for x in self.range_on_class(d, s.prop)):
+                return False
+            return all(y == self.THING or self.specializable(y, d) for y in self.range_on_class(f, inv(s.prop)))
+        if ts is And:
+            return all(self.specializable(m, d) for m in s.members)
+        if ts is Or:
+            return any(self.specializable(m, d) for m in s.members)
+        if ts is OneOf:
+            return any(self.specializable(i, d) for i in s.items)
+        if tb.is_subclass(d, s):
+            return True
+        return self._common_subclass(s, d)
+
+    def _common_subclass(self, a, b: Named) -> bool:
+        if type(a) is not Named:
+            return False
+        tb = self.tbox
+        subs_b = set(tb.named_subclasses(b.id))
+        return any(x in subs_b for x in tb.named_subclasses(a.id))
+
+    def _spec_restriction_pair(self, s, d) -> bool:
+        tb = self.tbox
+        if not tb.is_subproperty(d.prop, s.prop):
+            return False
+        ts, td = type(s), type(d)
+        if ts is not td:
+            return False
+        if ts is Value:
+            return s.value == d.value
+        if ts is Card:
+            if s.min > d.min:
+                return False
+            if s.max is not None and (d.max is None or s.max < d.max):
+                return False
+        return self.specializable(s.filler, d.filler)
+
+    # ------------------------------------------------------------------ §4.3 satisfied up to
+    def up_to(self, s: int, d) -> list:
+        """Every frontier statement at which s fails to satisfy d (empty when s ≫ d fails)."""
+        if not self.specializable(s, d):
+            return []
+        out: list = []
+        self._up(s, d, out, 0)
+        return list(dict.fromkeys(out))
+
+    def _up(self, s: int, d, out: list, depth: int) -> None:
+        if depth > _MAX_DEPTH:
+            return
+        t = type(d)
+        tb = self.tbox
+        if t is Named:
+            if not self.is_instance(s, d):
+                out.append(Classify(s, d))
+            return
+        if t is And:
+            for m in d.members:
+                self._up(s, m, out, depth + 1)
+            return
+        if t is Or:
+            if any(self.is_instance(s, m) for m in d.members):
+                return
+            for m in d.members:
+                if self.specializable(s, m):
+                    self._up(s, m, out, depth + 1)
+            return
+        if t in (Some, Only, Value, Card):
+            chain = tb.chain(d.prop)
+            if chain:
+                self._up(s, self.unwrap_chain(d), out, depth + 1)
+                return
+        if t is Value:
+            if d.value not in self.values(s, d.prop):
+                out.append(Specify(s, d.prop, Individual(d.value), 1))
+            return
+        if t is Only:
+            for o in self.values(s, d.prop):
+                if not self.is_instance(o, d.filler):
+                    if self.specializable(o, d.filler, outer=False):
+                        self._up(o, d.filler, out, depth + 1)
+                    else:
+                        out.append(Detach(s, d.prop, Individual(o), 1))
+            return
+        if t is Some:
+            os_ = [o for o in self.values(s, d.prop) if self.specializable(o, d.filler, outer=False)]
+            if os_:
+                for o in os_:
+                    self._up(o, d.filler, out, depth + 1)
+            else:
+                out.append(Specify(s, d.prop, d.filler, 1))
+            return
+        if t is Card:
+            if d.qualified_minmax and self.options.qualified_minmax == "ignore":
+                return
+            vals = self.values(s, d.prop)
+            inst = [v for v in vals if self.is_instance(v, d.filler)]
+            c = len(inst)
+            if c < d.min:
+                if not self.specializable(s, Some(d.prop, d.filler)):
+                    return
+                cands = [o for o in vals if o not in inst and self.specializable(o, d.filler, outer=False)]
+                for o in cands:
+                    self._up(o, d.filler, out, depth + 1)
+                n = d.min - c - len(cands)
+                if n > 0:
+                    out.append(Specify(s, d.prop, d.filler, n))
+            elif d.max is not None and c > d.max:
+                n = c - d.max if self.options.detach_count == "excess" else c
+                out.append(Detach(s, d.prop, d.filler, n))
+            else:
+                for o in self.asserted_values(s, d.prop):
+                    if self.is_instance(o, d.filler):
+                        self._up(o, d.filler, out, depth + 1)
+            return
+        # complements and enumerations: nothing (reference, paper-era)
+
+    def expand_chain(self, p: int) -> list[int]:
+        """A chain property as a flat list of non-chain steps (inverse chains reversed and inverted)."""
+        c = self.tbox.chain(p)
+        if not c:
+            return [p]
+        out: list[int] = []
+        for step in c:
+            out.extend(self.expand_chain(step))
+        return out
+
+    def unwrap_chain(self, r):
+        """Rewrite a restriction on a chain property into nested existentials (reference §2.4)."""
+        steps = self.expand_chain(r.prop)
+        t = type(r)
+        last = steps[-1]
+        if t is Some:
+            inner = Some(last, r.filler)
+        elif t is Only:
+            inner = Only(last, r.filler)
+        elif t is Value:
+            inner = Value(last, r.value)
+        else:
+            inner = Card(last, r.min, r.max, r.filler, r.qualified_minmax)
+        for step in reversed(steps[:-1]):
+            inner = Some(step, inner)
+        return inner
+
+
+__all__ = ["Options", "Reasoner", "Individual", "Individuals"]
