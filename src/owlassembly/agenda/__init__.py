@@ -1,0 +1,8 @@
+"""Consistency agenda, strategies and the planning loop (paper §5)."""
+
+from .items import Item, ItemKind
+from .planner import PlanResult, Planner, PlannerOptions, Step
+from .strategy import Criterion, Pattern, Strategy, load_knowrob_strategy
+
+__all__ = ["Criterion", "Item", "ItemKind", "Pattern", "PlanResult", "Planner", "PlannerOptions", "Step",
+           "Strategy", "load_knowrob_strategy"]

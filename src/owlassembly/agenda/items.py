@@ -1,0 +1,53 @@
+"""Agenda items (paper §5.1, Figure 3): classify, decompose, integrate, detach."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+from ..reasoning.explain import Individual, Individuals
+from ..reasoning.notation import expr_str, prop_str
+
+
+class ItemKind(Enum):
+    CLASSIFY = "classify"
+    DECOMPOSE = "decompose"
+    INTEGRATE = "integrate"
+    DETACH = "detach"
+
+
+@dataclass(eq=False)
+class Item:
+    """One agenda item. Mutable where the loop changes it (domain restriction, cardinality,
+    inhibition); identity is the ``serial``, a monotone tie-breaker."""
+
+    serial: int
+    kind: ItemKind
+    subject: int
+    prop: int
+    domain: object            # class expression, Individual or Individuals
+    card: int
+    depth: int
+    cause: object             # (individual, restriction) or another Item
+    inhibition: int = 0
+    vector: tuple = field(default=(), compare=False)
+
+    def __post_init__(self) -> None:
+        if self.card < 1:
+            raise ValueError("an agenda item needs a positive cardinality")
+
+    def key(self) -> tuple:
+        cause = self.cause if isinstance(self.cause, tuple) else ("item", self.cause.serial)
+        return (self.kind, self.subject, self.prop, self.domain, cause)
+
+    def describe(self, kb) -> str:
+        """The item in the reference notation: ``decompose S −P→ D``."""
+        if self.kind is ItemKind.CLASSIFY:
+            return f"classify {kb.name(self.subject)} {expr_str(kb, self.domain)}"
+        dom = expr_str(kb, self.domain)
+        card = f" ×{self.card}" if self.card > 1 else ""
+        return f"{self.kind.value} {kb.name(self.subject)} −{prop_str(kb, self.prop)}→ {dom}{card}"
+
+
+def is_individual_domain(d) -> bool:
+    return type(d) in (Individual, Individuals)

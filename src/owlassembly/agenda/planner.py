@@ -1,0 +1,597 @@
+"""The consistency-agenda planning loop (paper §5.3; reference §2.5–2.8).
+
+Initialization → selection (sorted insertion, values frozen at insertion) → validity check on
+pop → specification (with sibling items) → projection (assert / retract) → update. Each step
+is one store transaction; the transaction log says what was asserted and retracted and why.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+from .. import vocab as V
+from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv, is_restriction
+from ..reasoning.core import Reasoner
+from ..reasoning.explain import Classify, Detach, Individual, Individuals, Specify
+from ..reasoning.notation import expr_str, prop_str
+from .items import Item, ItemKind, is_individual_domain
+from .strategy import Pattern, Strategy
+
+
+@dataclass(frozen=True)
+class PlannerOptions:
+    """Fixes of reference defects (reference §6.3), each switchable back to the original."""
+
+    traverse_initial: bool = True     # #1: initial agenda covers parts already linked to the root
+    ifp_after_specialization: bool = True  # #3: inverse-functional check on the specialised property
+    reuse_existing: bool = True       # #10: an existing, established instance of the target is reused
+
+
+class Outcome(Enum):
+    STEP = "step"
+    NO_VALUE = "no-value"
+    RESTRICTED = "restricted"
+
+
+@dataclass(frozen=True)
+class Step:
+    index: int
+    item: str
+    kind: ItemKind
+    subject: int
+    prop: int
+    domain: object
+    cause: str
+    outcome: Outcome
+    asserted: tuple
+    retracted: tuple
+    selection: tuple = ()
+    note: str = ""
+
+
+@dataclass
+class PlanResult:
+    root: int
+    target: object
+    steps: list[Step] = field(default_factory=list)
+    complete: bool = False
+    gave_up: str | None = None
+    reused: bool = False
+
+    @property
+    def asserted(self) -> int:
+        return sum(len(s.asserted) for s in self.steps)
+
+    @property
+    def retracted(self) -> int:
+        return sum(len(s.retracted) for s in self.steps)
+
+
+class Planner:
+    def __init__(self, kb, strategy: Strategy, reasoner: Reasoner | None = None,
+                 options: PlannerOptions | None = None) -> None:
+        self.kb = kb
+        self.tb = kb.tbox
+        self.r = reasoner or Reasoner(kb)
+        self.strategy = strategy
+        self.options = options or PlannerOptions()
+        self.agenda: list[Item] = []
+        self.serial = 0
+        self.last_subject: int | None = None
+        self.failing: set[int] = set()
+        self.steps: list[Step] = []
+        self.created: list[int] = []
+        self.touched: dict[int, None] = {}
+        self.gave_up: str | None = None
+        self._new_counter = 0
+        self.RDF_TYPE = kb.RDF_TYPE
+
+    # ------------------------------------------------------------------ items
+    def decomposable(self, p: int) -> bool:
+        return any(self.tb.is_subproperty(p, root) for root in self.strategy.decomposable)
+
+    def wrap(self, e, cause, depth: int) -> Item:
+        self.serial += 1
+        if type(e) is Classify:
+            return Item(self.serial, ItemKind.CLASSIFY, e.subject, self.RDF_TYPE, e.cls, 1, depth, cause)
+        if type(e) is Specify:
+            kind = ItemKind.DECOMPOSE if self.decomposable(e.prop) else ItemKind.INTEGRATE
+            return Item(self.serial, kind, e.subject, e.prop, e.domain, e.count, depth, cause)
+        return Item(self.serial, ItemKind.DETACH, e.subject, e.prop, e.value, e.count, depth, cause)
+
+    def matches(self, item: Item, pat: Pattern, subject: int | None) -> bool:
+        r = self.r
+        if pat.kinds is not None and item.kind not in pat.kinds:
+            return False
+        if pat.subject is not None and subject is not None and subject != pat.subject:
+            return False
+        if subject is not None:
+            for c in pat.subject_classes:
+                if not r.is_instance(subject, c):
+                    return False
+        pprop = self.RDF_TYPE if pat.prop is None else pat.prop
+        if not self.tb.is_subproperty(item.prop, pprop):
+            return False
+        if pat.domain is not None:
+            d = item.domain
+            if type(d) is Individual:
+                return r.is_instance(d.id, pat.domain)
+            if type(d) is Individuals:
+                return all(r.is_instance(i, pat.domain) for i in d.ids)
+            return r.specializable(pat.domain, d)
+        return True
+
+    def in_focus(self, item: Item) -> bool:
+        focus = self.strategy.focus
+        if not focus:
+            return True
+        if any(self.matches(item, p, item.subject) for p in focus):
+            return True
+        if item.prop < 0:
+            probe = Item(0, item.kind, item.subject, inv(item.prop), item.domain, 1, 0, None)
+            for t in self.r.most_specific_types(item.subject):
+                probe.domain = t
+                if any(self.matches(probe, p, None) for p in focus):
+                    return True
+        return False
+
+    def vector(self, item: Item) -> tuple:
+        out = []
+        for c in self.strategy.selection:
+            if c.kind == "inhibition":
+                out.append(-item.inhibition)
+            elif c.kind == "continuity":
+                out.append(1 if item.subject == self.last_subject else 0)
+            elif c.kind == "depth":
+                out.append(item.depth)
+            elif c.kind == "pattern":
+                out.append(1 if self.matches(item, c.pattern, item.subject) else 0)
+            else:
+                out.append(c.func(self, item))
+        return tuple(out)
+
+    def insert(self, item: Item) -> None:
+        """Sorted insertion before the first element the item strictly beats (FIFO among equals)."""
+        item.vector = self.vector(item)
+        for i, other in enumerate(self.agenda):
+            if item.vector > other.vector:
+                self.agenda.insert(i, item)
+                return
+        self.agenda.append(item)
+
+    def _present(self, key) -> bool:
+        return any(it.key() == key for it in self.agenda)
+
+    def add_items(self, explanations, cause, depth: int, focus_check: bool = True) -> int:
+        n = 0
+        for e in explanations:
+            it = self.wrap(e, cause, depth)
+            if focus_check and not self.in_focus(it):
+                continue
+            if self._present(it.key()):
+                continue
+            self.insert(it)
+            n += 1
+        return n
+
+    def add_object(self, x: int, depth: int) -> None:
+        self.touched[x] = None
+        for res in self.r.unsatisfied_restrictions(x):
+            self.add_items(self.r.up_to(x, res), (x, res), depth)
+
+    # ------------------------------------------------------------------ initialization
+    def new_individual(self, cls_id: int) -> int:
+        base = self.kb.text(cls_id)
+        while True:
+            self._new_counter += 1
+            iri = f"{base}_{self._new_counter}"
+            if self.kb.terms.find_iri(iri) is None:
+                return self.kb.terms.iri(iri)
+
+    def start(self, root: int) -> None:
+        self.root = root
+        self.add_object(root, 0)
+        if self.options.traverse_initial:
+            for x in self._linked(root):
+                if x != root:
+                    self.add_object(x, 1)
+
+    def _linked(self, root: int) -> list[int]:
+        """Individuals already linked to the root through focused properties (§5.3 step 2)."""
+        out: dict[int, None] = {root: None}
+        todo = [root]
+        props = [p for p in self.tb.properties if self.decomposable(p) or self._focused_prop(p)]
+        while todo:
+            x = todo.pop(0)
+            for p in props:
+                for v in self.kb.store.objects(x, p):
+                    if v not in out and not self.kb.terms.is_literal(v):
+                        out[v] = None
+                        todo.append(v)
+                for v in self.kb.store.subjects(p, x):
+                    if v not in out:
+                        out[v] = None
+                        todo.append(v)
+            if len(out) > 10000:
+                break
+        return list(out)
+
+    def _focused_prop(self, p: int) -> bool:
+        return any(f.prop is not None and self.tb.is_subproperty(p, f.prop) for f in self.strategy.focus)
+
+    # ------------------------------------------------------------------ pop / validity
+    def valid(self, item: Item, _seen=None) -> bool:
+        cause = item.cause
+        if isinstance(cause, Item):
+            seen = _seen or set()
+            if cause.serial in seen:
+                return False
+            seen.add(cause.serial)
+            return self.valid(cause, seen)
+        c, res = cause
+        for e in self.r.up_to(c, res):
+            it = self.wrap(e, cause, item.depth)
+            if it.subject != item.subject:
+                continue
+            if item.kind is ItemKind.CLASSIFY:
+                if it.kind is ItemKind.CLASSIFY and self.domain_spec(item.domain, it.domain):
+                    return True
+                continue
+            if it.prop == item.prop and self.domain_spec(item.domain, it.domain):
+                return True
+        return False
+
+    def domain_spec(self, a, b) -> bool:
+        r = self.r
+        ta, tb_ = type(a), type(b)
+        if ta is Individuals:
+            return any(self.domain_spec(Individual(i), b) for i in a.ids)
+        if tb_ is Individuals:
+            return any(self.domain_spec(a, Individual(i)) for i in b.ids)
+        if ta is Individual:
+            return a == b if tb_ is Individual else r.specializable(a.id, b)
+        if tb_ is Individual:
+            return r.is_instance(b.id, a) or r.specializable(b.id, a)
+        return r.specializable(a, b)
+
+    def pop(self) -> Item | None:
+        while self.agenda:
+            item = self.agenda.pop(0)
+            item.inhibition += 1
+            if self.valid(item):
+                return item
+            cause = item.cause
+            if isinstance(cause, tuple):
+                c, res = cause
+                self.add_items(self.r.up_to(c, res), cause, item.depth, focus_check=False)
+        return None
+
+    # ------------------------------------------------------------------ perform
+    def siblings(self, item: Item) -> list[Item]:
+        tb = self.tb
+        out = [item]
+        for it in self.agenda:
+            if it is item or it.subject != item.subject or it.kind is not item.kind:
+                continue
+            if tb.is_subproperty(it.prop, item.prop) or tb.is_subproperty(item.prop, it.prop):
+                out.append(it)
+        return out
+
+    def infer_domain(self, item: Item, sibs: list[Item]):
+        r, tb = self.r, self.tb
+        if item.kind is ItemKind.CLASSIFY or item.kind is ItemKind.DETACH:
+            return item.prop, item.domain
+        collected: list = []
+        for s in sibs:
+            d = s.domain
+            if is_individual_domain(d):
+                collected.append(d)
+                continue
+            collected.extend(x for x in r.range_on_subject(item.subject, s.prop) if x != tb.THING)
+            if is_restriction(d):
+                f = d.filler if type(d) is not Value else None
+                if f is not None and f != tb.THING:
+                    collected.extend(x for x in r.range_on_class(f, inv(d.prop)) if x != tb.THING)
+                elif type(d) is Value:
+                    collected.append(d)
+            else:
+                collected.append(d)
+        props = [s.prop for s in sibs]
+        p_inf = next((p for p in props if not any(q != p and tb.is_subproperty(q, p) for q in props)), item.prop)
+        for x in collected:
+            if is_individual_domain(x):
+                return p_inf, x
+        classes = [x for x in collected if x != tb.THING]
+        if not classes:
+            return p_inf, item.domain
+        return p_inf, tb.most_specific(classes)[0]
+
+    def specialise_property(self, subj: int, prop: int, obj: int) -> int:
+        """The most specific sub-property P' of prop restricted on subj whose filler has obj
+        (this is how needsAffordance items assert consumesAffordance)."""
+        r, tb = self.r, self.tb
+        cands: list[int] = []
+        for t in r.types(subj):
+            for res in tb.restrictions(t):
+                q = res.prop
+                if q == prop or not tb.is_subproperty(q, prop) or q in cands:
+                    continue
+                tr = type(res)
+                if tr is Value:
+                    ok = res.value == obj
+                elif tr is Some or (tr is Card and res.min > 0):
+                    ok = r.is_instance(obj, res.filler)
+                else:
+                    ok = False
+                if ok:
+                    cands.append(q)
+        best = [q for q in cands if not any(o != q and tb.is_subproperty(o, q) for o in cands)]
+        return best[0] if best else prop
+
+    def _orient(self, s: int, p: int, o: int) -> tuple[int, int, int]:
+        if p < 0:
+            s, p, o = o, inv(p), s
+        return s, self.specialise_property(s, p, o), o
+
+    def _ifp_taken(self, s: int, p: int, o: int) -> bool:
+        """o is already the object of an inverse-functional p (or sub-property) elsewhere."""
+        tb = self.tb
+        ss, pp, oo = self._orient(s, p, o) if self.options.ifp_after_specialization else (s, p, o)
+        if pp < 0:
+            return False
+        ifps = [q for q in tb.superprops(pp) if q >= 0 and q in tb.inverse_functional]
+        for q in ifps:
+            for sub in tb.subprops(q):
+                if sub < 0:
+                    continue
+                for x in self.kb.store.subjects(sub, oo):
+                    if x != ss:
+                        return True
+        return False
+
+    def choose_integrate(self, item: Item, p: int, domain, taken: list[int]) -> int | None:
+        r = self.r
+        existing = set(r.values(item.subject, p))
+        for o in r.instances_of(domain):
+            if o in taken or o in existing or o == item.subject:
+                continue
+            if self._ifp_taken(item.subject, p, o):
+                continue
+            return o
+        return None
+
+    def decompose_types(self, item: Item, p: int, domain) -> list:
+        tb, r = self.tb, self.r
+        out: list = []
+        if type(domain) is Named:
+            out.append(domain)
+        elif type(domain) is And:
+            out.extend(m for m in domain.members if type(m) is Named)
+        elif type(domain) is Or:
+            out.append(domain)
+        for x in r.range_on_subject(item.subject, p):
+            if x != tb.THING and not is_restriction(x) and type(x) is not OneOf and x not in out:
+                out.append(x)
+        return out
+
+    def _commit_union(self, e):
+        """A union is committed to the most specific common named ancestor of its members."""
+        tb = self.tb
+        if type(e) is not Or:
+            return e
+        common = None
+        for m in e.members:
+            sups = [x for x in tb.supers(m) if type(x) is Named]
+            common = sups if common is None else [x for x in common if x in sups]
+        ms = tb.most_specific(common or [tb.THING])
+        return ms[0]
+
+    def create_value(self, types: list) -> int:
+        tb = self.tb
+        named = [t for t in types if type(t) is Named or type(t) is Or]
+        main = tb.most_specific(named)[0] if named else tb.THING
+        main = self._commit_union(main)
+        new = self.new_individual(main.id if type(main) is Named else tb.THING_ID)
+        st = self.kb.store
+        st.add(new, self.RDF_TYPE, main.id)
+        for t in named:
+            t2 = self._commit_union(t)
+            if type(t2) is Named and t2 != main and not tb.is_subclass(main, t2):
+                st.add(new, self.RDF_TYPE, t2.id)
+        self.created.append(new)
+        return new
+
+    def perform(self, item: Item) -> Step:
+        kb, r, st = self.kb, self.r, self.kb.store
+        sibs = self.siblings(item)
+        p_inf, dom = self.infer_domain(item, sibs)
+        desc = item.describe(kb)
+        cause = self._cause_str(item)
+        if not is_individual_domain(dom) and is_restriction(dom) and item.kind in (ItemKind.INTEGRATE,):
+            # restrict instead of specify: the computed domain is not atomic
+            item.domain = dom
+            self.insert(item)
+            return Step(len(self.steps) + 1, desc, item.kind, item.subject, item.prop, item.domain, cause,
+                        Outcome.RESTRICTED, (), (), note="domain restricted")
+        selection: list[int] = []
+        with st.transaction() as changes:
+            for _ in range(item.card):
+                o = self._specify_one(item, p_inf, dom, selection)
+                if o is None:
+                    break
+                selection.append(o)
+        asserted = tuple(c.triple for c in changes if c.op.value == "+")
+        retracted = tuple(c.triple for c in changes if c.op.value == "-")
+        if not selection:
+            return self._no_value(item, p_inf, dom, desc, cause)
+        self.failing.clear()
+        self._update(item, sibs, selection)
+        for o in selection:
+            if item.kind is not ItemKind.DETACH and item.kind is not ItemKind.CLASSIFY:
+                self.add_object(o, item.depth + 1)
+        return Step(len(self.steps) + 1, desc, item.kind, item.subject, item.prop, item.domain, cause,
+                    Outcome.STEP, asserted, retracted, tuple(selection))
+
+    def _specify_one(self, item: Item, p: int, dom, taken: list[int]) -> int | None:
+        kb, r, st = self.kb, self.r, self.kb.store
+        s = item.subject
+        if item.kind is ItemKind.CLASSIFY:
+            c = self._commit_union(dom)
+            if type(c) is not Named or taken:
+                return None
+            st.add(s, self.RDF_TYPE, c.id)
+            return c.id
+        if item.kind is ItemKind.DETACH:
+            vals = r.asserted_values(s, p)
+            for o in vals:
+                if o in taken:
+                    continue
+                ok = (o == dom.id) if type(dom) is Individual else (o in dom.ids) if type(dom) is Individuals \
+                    else r.is_instance(o, dom)
+                if ok:
+                    ss, pp, oo = (o, inv(p), s) if p < 0 else (s, p, o)
+                    for q in self.tb.subprops(pp):
+                        if q >= 0:
+                            st.remove(ss, q, oo)
+                    return o
+            return None
+        if type(dom) is Individual or type(dom) is Individuals:
+            ids = (dom.id,) if type(dom) is Individual else dom.ids
+            for o in ids:
+                if o not in taken:
+                    st.add(*self._orient(s, p, o))
+                    self.touched[o] = None
+                    return o
+            return None
+        if item.kind is ItemKind.INTEGRATE:
+            o = self.choose_integrate(item, p, dom, taken)
+            if o is None:
+                return None
+            st.add(*self._orient(s, p, o))
+            return o
+        types = self.decompose_types(item, p, dom)
+        if not types:
+            return None
+        new = self.create_value(types)
+        st.add(*self._orient(s, p, new))
+        return new
+
+    def _no_value(self, item: Item, p: int, dom, desc: str, cause: str) -> Step:
+        if item.serial in self.failing:
+            self.gave_up = f"giving up on `{desc}`: no consistent value, and freeing candidates did not help"
+            return Step(len(self.steps) + 1, desc, item.kind, item.subject, item.prop, item.domain, cause,
+                        Outcome.NO_VALUE, (), (), note=self.gave_up)
+        self.failing.add(item.serial)
+        added = self._add_candidates(item, p, dom)
+        self.insert(item)
+        note = "no consistent value" + (f"; {added} detach item(s) added" if added else "; no candidate value")
+        return Step(len(self.steps) + 1, desc, item.kind, item.subject, item.prop, item.domain, cause,
+                    Outcome.NO_VALUE, (), (), note=note)
+
+    def _add_candidates(self, item: Item, p: int, dom) -> int:
+        """For an inverse-functional property, values used by unfocused facts may be detached."""
+        if is_individual_domain(dom) or item.kind is not ItemKind.INTEGRATE:
+            return 0
+        tb, st = self.tb, self.kb.store
+        q = p if p >= 0 else None
+        if q is None or not tb.is_inverse_functional_any(q):
+            return 0
+        n = 0
+        for x in self.r.instances_of(dom):
+            for v in st.subjects(q, x) if True else ():
+                if v == item.subject:
+                    continue
+                self.serial += 1
+                det = Item(self.serial, ItemKind.DETACH, v, q, Individual(x), 1, item.depth + 1, item)
+                if self.in_focus(det) or self._present(det.key()):
+                    continue
+                self.insert(det)
+                n += 1
+        return n
+
+    def _update(self, item: Item, sibs: list[Item], selection: list[int]) -> None:
+        r = self.r
+        n = len(selection)
+        if item.kind is ItemKind.CLASSIFY:
+            self.agenda = [it for it in self.agenda if not (it.kind is ItemKind.CLASSIFY and it.subject == item.subject)]
+            depth = item.depth if (isinstance(item.cause, tuple) and item.cause[0] == item.subject) else item.depth + 1
+            self.add_object(item.subject, depth)
+            return
+        if item.kind is ItemKind.DETACH:
+            for s in sibs:
+                if s.card <= n:
+                    self._remove(s)
+                    self.agenda = [it for it in self.agenda if not (it.cause is s.cause or
+                                   (isinstance(it.cause, Item) and isinstance(s.cause, Item) and it.cause is s.cause))]
+                else:
+                    s.card -= n
+            return
+        for s in sibs:
+            if s.card <= n:
+                if self._update_specify(s, selection):
+                    self._remove(s)
+            else:
+                s.card -= n
+
+    def _remove(self, item: Item) -> None:
+        self.agenda = [it for it in self.agenda if it is not item]
+
+    def _update_specify(self, x: Item, selection: list[int]) -> bool:
+        r = self.r
+        # (a) share the decision with same-cause items on other subjects
+        for it in self.agenda:
+            if it is x or it.subject == x.subject or it.prop != x.prop or it.card != x.card:
+                continue
+            if not self._same_cause(it.cause, x.cause) or is_individual_domain(it.domain):
+                continue
+            if all(r.specializable(it.subject, Value(it.prop, o)) for o in selection):
+                it.domain = Individual(selection[0]) if len(selection) == 1 else Individuals(tuple(selection))
+        # (b) refine: selected values not yet in the sibling's domain must explain why
+        if is_individual_domain(x.domain):
+            return True
+        for o in selection:
+            if r.is_instance(o, x.domain):
+                continue
+            ups = r.up_to(o, x.domain)
+            if not ups:
+                return False
+            for e in ups:
+                it = self.wrap(e, x.cause, x.depth)
+                if not self._present(it.key()):
+                    self.insert(it)
+        return True
+
+    @staticmethod
+    def _same_cause(a, b) -> bool:
+        if isinstance(a, tuple) and isinstance(b, tuple):
+            return a == b
+        return a is b
+
+    def _cause_str(self, item: Item) -> str:
+        c = item.cause
+        if isinstance(c, Item):
+            return f"item #{c.serial}: {c.describe(self.kb)}"
+        x, res = c
+        return f"{self.kb.name(x)} ⊑ {expr_str(self.kb, res)}"
+
+    # ------------------------------------------------------------------ loop
+    def step(self) -> Step | None:
+        if self.gave_up:
+            return None
+        item = self.pop()
+        if item is None:
+            return None
+        st = self.perform(item)
+        # Continuity compares with the last selected item; items created while performing are
+        # valued against the previous selection (this reproduces the reference agendas S1–S21).
+        self.last_subject = item.subject
+        self.steps.append(st)
+        return st
+
+    def run(self, max_steps: int = 10000) -> list[Step]:
+        while len(self.steps) < max_steps:
+            s = self.step()
+            if s is None or self.gave_up:
+                break
+        return self.steps

@@ -1,0 +1,128 @@
+"""Consistency strategies held as data (paper §5.2, Figure 5): attention (focus patterns),
+prioritized selection criteria and specification methods. Loadable from the KnowRob planning
+vocabulary (strategy individuals in OWL) or built in code / from the project's own format."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from .. import vocab as V
+from ..classexpr import Named, Only, Some
+from ..errors import PlanningError
+from .items import ItemKind
+
+_KIND_CLASSES = {
+    "ClassifyAgendaItem": (ItemKind.CLASSIFY,),
+    "DecomposeAgendaItem": (ItemKind.DECOMPOSE,),
+    "IntegrateAgendaItem": (ItemKind.INTEGRATE,),
+    "DetachAgendaItem": (ItemKind.DETACH,),
+    "PropertyAgendaItem": (ItemKind.DECOMPOSE, ItemKind.INTEGRATE),
+}
+
+
+@dataclass(frozen=True)
+class Pattern:
+    """A partial item description: item kinds, subject (individual or classes), property, domain."""
+
+    name: str = ""
+    kinds: tuple[ItemKind, ...] | None = None
+    subject: int | None = None
+    subject_classes: tuple = ()
+    prop: int | None = None        # None means rdf:type (classify items)
+    domain: object = None          # None means owl:Thing
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """A selection criterion: ``kind`` is inhibition, continuity, depth, pattern or custom."""
+
+    kind: str
+    priority: float
+    pattern: Pattern | None = None
+    name: str = ""
+    func: Callable | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("inhibition", "continuity", "depth", "pattern", "custom"):
+            raise ValueError(f"unknown selection criterion kind {self.kind!r}")
+        if self.kind == "pattern" and self.pattern is None:
+            raise ValueError("a pattern criterion needs a pattern")
+        if self.kind == "custom" and self.func is None:
+            raise ValueError("a custom criterion needs a function item -> number")
+
+
+@dataclass(frozen=True)
+class Strategy:
+    name: str
+    decomposable: tuple[int, ...]          # properties (and their sub-properties) that decompose
+    focus: tuple[Pattern, ...]
+    selection: tuple[Criterion, ...]       # sorted by priority, highest first
+    perform: tuple[tuple[Pattern, str], ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "selection",
+                           tuple(sorted(self.selection, key=lambda c: -c.priority)))
+
+
+def load_knowrob_strategy(kb, iri: str | int) -> Strategy:
+    """Read a ``pl:AgendaStrategy`` individual (reference §1.2, §1.4) into a :class:`Strategy`."""
+    st, tb = kb.store, kb.tbox
+    sid = kb.iri(iri) if isinstance(iri, str) else iri
+    P = lambda local: kb.terms.iri(V.PL + local)  # noqa: E731
+    if not any(True for _ in st.objects(sid, kb.RDF_TYPE)):
+        raise PlanningError(f"strategy {kb.qname(sid)} has no type; is it an AgendaStrategy individual?")
+    item_of = P("itemOf")
+
+    def pattern(pid: int) -> Pattern:
+        kinds: list[ItemKind] = []
+        subj, classes, prop, dom = None, [], None, None
+        for t in st.objects(pid, kb.RDF_TYPE):
+            if kb.terms.is_iri(t):
+                ks = _KIND_CLASSES.get(kb.name(t))
+                if ks and t != P("AgendaPattern"):
+                    kinds.extend(ks)
+                continue
+            e = tb.expr(t)
+            if type(e) is Only and e.prop == item_of:
+                f = e.filler
+                if type(f) is Named:
+                    classes.append(f)
+                elif type(f) in (Some, Only):
+                    prop, dom = f.prop, f.filler
+                elif hasattr(f, "value") and hasattr(f, "prop"):
+                    prop, dom = f.prop, f
+        for o in st.objects(pid, item_of):
+            subj = o
+        return Pattern(kb.name(pid), tuple(kinds) or None, subj, tuple(classes), prop,
+                       None if dom == tb.THING else dom)
+
+    focus = []
+    for f in st.objects(sid, P("focus")):
+        for pid in st.objects(f, P("pattern")):
+            focus.append(pattern(pid))
+    sel = []
+    for c in st.objects(sid, P("selection")):
+        types = {kb.name(t) for t in st.objects(c, kb.RDF_TYPE) if kb.terms.is_iri(t)}
+        pr = st.first_object(c, P("selectionPriority"))
+        prio = float(kb.terms.term(pr).lexical) if pr is not None else 0.0
+        if "InhibitionSelection" in types:
+            sel.append(Criterion("inhibition", prio, name=kb.name(c)))
+        elif "ContinuitySelection" in types:
+            sel.append(Criterion("continuity", prio, name=kb.name(c)))
+        elif "DepthSelection" in types:
+            sel.append(Criterion("depth", prio, name=kb.name(c)))
+        elif "PatternSelection" in types:
+            pid = st.first_object(c, P("pattern"))
+            if pid is None:
+                raise PlanningError(f"selection {kb.qname(c)} has no pl:pattern")
+            sel.append(Criterion("pattern", prio, pattern(pid), name=kb.name(c)))
+        else:
+            raise PlanningError(f"selection criterion {kb.qname(c)} has an unknown type {sorted(types)}")
+    perform = []
+    for pp in st.objects(sid, P("performPattern")):
+        pid = st.first_object(pp, P("pattern"))
+        meth = st.first_object(pp, P("perform"))
+        if pid is not None and meth is not None:
+            perform.append((pattern(pid), kb.name(meth)))
+    return Strategy(kb.name(sid), (P("decomposablePredicate"),), tuple(focus), tuple(sel), tuple(perform))
