@@ -87,13 +87,13 @@ class Reasoner:
         t = c.types.get(x)
         if t is None:
             tb = self.tbox
-            skip = (tb.NAMED_INDIVIDUAL, tb.THING_ID)
+            skip = (tb.NAMED_INDIVIDUAL,)
             t = c.types[x] = tuple(tb.expr(o) for o in self.store.objects(x, self.RDF_TYPE) if o not in skip)
         return t
 
     def most_specific_types(self, x: int) -> list:
         ts = self.types(x)
-        return self.tbox.most_specific(ts) if ts else [self.THING]
+        return self.tbox.most_specific(ts) if ts else []
 
     def asserted_values(self, s: int, p: int) -> tuple[int, ...]:
         """Told values of p on s, through sub-properties (rdf_has), no chains or inverses of names."""

@@ -1,0 +1,162 @@
+"""Assembly-specific reasoning over the belief state (paper §3, §4.3; reference §2.9, §3.1):
+parts and connections of assemblages, sub-assemblages, fully-specified tests, established
+connections, fixtures and blocked affordances."""
+
+from __future__ import annotations
+
+from ..classexpr import And, Card, Named, Some, inv
+from ..reasoning.core import Reasoner
+from .vocabulary import AssemblyVocabulary, detect
+
+
+class AssemblyModel:
+    def __init__(self, kb, reasoner: Reasoner | None = None, vocabulary: AssemblyVocabulary | None = None) -> None:
+        self.kb = kb
+        self.r = reasoner or Reasoner(kb)
+        self.v = vocabulary or detect(kb)
+        t = kb.terms.iri
+        v = self.v
+        self.ASSEMBLAGE = Named(t(v.Assemblage))
+        self.CONNECTION = Named(t(v.AssemblyConnection))
+        self.FIXED = Named(t(v.FixedPart))
+        self.GRASP_AFF = Named(t(v.GraspingAffordance))
+        self.hasAffordance = t(v.hasAffordance)
+        self.needs = t(v.needsAffordance)
+        self.consumes = t(v.consumesAffordance)
+        self.blocks = t(v.blocksAffordance)
+        self.uses = t(v.usesConnection)
+        self.hasPart = t(v.hasPart)
+        self.links = t(v.linksAssemblage)
+        self.linkedBy = t(v.linkedByAssemblage)
+        self.established_p = t(v.assemblageEstablished)
+        self.graspAt = t(v.graspAt)
+        self._relevant = {self.hasPart, self.uses, self.consumes, self.links, self.linkedBy}
+
+    # ------------------------------------------------------------------ structure
+    def connection(self, a: int) -> int | None:
+        vs = self.r.values(a, self.uses)
+        return vs[0] if vs else None
+
+    def assemblages_using(self, c: int) -> tuple[int, ...]:
+        return self.r.values(c, inv(self.uses))
+
+    def part_of_affordance(self, aff: int) -> int | None:
+        ps = self.r.values(aff, inv(self.hasAffordance))
+        return ps[0] if ps else None
+
+    def consumed(self, c: int) -> tuple[int, ...]:
+        return self.r.asserted_values(c, self.consumes)
+
+    def connection_parts(self, c: int) -> list[int]:
+        """Parts of connection c: those with an affordance c consumes (reference §3.1)."""
+        out: dict[int, None] = {}
+        for aff in self.consumed(c):
+            p = self.part_of_affordance(aff)
+            if p is not None:
+                out[p] = None
+        return list(out)
+
+    def parts(self, a: int) -> list[int]:
+        c = self.connection(a)
+        return self.connection_parts(c) if c is not None else []
+
+    def all_parts(self, a: int) -> list[int]:
+        """Parts contained in an assemblage, directly or through its sub-assemblages."""
+        out: dict[int, None] = {}
+        todo, seen = [a], set()
+        while todo:
+            x = todo.pop(0)
+            if x in seen:
+                continue
+            seen.add(x)
+            out.update(dict.fromkeys(self.parts(x)))
+            todo.extend(self.subassemblages(x))
+        return list(out)
+
+    def is_assemblage(self, x: int) -> bool:
+        return self.r.is_instance(x, self.ASSEMBLAGE)
+
+    def assemblages(self) -> list[int]:
+        return [x for x in self.r.instances_of(self.ASSEMBLAGE)]
+
+    def established(self, a: int) -> bool:
+        for o in self.kb.store.objects(a, self.established_p):
+            lit = self.kb.literal(o)
+            if lit is not None and lit.python_value() is True:
+                return True
+        return False
+
+    def connection_established(self, c: int) -> bool:
+        """Used by an established assemblage, or by no assemblage at all (reference §3.1)."""
+        users = self.assemblages_using(c)
+        return not users or any(self.established(a) for a in users)
+
+    # ------------------------------------------------------------------ §2.9 sub-assemblages
+    def _child_classes(self, a: int) -> list:
+        out = []
+        for t in self.r.types(a):
+            for res in self.kb.tbox.restrictions(t):
+                if type(res) is Card and res.prop == self.uses or type(res) is Some and res.prop == self.uses:
+                    f = res.filler
+                    members = f.members if type(f) is And else (f,)
+                    for m in members:
+                        if type(m) is Some and m.prop == self.links:
+                            out.append(m.filler)
+        return out
+
+    def subassemblages(self, a: int) -> list[int]:
+        """b is a sub-assemblage of a: they share a part through consumed affordances, and a's
+        usesConnection restriction asks for ``linksAssemblage some T`` with b an instance of T."""
+        c = self.connection(a)
+        if c is None:
+            return []
+        kinds = self._child_classes(a)
+        if not kinds:
+            return []
+        out: dict[int, None] = {}
+        for part in self.connection_parts(c):
+            for aff in self.r.values(part, self.hasAffordance):
+                for c2 in self.r.values(aff, inv(self.consumes)):
+                    if c2 == c:
+                        continue
+                    for b in self.assemblages_using(c2):
+                        if b != a and any(self.r.is_instance(b, k) for k in kinds):
+                            out[b] = None
+        return list(out)
+
+    def parents(self, b: int) -> list[int]:
+        return [a for a in self.assemblages() if b in self.subassemblages(a)]
+
+    # ------------------------------------------------------------------ completeness
+    def _relevant_prop(self, p: int) -> bool:
+        base = p if p >= 0 else inv(p)
+        return any(self.kb.tbox.is_subproperty(base, q) for q in self._relevant)
+
+    def unsatisfied(self, a: int) -> list[tuple[int, object]]:
+        """(individual, restriction) pairs that keep assemblage a from being specified."""
+        out = []
+        for x in [a] + ([self.connection(a)] if self.connection(a) is not None else []):
+            for res in self.r.unsatisfied_restrictions(x):
+                if self._relevant_prop(res.prop):
+                    out.append((x, res))
+        return out
+
+    def underspecified(self, a: int) -> bool:
+        return bool(self.unsatisfied(a))
+
+    def specified(self, a: int, _seen: frozenset = frozenset()) -> bool:
+        if a in _seen:
+            return True
+        if self.underspecified(a):
+            return False
+        return all(self.specified(b, _seen | {a}) for b in self.subassemblages(a))
+
+    # ------------------------------------------------------------------ blocking / fixtures
+    def blocked_by_established(self, aff: int) -> bool:
+        for c in self.r.values(aff, inv(self.blocks)):
+            if self.connection_established(c):
+                return True
+        return False
+
+    def is_fixed_part(self, p: int) -> bool:
+        return self.r.is_instance(p, self.FIXED)
