@@ -1,0 +1,179 @@
+"""Plan a target class end to end: choose or create the root, run the agenda, judge completeness
+(§2.9) and report every restriction left unsatisfied with the reason no step fixed it."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from .agenda import Planner, PlannerOptions, Strategy, load_knowrob_strategy
+from .agenda.planner import Outcome, Step
+from .assembly import AssemblyModel
+from .classexpr import Named
+from .errors import PlanningError, UnknownTermError
+from .reasoning import Options, Reasoner
+from .reasoning.notation import expr_json, expr_str, prop_str
+
+
+@dataclass(frozen=True)
+class Unsatisfied:
+    individual: int
+    restriction: object
+    reason: str
+
+
+@dataclass
+class Plan:
+    kb: object
+    target: int
+    root: int
+    strategy: str
+    steps: list[Step]
+    complete: bool
+    unsatisfied: list[Unsatisfied]
+    reused: bool
+    created: list[int]
+    model: AssemblyModel
+    planner: Planner | None
+    timing: dict = field(default_factory=dict)
+
+    @property
+    def transactions(self) -> int:
+        return sum(len(s.asserted) + len(s.retracted) for s in self.steps)
+
+    def lines(self) -> list[str]:
+        kb = self.kb
+        out = []
+        for s in self.steps:
+            line = f"{s.index:3d}. {s.item}"
+            if s.outcome is Outcome.NO_VALUE:
+                line += f"   [{s.note}]"
+            out.append(line)
+            for t in s.asserted:
+                out.append("       + " + " ".join(kb.name(x) for x in t))
+            for t in s.retracted:
+                out.append("       − " + " ".join(kb.name(x) for x in t))
+        return out
+
+    def verdict(self) -> str:
+        kb = self.kb
+        if self.reused:
+            return f"complete: {kb.name(self.root)} already exists and is established (no step needed)"
+        if self.complete:
+            return (f"complete: {kb.name(self.root)} ({kb.name(self.target)}) is fully specified after "
+                    f"{len(self.steps)} steps, {self.transactions} transactions")
+        lines = [f"INCOMPLETE: {kb.name(self.root)} ({kb.name(self.target)}) is not fully specified"]
+        for u in self.unsatisfied:
+            lines.append(f"  - {kb.name(u.individual)} does not satisfy {expr_str(kb, u.restriction)}: {u.reason}")
+        return "\n".join(lines)
+
+    def to_json(self) -> dict:
+        kb, m = self.kb, self.model
+        created = set(self.created)
+        steps = []
+        for s in self.steps:
+            steps.append({
+                "index": s.index, "kind": s.kind.value, "subject": kb.text(s.subject),
+                "property": kb.text(s.prop if s.prop >= 0 else ~s.prop), "inverse": s.prop < 0,
+                "domain": expr_json(kb, s.domain), "outcome": s.outcome.value, "note": s.note,
+                "asserted": [[kb.text(x) for x in t] for t in s.asserted],
+                "retracted": [[kb.text(x) for x in t] for t in s.retracted],
+                "cause": s.cause, "text": s.item,
+            })
+        assemblages = []
+        for a in m.assemblages():
+            c = m.connection(a)
+            assemblages.append({
+                "iri": kb.text(a), "types": [kb.text(t.id) for t in m.r.types(a) if type(t) is Named],
+                "connection": kb.text(c) if c is not None else None,
+                "parts": [kb.text(p) for p in m.parts(a)],
+                "subassemblages": [kb.text(b) for b in m.subassemblages(a)],
+                "created": a in created, "specified": m.specified(a),
+            })
+        return {
+            "target": kb.text(self.target), "root": kb.text(self.root), "strategy": self.strategy,
+            "steps": steps, "complete": self.complete,
+            "unsatisfied": [{"individual": kb.text(u.individual), "restriction": expr_json(kb, u.restriction),
+                             "text": expr_str(kb, u.restriction), "reason": u.reason} for u in self.unsatisfied],
+            "assemblages": assemblages, "timing": self.timing, "reused": self.reused,
+        }
+
+
+def find_strategy(kb, iri: str | None) -> Strategy:
+    """The named strategy, or the only ``pl:AgendaStrategy`` individual in the knowledge base."""
+    if iri:
+        return load_knowrob_strategy(kb, iri)
+    cls = kb.terms.find_iri("http://knowrob.org/kb/knowrob_planning.owl#AgendaStrategy")
+    cands = list(kb.store.subjects(kb.RDF_TYPE, cls)) if cls is not None else []
+    if not cands:
+        raise PlanningError("no consistency strategy found; pass --strategy IRI "
+                            "(an individual of knowrob_planning:AgendaStrategy)")
+    if len(cands) > 1:
+        names = ", ".join(kb.qname(c) for c in cands)
+        raise PlanningError(f"several strategies are loaded ({names}); choose one with --strategy")
+    return load_knowrob_strategy(kb, cands[0])
+
+
+def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str | None = None,
+         reasoner_options: Options | None = None, planner_options: PlannerOptions | None = None,
+         max_steps: int = 10000) -> Plan:
+    tb = kb.tbox  # compiled once after loading; not part of the plan time
+    t0 = time.perf_counter()
+    target_id = kb.iri(target)
+    if target_id not in tb.named_classes:
+        raise UnknownTermError(target, "target class", hint="the target must be a named OWL class")
+    strat = strategy if isinstance(strategy, Strategy) else find_strategy(kb, strategy)
+    r = Reasoner(kb, reasoner_options)
+    popts = planner_options or PlannerOptions()
+    model = AssemblyModel(kb, r)
+    target_cls = Named(target_id)
+    if root is None and popts.reuse_existing:
+        for x in r.instances_of(target_cls):
+            if model.established(x) and model.specified(x):
+                return Plan(kb, target_id, x, strat.name, [], True, [], True, [], model, None,
+                            {"plan_s": time.perf_counter() - t0})
+    planner = Planner(kb, strat, r, popts)
+    if root is None:
+        with kb.store.transaction():
+            root_id = planner.create_value([target_cls])
+    else:
+        root_id = kb.iri(root)
+        if not r.is_instance(root_id, target_cls):
+            with kb.store.transaction():
+                kb.store.add(root_id, kb.RDF_TYPE, target_id)
+    planner.start(root_id)
+    planner.run(max_steps)
+    complete = model.specified(root_id) if model.is_assemblage(root_id) else not r.unsatisfied_restrictions(root_id)
+    uns = [] if complete else _explain_incomplete(kb, r, model, planner, root_id)
+    return Plan(kb, target_id, root_id, strat.name, planner.steps, complete, uns, False, list(planner.created),
+                model, planner, {"plan_s": time.perf_counter() - t0})
+
+
+def _explain_incomplete(kb, r, model, planner, root) -> list[Unsatisfied]:
+    out: list[Unsatisfied] = []
+    todo, seen = [root], set()
+    while todo:
+        a = todo.pop(0)
+        if a in seen:
+            continue
+        seen.add(a)
+        pairs = model.unsatisfied(a) if model.is_assemblage(a) else \
+            [(a, res) for res in r.unsatisfied_restrictions(a)]
+        for x, res in pairs:
+            ups = r.up_to(x, res)
+            if not ups:
+                reason = ("no individual can satisfy it from this state (not specializable: "
+                          "the required parts or affordances do not exist or are taken)")
+            else:
+                items = [planner.wrap(e, (x, res), 0) for e in ups]
+                if not any(planner.in_focus(it) for it in items):
+                    reason = (f"out of the focus of strategy {planner.strategy.name}: "
+                              + "; ".join(it.describe(kb) for it in items[:3]))
+                elif planner.gave_up:
+                    reason = planner.gave_up
+                else:
+                    reason = ("the agenda ran empty without a value for it: no existing individual fits "
+                              + "; ".join(it.describe(kb) for it in items[:3]))
+            out.append(Unsatisfied(x, res, reason))
+        todo.extend(model.subassemblages(a))
+    return out
