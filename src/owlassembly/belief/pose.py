@@ -1,0 +1,140 @@
+"""Rigid transforms as immutable values (paper §3; KnowRob ``ps:hasTransform`` strings).
+
+A :class:`Pose` is the pose of a child frame in a parent frame, ``T_parent_child``: it maps
+child coordinates to parent coordinates. The quaternion is stored ``(x, y, z, w)`` (w last),
+as in KnowRob's ``kr:quaternion "x y z w"`` strings. All rotation math goes through
+pytransform3d, whose position-quaternion ("pq") order is ``(x, y, z, qw, qx, qy, qz)``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+import pytransform3d.rotations as pr
+import pytransform3d.transformations as pt
+
+Vector3 = tuple[float, float, float]
+QuaternionXYZW = tuple[float, float, float, float]
+
+_IDENTITY_Q: QuaternionXYZW = (0.0, 0.0, 0.0, 1.0)
+
+
+def _floats(values: Iterable[float], n: int, what: str) -> tuple[float, ...]:
+    out = tuple(float(v) for v in values)
+    if len(out) != n:
+        raise ValueError(f"{what} needs {n} numbers, got {len(out)}")
+    if not all(math.isfinite(v) for v in out):
+        raise ValueError(f"{what} must be finite, got {out}")
+    return out
+
+
+def _parse(text: str, n: int, what: str) -> tuple[float, ...]:
+    try:
+        values = [float(tok) for tok in text.split()]
+    except ValueError:
+        raise ValueError(f"{what} string {text!r} is not {n} numbers") from None
+    return _floats(values, n, f"{what} string {text!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class Pose:
+    """Pose of a frame in its parent frame: translation (x, y, z) and unit quaternion (x, y, z, w).
+
+    The quaternion is normalised on construction. Compose with ``@``:
+    ``T_a_c = T_a_b @ T_b_c``.
+    """
+
+    translation: Vector3 = (0.0, 0.0, 0.0)
+    quaternion: QuaternionXYZW = _IDENTITY_Q
+    _matrix: npt.NDArray[np.float64] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        t = _floats(self.translation, 3, "translation")
+        q = _floats(self.quaternion, 4, "quaternion")
+        if math.hypot(*q) < 1e-12:
+            raise ValueError(f"quaternion {q} has zero norm")
+        q_wxyz = pr.check_quaternion(pr.quaternion_wxyz_from_xyzw(q), unit=True)
+        object.__setattr__(self, "translation", t)
+        object.__setattr__(self, "quaternion",
+                           tuple(float(v) for v in pr.quaternion_xyzw_from_wxyz(q_wxyz)))
+        matrix = pt.transform_from_pq(np.concatenate([t, q_wxyz]))
+        matrix.flags.writeable = False
+        object.__setattr__(self, "_matrix", matrix)
+
+    # -- constructors ------------------------------------------------------------------------
+    @classmethod
+    def identity(cls) -> Pose:
+        return cls()
+
+    @classmethod
+    def from_strings(cls, translation: str, quaternion: str) -> Pose:
+        """From KnowRob strings: ``kr:translation "x y z"`` and ``kr:quaternion "x y z w"``."""
+        return cls(_parse(translation, 3, "translation"),  # type: ignore[arg-type]
+                   _parse(quaternion, 4, "quaternion"))  # type: ignore[arg-type]
+
+    @classmethod
+    def from_pq(cls, pq: npt.ArrayLike) -> Pose:
+        """From pytransform3d's position-quaternion ``(x, y, z, qw, qx, qy, qz)``."""
+        pq = pt.check_pq(pq)
+        return cls(tuple(pq[:3]), tuple(pr.quaternion_xyzw_from_wxyz(pq[3:])))  # type: ignore[arg-type]
+
+    @classmethod
+    def from_matrix(cls, matrix: npt.ArrayLike) -> Pose:
+        """From a 4x4 homogeneous transform (checked by pytransform3d)."""
+        return cls.from_pq(pt.pq_from_transform(pt.check_transform(matrix)))
+
+    @classmethod
+    def _from_valid_matrix(cls, matrix: npt.NDArray[np.float64]) -> Pose:
+        """From a product of valid transforms (skips pytransform3d's costly full check)."""
+        q_wxyz = pr.quaternion_from_matrix(matrix[:3, :3], strict_check=False)
+        return cls(tuple(matrix[:3, 3]), tuple(pr.quaternion_xyzw_from_wxyz(q_wxyz)))  # type: ignore[arg-type]
+
+    # -- conversions -------------------------------------------------------------------------
+    def to_pq(self) -> npt.NDArray[np.float64]:
+        """pytransform3d position-quaternion ``(x, y, z, qw, qx, qy, qz)``."""
+        return np.concatenate([self.translation, pr.quaternion_wxyz_from_xyzw(self.quaternion)])
+
+    def matrix(self) -> npt.NDArray[np.float64]:
+        """The 4x4 homogeneous transform (a fresh array)."""
+        return self._matrix.copy()
+
+    @property
+    def translation_string(self) -> str:
+        """KnowRob ``kr:translation`` text ``"x y z"``."""
+        return " ".join(repr(v) for v in self.translation)
+
+    @property
+    def quaternion_string(self) -> str:
+        """KnowRob ``kr:quaternion`` text ``"x y z w"``."""
+        return " ".join(repr(v) for v in self.quaternion)
+
+    def to_strings(self) -> tuple[str, str]:
+        return self.translation_string, self.quaternion_string
+
+    # -- algebra -----------------------------------------------------------------------------
+    def __matmul__(self, other: Pose) -> Pose:
+        """``T_a_b @ T_b_c == T_a_c``."""
+        if not isinstance(other, Pose):
+            return NotImplemented
+        # pytransform3d: concat(A2B, B2C) == B2C · A2B; here A = c, B = b, C = a.
+        return Pose._from_valid_matrix(pt.concat(other._matrix, self._matrix, check=False))
+
+    def compose(self, other: Pose) -> Pose:
+        """Same as ``self @ other``."""
+        return self @ other
+
+    def inverse(self) -> Pose:
+        """``T_b_a`` for ``self == T_a_b``."""
+        return Pose._from_valid_matrix(pt.invert_transform(self._matrix, check=False))
+
+    def apply(self, point: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """Map a point from the child frame into the parent frame."""
+        return pt.transform(self._matrix, pt.vector_to_point(point), strict_check=False)[:3]
+
+    def isclose(self, other: Pose, *, atol: float = 1e-9) -> bool:
+        """Same rigid transform within ``atol`` (q and -q are the same rotation)."""
+        return bool(np.allclose(self._matrix, other._matrix, rtol=0.0, atol=atol))
