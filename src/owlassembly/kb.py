@@ -160,9 +160,15 @@ class KnowledgeBase:
         tb = self.tbox
         named_ind = set(self.store.subjects(self.RDF_TYPE, tb.NAMED_INDIVIDUAL))
         classish = set(tb.named_classes)
+        props = set(tb.properties)
+        # a type from the RDF/RDFS/OWL vocabulary (owl:Ontology, owl:AnnotationProperty, rdfs:Datatype,
+        # ...) does not make its subject an individual; owl:Thing and owl:NamedIndividual do
+        meta = {o for _, _, o in self.store.match(None, self.RDF_TYPE, None)
+                if self.terms.is_iri(o) and self.terms.text(o).startswith((V.RDF, V.RDFS, V.OWL))}
+        meta -= {tb.THING_ID, tb.NAMED_INDIVIDUAL}
         inds = set()
         for s, _, o in self.store.match(None, self.RDF_TYPE, None):
-            if self.terms.is_iri(s) and s not in classish and s not in tb.properties:
+            if o not in meta and self.terms.is_iri(s) and s not in classish and s not in props:
                 inds.add(s)
         inds |= named_ind
         return Summary(sum(len(r.files) for r in self.reports), len(self.store), len(tb.named_classes),

@@ -81,7 +81,19 @@ def _parse_rdflib(path: str, fmt: str, doc_tag: str, base: str) -> list[RawTripl
 
     import rdflib
 
-    g = rdflib.Graph()
+    class _DocumentOrderGraph(rdflib.Graph):
+        """Records triples in the order the parser emits them (iterating a Graph is hash-ordered,
+        which would make triple and import order differ from run to run)."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.in_order: dict = {}
+
+        def add(self, triple):
+            self.in_order[triple] = None
+            return super().add(triple)
+
+    g = _DocumentOrderGraph()
     try:
         g.parse(path, format=fmt, publicID=base)
     except xml.sax.SAXParseException as e:
@@ -90,8 +102,19 @@ def _parse_rdflib(path: str, fmt: str, doc_tag: str, base: str) -> list[RawTripl
     except Exception as e:  # rdflib raises a variety of parser errors
         line = getattr(e, "lineno", None) or getattr(e, "line", None)
         raise LoadError(f"malformed {fmt}: {e}", file=path, line=line if isinstance(line, int) else None) from None
+    triples = g.in_order if len(g.in_order) == len(g) else dict.fromkeys(g)
     return [(_convert_rdflib(s, doc_tag), _convert_rdflib(p, doc_tag), _convert_rdflib(o, doc_tag))
-            for s, p, o in g]
+            for s, p, o in triples]
+
+
+def _well_formed_xml(data: bytes) -> bool:
+    import xml.parsers.expat
+
+    try:
+        xml.parsers.expat.ParserCreate().Parse(data, True)
+    except xml.parsers.expat.ExpatError:
+        return False
+    return True
 
 
 def parse_document(path: str | os.PathLike, doc_tag: str = "d0") -> Document:
@@ -113,6 +136,9 @@ def parse_document(path: str | os.PathLike, doc_tag: str = "d0") -> Document:
     try:
         triples = [(_convert_ox(q.subject, doc_tag), _convert_ox(q.predicate, doc_tag), _convert_ox(q.object, doc_tag))
                    for q in ox.parse(data, format=oxfmt, base_iri=base)]
+        if fmt == "xml" and not _well_formed_xml(data):
+            # pyoxigraph streams and accepts a truncated document (unclosed elements at EOF)
+            raise SyntaxError("not well-formed XML")
     except SyntaxError as e:
         if fmt != "xml":
             line, col = None, None

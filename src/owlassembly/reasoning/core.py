@@ -256,6 +256,8 @@ class Reasoner:
     # ------------------------------------------------------------------ §4.1 ranges
     def range_on_class(self, cls, p: int) -> tuple:
         """ρ(P, C): the set of ranges a value of p on an instance of cls must be in."""
+        if cls == self.THING:
+            return (self.THING,)  # reference §2.1 step 3: ρ(P, Thing) = Thing, rdfs:range not consulted
         key = (cls, p)
         r = self._range_cache.get(key)
         if r is not None:
