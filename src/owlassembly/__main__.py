@@ -1,0 +1,5 @@
+"""``python -m owlassembly``."""
+
+from .cli import main
+
+raise SystemExit(main())
