@@ -10,8 +10,13 @@ $(BIN)/.installed: pyproject.toml
 	$(BIN)/pip install -q -e '.[test]'
 	touch $@
 
+KNOWROB ?= $(or $(OWLASSEMBLY_KNOWROB),../shared/knowrob)
+
+# The main job: plan the toy plane (KnowRob files, simulation initial state) and print the
+# steps and the verdict.
 run: $(BIN)/.installed
-	$(BIN)/owlassembly plan
+	$(BIN)/owlassembly plan $(KNOWROB)/knowrob_assembly/owl/battat_airplane_test.owl \
+	    --package-path $(KNOWROB) --target battat_toys:BattatPlaneBody
 
 test: $(BIN)/.installed
 	$(BIN)/python -m pytest
