@@ -1,0 +1,46 @@
+"""``python -m owlassembly.authoring PRODUCT.yaml [-o OUT.ttl]``: compile a product file to Turtle."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import LoadError
+from . import compile_model, compile_model_file
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m owlassembly.authoring",
+                                 description="Compile a product file (YAML) to OWL (Turtle).")
+    ap.add_argument("source", help="the product file, e.g. src/owlassembly/models/products/plane.yaml")
+    ap.add_argument("-o", "--output", help="write the Turtle here (default: standard output)")
+    ap.add_argument("--no-scene", action="store_true", help="leave out the initial scene (TBox only)")
+    ap.add_argument("--check", action="store_true",
+                    help="with -o: do not write, exit 1 if the file is missing or differs from a fresh compile")
+    args = ap.parse_args(argv)
+    try:
+        if args.check:
+            if not args.output:
+                ap.error("--check needs -o")
+            text = compile_model(args.source, include_scene=not args.no_scene)
+            try:
+                with open(args.output, encoding="utf-8") as fh:
+                    same = fh.read() == text
+            except FileNotFoundError:
+                same = False
+            if not same:
+                print(f"{args.output} is out of date; regenerate it from {args.source}", file=sys.stderr)
+                return 1
+            return 0
+        if args.output:
+            compile_model_file(args.source, args.output, include_scene=not args.no_scene)
+        else:
+            sys.stdout.write(compile_model(args.source, include_scene=not args.no_scene))
+    except LoadError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,134 @@
+"""Constants and the small example product shared by the tests of tests/models."""
+
+from __future__ import annotations
+
+import textwrap
+
+from owlassembly.models import AGENDA_NS, ASSEMBLY_NS
+
+OA = ASSEMBLY_NS
+OAG = AGENDA_NS
+PLANE = "http://owlassembly.org/products/plane#"
+CAR = "http://owlassembly.org/products/car#"
+
+#: A small valid product used by the compiler tests: a block on a holder that takes two pegs
+#: (the pegs are a general class with two variants), the second peg after the first.
+MINI = textwrap.dedent("""\
+    product:
+      name: Mini
+      namespace: http://example.org/mini#
+      prefix: mini
+    parts:
+      Block:
+        colour: 0.5 0.5 0.5 1
+        affordances:
+          - {name: BlockHoleLeftF, type: SlideInAffordanceF}
+          - {name: BlockHoleRightF, type: SlideInAffordanceF}
+          - {name: BlockHolderM, type: SlideInAffordanceM}
+          - {name: BlockGrasp, grasp: {kind: [CylindricalGrasp, TopGrasp], force: 10, opening: 0.05}}
+      Peg:
+        abstract: true
+        affordances:
+          - {name: PegM, type: SlideInAffordanceM}
+          - {name: PegGrasp, grasp: {kind: PinchGrasp, force: 5, opening: 0.02}}
+      RedPeg: {parent: Peg}
+      BluePeg: {parent: Peg}
+      Holder:
+        parent: FixedPart
+        affordances:
+          - {name: HolderSlotF, type: SlideInAffordanceF}
+    connections:
+      LeftPegInBlock:
+        kind: slide
+        consumes: [BlockHoleLeftF, PegM]
+        transform: {reference: Block, translation: -0.02 0 0}
+      RightPegInBlock:
+        kind: slide
+        consumes: [BlockHoleRightF, PegM]
+        transform: {reference: Block, translation: 0.02 0 0}
+      BlockInHolder:
+        kind: slide
+        holder: true
+        consumes: [BlockHolderM, HolderSlotF]
+        transform: {reference: Holder}
+    assemblages:
+      BlockWithLeftPeg:
+        connection: LeftPegInBlock
+      BlockWithPegs:
+        connection: RightPegInBlock
+        requires: [BlockWithLeftPeg]
+      BlockOnHolder:
+        connection: BlockInHolder
+    target: BlockWithPegs
+    scene:
+      parts:
+        Holder_1: {type: Holder, pose: 0.5 0 0}
+        Block_1: {type: Block, pose: {translation: 0 0 0.02, relative_to: Holder_1}}
+        Peg_1: {type: RedPeg, pose: 0.3 0.1 0}
+        Peg_2: {type: BluePeg, pose: 0.3 0.2 0}
+      connections:
+        Block_1_InHolder: {type: BlockInHolder, parts: [Block_1, Holder_1]}
+      assemblages:
+        BlockOnHolder_1: {type: BlockOnHolder, connection: Block_1_InHolder, established: true}
+    """)
+
+
+def load_default_strategy(kb, iri: str = AGENDA_NS + "DefaultAssemblyStrategy"):
+    """Read an ``oag:Strategy`` individual into the planner's Strategy (the oag: counterpart of
+    ``agenda.load_knowrob_strategy``), so the bundled products can be planned in the tests."""
+    from owlassembly.agenda import Criterion, Pattern, Strategy
+    from owlassembly.agenda.items import ItemKind
+    from owlassembly.classexpr import Named, Only, Some
+
+    kinds_of = {"ClassifyItem": (ItemKind.CLASSIFY,), "DecomposeItem": (ItemKind.DECOMPOSE,),
+                "IntegrateItem": (ItemKind.INTEGRATE,), "DetachItem": (ItemKind.DETACH,),
+                "PropertyItem": (ItemKind.DECOMPOSE, ItemKind.INTEGRATE)}
+    st, tb = kb.store, kb.tbox
+    sid = kb.iri(iri)
+    P = lambda local: kb.terms.iri(AGENDA_NS + local)  # noqa: E731
+    about = P("about")
+
+    def pattern(pid):
+        kinds, classes, prop, dom = [], [], None, None
+        for t in st.objects(pid, kb.RDF_TYPE):
+            if kb.terms.is_iri(t):
+                if kb.text(t).startswith(AGENDA_NS):
+                    kinds.extend(kinds_of.get(kb.name(t), ()))
+                continue
+            e = tb.expr(t)
+            if type(e) is Only and e.prop == about:
+                if type(e.filler) is Named:
+                    classes.append(e.filler)
+                elif type(e.filler) in (Some, Only):
+                    prop, dom = e.filler.prop, e.filler.filler
+        return Pattern(kb.name(pid), tuple(kinds) or None, st.first_object(pid, about), tuple(classes), prop,
+                       None if dom == tb.THING else dom)
+
+    focus = [pattern(p) for f in st.objects(sid, P("focus")) for p in st.objects(f, P("pattern"))]
+    selection = []
+    for c in st.objects(sid, P("selection")):
+        types = {kb.name(t) for t in st.objects(c, kb.RDF_TYPE) if kb.terms.is_iri(t)}
+        prio = float(kb.terms.term(st.first_object(c, P("priority"))).lexical)
+        for cls, kind in (("InhibitionSelection", "inhibition"), ("ContinuitySelection", "continuity"),
+                          ("DepthSelection", "depth")):
+            if cls in types:
+                selection.append(Criterion(kind, prio, name=kb.name(c)))
+        if "PatternSelection" in types:
+            selection.append(Criterion("pattern", prio, pattern(st.first_object(c, P("pattern"))), name=kb.name(c)))
+    perform = [(pattern(st.first_object(x, P("pattern"))), kb.name(st.first_object(x, P("method"))))
+               for x in st.objects(sid, P("specification"))]
+    return Strategy(kb.name(sid), (P("decomposableProperty"),), tuple(focus), tuple(selection), tuple(perform))
+
+
+def plan(kb, goal_class: str, max_steps: int = 1000):
+    """Instantiate goal_class (a full IRI) and plan with the default strategy until the agenda is empty.
+    Returns (planner, goal individual)."""
+    from owlassembly.agenda import Planner
+
+    planner = Planner(kb, load_default_strategy(kb))
+    goal = kb.terms.iri(goal_class + "_goal")
+    kb.store.add(goal, kb.RDF_TYPE, kb.iri(goal_class))
+    kb.store.add(goal, kb.RDF_TYPE, kb.terms.iri("http://www.w3.org/2002/07/owl#NamedIndividual"))
+    planner.start(goal)
+    planner.run(max_steps)
+    return planner, goal
