@@ -213,18 +213,73 @@ def test_specializable_monotone_over_and_or(ttl, data):
         assert r.specializable(s, or_of(a, a)) == r.specializable(s, a)
 
 
+class CycleProbe(Reasoner):
+    """A reasoner that notes when a range or specializability query meets its own unfinished
+    computation (a cycle in the TBox), where the cached answers depend on query order."""
+
+    def __init__(self, kb, options=None) -> None:
+        super().__init__(kb, options)
+        self.cyclic = False
+        self._busy: set = set()
+
+    def range_on_class(self, cls, p):
+        if (cls, p) in self._range_guard and (cls, p) not in self._range_cache:
+            self.cyclic = True
+        return super().range_on_class(cls, p)
+
+    def specializable(self, s, d, outer=True):
+        key = (s, d, outer)
+        if key in self._busy:
+            self.cyclic = True
+            return super().specializable(s, d, outer)
+        self._busy.add(key)
+        try:
+            return super().specializable(s, d, outer)
+        finally:
+            self._busy.discard(key)
+
+
 @LAW_SETTINGS
 @given(ontologies(), st.data())
 def test_specializable_is_independent_of_query_order(ttl, data):
-    """Caches (per store version, with cycle guards) must not change answers: a fresh reasoner
-    asked in another order gives the same results."""
+    """Without cycles, caches do not change answers: a fresh reasoner asked in the reverse order
+    gives the same results. (With cycles they can, as in the reference: see the xfail below.)"""
     kb = load_ttl(ttl)
     exprs = class_exprs(kb)
     queries = data.draw(st.lists(st.tuples(st.sampled_from(individuals(kb)), exprs), min_size=1, max_size=8))
-    r1, r2 = Reasoner(kb), Reasoner(kb)
+    r1, r2 = CycleProbe(kb), CycleProbe(kb)
     forward = [r1.specializable(s, d) for s, d in queries]
     backward = [r2.specializable(s, d) for s, d in reversed(queries)][::-1]
+    assume(not (r1.cyclic or r2.cyclic))
     assert forward == backward
+
+
+CYCLIC_RANGES = PREFIXES + """
+ex:p0 a owl:ObjectProperty .
+ex:p1 a owl:ObjectProperty .
+ex:C0 rdfs:subClassOf [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:p1 ] ; owl:someValuesFrom ex:C2 ] .
+ex:C2 rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:p1 ; owl:hasValue ex:i0 ] .
+ex:C2 rdfs:subClassOf [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:p0 ] ;
+    owl:someValuesFrom [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:p0 ] ; owl:someValuesFrom ex:C0 ] ] .
+ex:i0 a ex:C2 .
+"""
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "ρ is cached per (class, property) with a Thing placeholder while it is computed, as in the "
+    "reference (owl_property_range_cached); in a cyclic TBox a range computed inside the cycle keeps "
+    "the placeholder's answer, so ρ(C0, p0) — and i0 ≫ (p0 some C0) — depend on which query came "
+    "first. Caching only cycle roots fixes the order but lets range expressions grow without bound "
+    "(RecursionError on generated ontologies), so the reference behaviour is kept."))
+def test_ranges_in_a_cyclic_tbox_do_not_depend_on_query_order():
+    kb = load_ttl(CYCLIC_RANGES)
+    i0, p0, p1, c0 = kb.iri("ex:i0"), kb.iri("ex:p0"), kb.iri("ex:p1"), Named(kb.iri("ex:C0"))
+    a, b = Some(p0, c0), Some(p1, c0)
+    r1, r2 = Reasoner(kb), Reasoner(kb)
+    first = r1.specializable(i0, a), r1.specializable(i0, b)
+    second = r2.specializable(i0, b), r2.specializable(i0, a)
+    assert first == second[::-1]
+    assert r1.range_on_class(c0, p0) == r2.range_on_class(c0, p0)
 
 
 # ---------------------------------------------------------------- determinism
