@@ -10,13 +10,10 @@ $(BIN)/.installed: pyproject.toml
 	$(BIN)/pip install -q -e '.[test]'
 	touch $@
 
-KNOWROB ?= $(or $(OWLASSEMBLY_KNOWROB),../shared/knowrob)
-
-# The main job: plan the toy plane (KnowRob files, simulation initial state) and print the
-# steps and the verdict.
+# The main job: plan the bundled toy plane and print the steps, the action designators in
+# order, and the verdict.
 run: $(BIN)/.installed
-	$(BIN)/owlassembly plan $(KNOWROB)/knowrob_assembly/owl/battat_airplane_test.owl \
-	    --package-path $(KNOWROB) --target battat_toys:BattatPlaneBody
+	$(BIN)/owlassembly plan
 
 test: $(BIN)/.installed
 	$(BIN)/python -m pytest

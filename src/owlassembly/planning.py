@@ -6,7 +6,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-from .agenda import Planner, PlannerOptions, Strategy, load_knowrob_strategy
+from .agenda import Planner, PlannerOptions, Strategy, load_strategy, strategy_individuals
 from .agenda.planner import Outcome, Step
 from .assembly import AssemblyModel
 from .classexpr import Named
@@ -100,18 +100,18 @@ class Plan:
 
 
 def find_strategy(kb, iri: str | None) -> Strategy:
-    """The named strategy, or the only ``pl:AgendaStrategy`` individual in the knowledge base."""
+    """The named strategy, or the only strategy individual (``pl:AgendaStrategy`` or
+    ``oag:Strategy``) in the knowledge base."""
     if iri:
-        return load_knowrob_strategy(kb, iri)
-    cls = kb.terms.find_iri("http://knowrob.org/kb/knowrob_planning.owl#AgendaStrategy")
-    cands = list(kb.store.subjects(kb.RDF_TYPE, cls)) if cls is not None else []
+        return load_strategy(kb, iri)
+    cands = strategy_individuals(kb)
     if not cands:
         raise PlanningError("no consistency strategy found; pass --strategy IRI "
                             "(an individual of knowrob_planning:AgendaStrategy)")
     if len(cands) > 1:
         names = ", ".join(kb.qname(c) for c in cands)
         raise PlanningError(f"several strategies are loaded ({names}); choose one with --strategy")
-    return load_knowrob_strategy(kb, cands[0])
+    return load_strategy(kb, cands[0])
 
 
 def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str | None = None,

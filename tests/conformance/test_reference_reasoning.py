@@ -8,7 +8,7 @@ import pytest
 
 from owlassembly.classexpr import And, Card, Named, Or, Some, inv
 from owlassembly.reasoning.core import Options, Reasoner
-from owlassembly.reasoning.explain import Specify
+from owlassembly.reasoning.explain import Classify, Specify
 
 from .conftest import World, load_fixture
 
@@ -232,3 +232,19 @@ def test_range_check_picks_the_right_affordance_individual(toycar):
     d = Some(inv(w.i("ka:needsAffordance")), Some(inv(w.i("ka:usesConnection")), w.c("assemblages:ChassisWithAxles")))
     assert not w.r.specializable(w.i("assembly_map:Chassis1AxleSnapInFFront"), d)
     assert w.r.specializable(w.i("assembly_map:Chassis1AxleSnapInFBack"), d)
+
+
+@pytest.mark.parametrize("rule, expected", [("strict", False), ("paper", True)])
+def test_abox_rule_on_knowrob(planning_private, rule, expected):
+    """owl_specializable_Instance_Cls2 pins the strict rule; the paper's common-subclass rule
+    (Sink ⊑ Container ⊓ HumanScaleObject) lets a Container instance become a HumanScaleObject."""
+    w = World(planning_private, Options(abox_rule=rule))
+    try:
+        x = w.fresh("kr:Container")
+        hso = w.c("kr:HumanScaleObject")
+        assert w.r.specializable(x, hso) is expected
+        tc1 = w.i("planning_test:TestContainer_1")
+        assert w.r.up_to(tc1, And((w.c("kr:Container"), hso))) == ([Classify(tc1, hso)] if expected else [])
+        assert not w.r.specializable(x, w.c("kr:Dough"))  # no common sub-class: both rules agree
+    finally:
+        w.scratch.cleanup()

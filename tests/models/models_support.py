@@ -74,50 +74,9 @@ MINI = textwrap.dedent("""\
 
 
 def load_default_strategy(kb, iri: str = AGENDA_NS + "DefaultAssemblyStrategy"):
-    """Read an ``oag:Strategy`` individual into the planner's Strategy (the oag: counterpart of
-    ``agenda.load_knowrob_strategy``), so the bundled products can be planned in the tests."""
-    from owlassembly.agenda import Criterion, Pattern, Strategy
-    from owlassembly.agenda.items import ItemKind
-    from owlassembly.classexpr import Named, Only, Some
-
-    kinds_of = {"ClassifyItem": (ItemKind.CLASSIFY,), "DecomposeItem": (ItemKind.DECOMPOSE,),
-                "IntegrateItem": (ItemKind.INTEGRATE,), "DetachItem": (ItemKind.DETACH,),
-                "PropertyItem": (ItemKind.DECOMPOSE, ItemKind.INTEGRATE)}
-    st, tb = kb.store, kb.tbox
-    sid = kb.iri(iri)
-    P = lambda local: kb.terms.iri(AGENDA_NS + local)  # noqa: E731
-    about = P("about")
-
-    def pattern(pid):
-        kinds, classes, prop, dom = [], [], None, None
-        for t in st.objects(pid, kb.RDF_TYPE):
-            if kb.terms.is_iri(t):
-                if kb.text(t).startswith(AGENDA_NS):
-                    kinds.extend(kinds_of.get(kb.name(t), ()))
-                continue
-            e = tb.expr(t)
-            if type(e) is Only and e.prop == about:
-                if type(e.filler) is Named:
-                    classes.append(e.filler)
-                elif type(e.filler) in (Some, Only):
-                    prop, dom = e.filler.prop, e.filler.filler
-        return Pattern(kb.name(pid), tuple(kinds) or None, st.first_object(pid, about), tuple(classes), prop,
-                       None if dom == tb.THING else dom)
-
-    focus = [pattern(p) for f in st.objects(sid, P("focus")) for p in st.objects(f, P("pattern"))]
-    selection = []
-    for c in st.objects(sid, P("selection")):
-        types = {kb.name(t) for t in st.objects(c, kb.RDF_TYPE) if kb.terms.is_iri(t)}
-        prio = float(kb.terms.term(st.first_object(c, P("priority"))).lexical)
-        for cls, kind in (("InhibitionSelection", "inhibition"), ("ContinuitySelection", "continuity"),
-                          ("DepthSelection", "depth")):
-            if cls in types:
-                selection.append(Criterion(kind, prio, name=kb.name(c)))
-        if "PatternSelection" in types:
-            selection.append(Criterion("pattern", prio, pattern(st.first_object(c, P("pattern"))), name=kb.name(c)))
-    perform = [(pattern(st.first_object(x, P("pattern"))), kb.name(st.first_object(x, P("method"))))
-               for x in st.objects(sid, P("specification"))]
-    return Strategy(kb.name(sid), (P("decomposableProperty"),), tuple(focus), tuple(selection), tuple(perform))
+    """The bundled default strategy (now part of the library)."""
+    from owlassembly.agenda import load_owlassembly_strategy
+    return load_owlassembly_strategy(kb, iri)
 
 
 def plan(kb, goal_class: str, max_steps: int = 1000):

@@ -2,7 +2,9 @@
 
 from .items import Item, ItemKind
 from .planner import PlanResult, Planner, PlannerOptions, Step
-from .strategy import Criterion, Pattern, Strategy, load_knowrob_strategy
+from .strategy import (Criterion, Pattern, Strategy, load_knowrob_strategy, load_owlassembly_strategy,
+                       load_strategy, strategy_individuals)
 
 __all__ = ["Criterion", "Item", "ItemKind", "Pattern", "PlanResult", "Planner", "PlannerOptions", "Step",
-           "Strategy", "load_knowrob_strategy"]
+           "Strategy", "load_knowrob_strategy", "load_owlassembly_strategy", "load_strategy",
+           "strategy_individuals"]

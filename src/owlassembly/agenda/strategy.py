@@ -126,3 +126,76 @@ def load_knowrob_strategy(kb, iri: str | int) -> Strategy:
         if pid is not None and meth is not None:
             perform.append((pattern(pid), kb.name(meth)))
     return Strategy(kb.name(sid), (P("decomposablePredicate"),), tuple(focus), tuple(sel), tuple(perform))
+
+
+_OAG = "http://owlassembly.org/ontology/agenda#"
+_OAG_KINDS = {"ClassifyItem": (ItemKind.CLASSIFY,), "DecomposeItem": (ItemKind.DECOMPOSE,),
+              "IntegrateItem": (ItemKind.INTEGRATE,), "DetachItem": (ItemKind.DETACH,),
+              "PropertyItem": (ItemKind.DECOMPOSE, ItemKind.INTEGRATE)}
+
+
+def load_owlassembly_strategy(kb, iri: str | int = _OAG + "DefaultAssemblyStrategy") -> Strategy:
+    """Read an ``oag:Strategy`` individual of the project's agenda ontology into a :class:`Strategy`
+    (the counterpart of :func:`load_knowrob_strategy` for the project's own vocabulary)."""
+    st, tb = kb.store, kb.tbox
+    sid = kb.iri(iri) if isinstance(iri, str) else iri
+    P = lambda local: kb.terms.iri(_OAG + local)  # noqa: E731
+    about = P("about")
+
+    def pattern(pid: int) -> Pattern:
+        kinds: list[ItemKind] = []
+        classes, prop, dom = [], None, None
+        for t in st.objects(pid, kb.RDF_TYPE):
+            if kb.terms.is_iri(t):
+                if kb.text(t).startswith(_OAG):
+                    kinds.extend(_OAG_KINDS.get(kb.name(t), ()))
+                continue
+            e = tb.expr(t)
+            if type(e) is Only and e.prop == about:
+                if type(e.filler) is Named:
+                    classes.append(e.filler)
+                elif type(e.filler) in (Some, Only):
+                    prop, dom = e.filler.prop, e.filler.filler
+        return Pattern(kb.name(pid), tuple(kinds) or None, st.first_object(pid, about), tuple(classes), prop,
+                       None if dom == tb.THING else dom)
+
+    focus = [pattern(p) for f in st.objects(sid, P("focus")) for p in st.objects(f, P("pattern"))]
+    selection = []
+    for c in st.objects(sid, P("selection")):
+        types = {kb.name(t) for t in st.objects(c, kb.RDF_TYPE) if kb.terms.is_iri(t)}
+        pr = st.first_object(c, P("priority"))
+        if pr is None:
+            raise PlanningError(f"selection criterion {kb.qname(c)} has no oag:priority")
+        prio = float(kb.terms.term(pr).lexical)
+        for cls, kind in (("InhibitionSelection", "inhibition"), ("ContinuitySelection", "continuity"),
+                          ("DepthSelection", "depth")):
+            if cls in types:
+                selection.append(Criterion(kind, prio, name=kb.name(c)))
+        if "PatternSelection" in types:
+            pid = st.first_object(c, P("pattern"))
+            if pid is None:
+                raise PlanningError(f"selection {kb.qname(c)} has no oag:pattern")
+            selection.append(Criterion("pattern", prio, pattern(pid), name=kb.name(c)))
+    perform = [(pattern(st.first_object(x, P("pattern"))), kb.name(st.first_object(x, P("method"))))
+               for x in st.objects(sid, P("specification"))
+               if st.first_object(x, P("pattern")) is not None and st.first_object(x, P("method")) is not None]
+    return Strategy(kb.name(sid), (P("decomposableProperty"),), tuple(focus), tuple(selection), tuple(perform))
+
+
+def strategy_individuals(kb) -> list[int]:
+    """Strategy individuals of either vocabulary (KnowRob pl:AgendaStrategy, oag:Strategy)."""
+    out: list[int] = []
+    for cls in (V.PL + "AgendaStrategy", _OAG + "Strategy"):
+        cid = kb.terms.find_iri(cls)
+        if cid is not None:
+            out.extend(x for x in kb.store.subjects(kb.RDF_TYPE, cid) if kb.terms.is_iri(x))
+    return out
+
+
+def load_strategy(kb, iri: str | int) -> Strategy:
+    """Load a strategy individual of either vocabulary."""
+    sid = kb.iri(iri) if isinstance(iri, str) else iri
+    oag = kb.terms.find_iri(_OAG + "Strategy")
+    if oag is not None and sid in kb.store.subjects(kb.RDF_TYPE, oag):
+        return load_owlassembly_strategy(kb, sid)
+    return load_knowrob_strategy(kb, sid)

@@ -1,0 +1,299 @@
+"""Action designators (paper §6): connect two parts with a connection, with the mobile part chosen
+by the paper's four prioritized criteria and a grasp that no connection blocks.
+
+Designators are produced bottom-up: an assemblage gets its action once it is fully specified and
+all its sub-assemblages have theirs. Each designator is computed against the belief state *as it
+will be* when the earlier actions have been executed (their assemblages count as established), not
+against a stale batch (reference §6.3 #12).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..classexpr import Card, Named, inv
+from ..errors import PlanningError
+from .model import AssemblyModel
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """Grasp ``part`` through ``affordance`` (on ``part`` itself or on ``via`` connected to it)."""
+
+    part: int
+    affordance: int
+    specification: int | None
+    via: int | None = None
+
+
+@dataclass(frozen=True)
+class MobileChoice:
+    part: int
+    key: tuple            # (not graspable, not blocked by fixture, attached to fixture, #connected, IRI)
+    reasons: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class AssembleAction:
+    """``AssembleTwoParts``: move ``mobile`` into ``fixed`` parts with ``connection``."""
+
+    index: int
+    assemblage: int
+    assemblage_type: int
+    connection: int
+    connection_type: int
+    mobile: int
+    mobile_type: int
+    fixed: tuple[int, ...]
+    fixed_types: tuple[int, ...]
+    grasp: Grasp | None
+    reference: int | None
+    transform: tuple[tuple[float, ...], tuple[float, ...]] | None
+    release_from_fixtures: tuple[tuple[int, int], ...]   # (connection, fixture) to undo before moving
+    take_out: tuple[tuple[int, int], ...] = ()            # (holder connection, affordance) detached by the plan
+    choice: MobileChoice | None = field(default=None, compare=False)
+
+    def designator(self, kb) -> str:
+        """The designator in the paper's Figure 6 notation."""
+        def obj(t, x):
+            return f"[an, object, [type: '{kb.name(t)}'], [name: '{kb.name(x)}']]"
+        parts = [f"[type: 'AssembleTwoParts']", f"[part: {obj(self.mobile_type, self.mobile)}]"]
+        parts += [f"[with-part: {obj(t, x)}]" for x, t in zip(self.fixed, self.fixed_types)]
+        parts.append(f"[with-connection: [a, thing, [type: '{kb.name(self.connection_type)}'], "
+                     f"[name: '{kb.name(self.connection)}']]]")
+        return "[an, action, " + ", ".join(parts) + "]"
+
+    def summary(self, kb) -> str:
+        s = (f"{self.index}. AssembleTwoParts {kb.name(self.mobile)} into "
+             f"{', '.join(kb.name(x) for x in self.fixed)} with {kb.name(self.connection_type)}"
+             f" ({kb.name(self.assemblage)})")
+        if self.grasp:
+            g = self.grasp
+            s += f"; grasp {kb.name(g.affordance)}"
+            if g.via is not None:
+                s += f" of {kb.name(g.via)}"
+        for c, f in self.release_from_fixtures:
+            s += f"; first release from {kb.name(f)} ({kb.name(c)})"
+        for c, a in self.take_out:
+            s += f"; take out of {kb.name(c)}"
+        return s
+
+    def to_json(self, kb) -> dict:
+        g = self.grasp
+        return {
+            "index": self.index, "type": "AssembleTwoParts", "assemblage": kb.text(self.assemblage),
+            "assemblage_type": kb.text(self.assemblage_type),
+            "connection": kb.text(self.connection), "connection_type": kb.text(self.connection_type),
+            "part": kb.text(self.mobile), "part_type": kb.text(self.mobile_type),
+            "with_parts": [kb.text(x) for x in self.fixed],
+            "grasp": None if g is None else {
+                "part": kb.text(g.part), "affordance": kb.text(g.affordance),
+                "specification": kb.text(g.specification) if g.specification is not None else None,
+                "via": kb.text(g.via) if g.via is not None else None},
+            "reference_part": kb.text(self.reference) if self.reference is not None else None,
+            "transform": None if self.transform is None else
+            {"translation": list(self.transform[0]), "quaternion_xyzw": list(self.transform[1])},
+            "release_from_fixtures": [{"connection": kb.text(c), "fixture": kb.text(f)}
+                                      for c, f in self.release_from_fixtures],
+            "take_out_of_holder": [{"connection": kb.text(c), "affordance": kb.text(a)} for c, a in self.take_out],
+            "mobile_choice": None if self.choice is None else list(self.choice.reasons),
+            "designator": self.designator(kb),
+        }
+
+
+class ActionPlanner:
+    """Derives action designators from a belief state. ``established`` holds the assemblages whose
+    actions are (to be) executed before the next one; nothing is written to the knowledge base."""
+
+    def __init__(self, model: AssemblyModel) -> None:
+        self.m = model
+        self.kb = model.kb
+        self.r = model.r
+        self.established: set[int] = set()
+        v = model.v
+        t = self.kb.terms.iri
+        self.usesTransform = t(v.usesTransform)
+        self.relativeTo = t(v.relativeTo)
+        self.translation = t(v.translation)
+        self.quaternion = t(v.quaternion)
+
+    # -------------------------------------------------------------- state (with pending actions)
+    def conn_established(self, c: int) -> bool:
+        users = self.m.assemblages_using(c)
+        return not users or any(self.m.established(a) or a in self.established for a in users)
+
+    def established_connections_of(self, part: int) -> list[int]:
+        out: dict[int, None] = {}
+        for aff in self.r.values(part, self.m.hasAffordance):
+            for c in self.r.values(aff, inv(self.m.consumes)):
+                if self.conn_established(c):
+                    out[c] = None
+        return list(out)
+
+    def linked_parts(self, part: int) -> list[int]:
+        """Parts rigidly connected to part through established connections (not through fixtures)."""
+        out, todo = {part: None}, [part]
+        while todo:
+            p = todo.pop(0)
+            if self.m.is_fixed_part(p) and p != part:
+                continue
+            for c in self.established_connections_of(p):
+                for q in self.m.connection_parts(c):
+                    if q not in out:
+                        out[q] = None
+                        todo.append(q)
+        return [p for p in out if not self.m.is_fixed_part(p)]
+
+    def fixture_links(self, part: int) -> list[tuple[int, int]]:
+        """(connection, fixture) pairs attaching part's rigid group to fixtures."""
+        out: dict[tuple[int, int], None] = {}
+        for p in self.linked_parts(part):
+            for c in self.established_connections_of(p):
+                for q in self.m.connection_parts(c):
+                    if self.m.is_fixed_part(q):
+                        out[(c, q)] = None
+        return list(out)
+
+    def blocked(self, aff: int, except_conn: int | None = None) -> bool:
+        for c in self.r.values(aff, inv(self.m.blocks)):
+            if c != except_conn and self.conn_established(c):
+                return True
+        return False
+
+    # -------------------------------------------------------------- grasps
+    def possible_grasps(self, part: int, target_conn: int) -> list[Grasp]:
+        """Unblocked grasping affordances of the part or of a part connected to it that the target
+        connection does not consume (reference §3.1 assemblage_possible_grasp)."""
+        consumed = set(self.m.consumed(target_conn))
+        out = []
+        for p in self.linked_parts(part):
+            for aff in self.r.values(p, self.m.hasAffordance):
+                if not self.r.is_instance(aff, self.m.GRASP_AFF) or aff in consumed or self.blocked(aff):
+                    continue
+                specs = self.r.values(aff, self.m.graspAt)
+                out.append(Grasp(part, aff, specs[0] if specs else None, None if p == part else p))
+        out.sort(key=lambda g: (g.via is not None, g.specification is None, self.kb.text(g.affordance)))
+        return out
+
+    # -------------------------------------------------------------- the four criteria
+    def choose_mobile(self, a: int, c: int, parts: list[int]) -> MobileChoice:
+        consumed = set(self.m.consumed(c))
+        cands = []
+        for p in parts:
+            if self.m.is_fixed_part(p):
+                continue
+            grasps = self.possible_grasps(p, c)
+            my_affs = [x for x in self.r.values(p, self.m.hasAffordance) if x in consumed]
+            fixture_blocked = any(
+                any(self.conn_established(bc) and any(self.m.is_fixed_part(q) for q in self.m.connection_parts(bc))
+                    for bc in self.r.values(x, inv(self.m.blocks)) if bc != c)
+                for x in my_affs)
+            attached = bool(self.fixture_links(p))
+            ncon = len(self.linked_parts(p)) - 1
+            key = (0 if grasps else 1, 0 if fixture_blocked else 1, 1 if attached else 0, ncon, self.kb.text(p))
+            reasons = (
+                "graspable" + (" (via a connected part)" if grasps and grasps[0].via is not None else "")
+                if grasps else "no unblocked grasp",
+                "its assembly affordance is blocked by a fixture" if fixture_blocked else "affordance not held by a fixture",
+                "attached to a fixture" if attached else "not attached to a fixture",
+                f"connected to {ncon} other part(s)")
+            cands.append(MobileChoice(p, key, reasons))
+        if not cands:
+            raise PlanningError(f"no movable part in {self.kb.name(a)}: all its parts are fixtures")
+        cands.sort(key=lambda x: x.key)
+        return cands[0]
+
+    # -------------------------------------------------------------- transform / reference
+    def connection_transform(self, c: int, parts: list[int], mobile: int):
+        ts = self.r.values(c, self.usesTransform)
+        if not ts:
+            return None, None
+        tr = ts[0]
+        ref = None
+        for x in self.kb.store.objects(tr, self.relativeTo):
+            ref = x
+        if ref is None:
+            for ty in self.r.types(tr):
+                for res in self.kb.tbox.restrictions(ty):
+                    if type(res) is Card and res.prop == self.relativeTo and res.filler != self.kb.tbox.THING:
+                        refs = [p for p in parts if self.r.is_instance(p, res.filler)]
+                        # two parts of the reference type (paper §2.2's limitation): the one that
+                        # stays fixed is the reference
+                        others = [p for p in refs if p != mobile]
+                        ref = (others or refs or [None])[0]
+        def floats(p):
+            o = self.kb.store.first_object(tr, p)
+            lit = self.kb.literal(o) if o is not None else None
+            try:
+                return tuple(float(x) for x in lit.lexical.split()) if lit else None
+            except ValueError:
+                return None
+        t, q = floats(self.translation), floats(self.quaternion)
+        return ref, ((t or (0.0, 0.0, 0.0)), (q or (0.0, 0.0, 0.0, 1.0))) if (t or q) else None
+
+    # -------------------------------------------------------------- designators
+    def action_for(self, a: int, index: int, take_out=()) -> AssembleAction:
+        c = self.m.connection(a)
+        if c is None:
+            raise PlanningError(f"{self.kb.name(a)} has no connection yet")
+        parts = self.m.connection_parts(c)
+        choice = self.choose_mobile(a, c, parts)
+        mobile = choice.part
+        fixed = tuple(p for p in parts if p != mobile)
+        grasps = self.possible_grasps(mobile, c)
+        ms = lambda x: (self.r.most_specific_types(x) or [self.kb.tbox.THING])[0]  # noqa: E731
+        ident = lambda e: e.id if type(e) is Named else self.kb.tbox.THING_ID  # noqa: E731
+        ref, transform = self.connection_transform(c, parts, mobile)
+        return AssembleAction(
+            index, a, ident(ms(a)), c, ident(ms(c)), mobile, ident(ms(mobile)), fixed,
+            tuple(ident(ms(p)) for p in fixed), grasps[0] if grasps else None, ref, transform,
+            tuple(self.fixture_links(mobile)), tuple(take_out), choice)
+
+
+def plan_actions(plan) -> list[AssembleAction]:
+    """The action designators for a finished plan, bottom-up in execution order."""
+    m: AssemblyModel = plan.model
+    kb = plan.kb
+    created = [x for x in plan.created if m.is_assemblage(x)]
+    if plan.root not in created and m.is_assemblage(plan.root) and not m.established(plan.root):
+        created.append(plan.root)
+    # when each assemblage got its last fact: the step that completed it
+    last: dict[int, int] = {}
+    for st in plan.steps:
+        for s, _p, o in st.asserted:
+            for a in created:
+                c = m.connection(a)
+                if s in (a, c) or o in (a, c):
+                    last[a] = st.index
+    retracted = [(s, o, st.index) for st in plan.steps for s, _p, o in st.retracted]
+    order: list[int] = []
+    pending = sorted((a for a in created if m.specified(a)), key=lambda a: (last.get(a, 0), kb.text(a)))
+    children = {a: [b for b in m.subassemblages(a) if b in created] for a in pending}
+    while pending:
+        for a in pending:
+            if all(b in order for b in children[a] if b in pending or b in order):
+                order.append(a)
+                pending.remove(a)
+                break
+        else:  # a cycle in the sub-assemblage relation: keep completion order
+            order.extend(pending)
+            break
+    ap = ActionPlanner(m)
+    out = []
+    for i, a in enumerate(order, 1):
+        parts = m.parts(a)
+        affs = {x for p in parts for x in m.r.values(p, m.hasAffordance)}
+        take = [(s, o) for s, o, _ in retracted if o in affs]
+        act = ap.action_for(a, i, take)
+        take = [(s, o) for s, o in take if o in set(m.r.values(act.mobile, m.hasAffordance))]
+        out.append(AssembleAction(**{**act.__dict__, "take_out": tuple(take)}))
+        ap.established.add(a)
+    return out
+
+
+def designators_json(plan) -> list[dict]:
+    return [a.to_json(plan.kb) for a in plan_actions(plan)] if plan.complete or plan.steps else []
+
+
+def designators_text(plan) -> list[str]:
+    return [a.summary(plan.kb) for a in plan_actions(plan)]
