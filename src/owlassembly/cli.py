@@ -171,6 +171,7 @@ register("load", _setup_load, _run_load)
 from . import cli_plan as _cli_plan  # noqa: E402,F401  (registers `plan`)
 from . import cli_lint as _cli_lint  # noqa: E402,F401  (registers `lint`)
 from . import cli_explain as _cli_explain  # noqa: E402,F401  (registers `explain`)
+from . import cli_simulate as _cli_simulate  # noqa: E402,F401  (registers `simulate`)
 
 
 # ---------------------------------------------------------------------------------- entry point

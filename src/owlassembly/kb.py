@@ -96,7 +96,9 @@ class KnowledgeBase:
         """Resolve a full IRI, ``<IRI>``, ``prefix:local`` or a unique local name to a term id."""
         full = self.expand(name)
         tid = self.terms.find_iri(full)
-        if tid is None and create:
+        if create:
+            if tid is not None:
+                return tid
             if not _IRI_OK.match(full):
                 raise ValueError(f"not a valid IRI: {full!r}")
             return self.terms.iri(full)

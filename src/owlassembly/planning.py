@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -116,7 +117,7 @@ def find_strategy(kb, iri: str | None) -> Strategy:
 
 def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str | None = None,
          reasoner_options: Options | None = None, planner_options: PlannerOptions | None = None,
-         max_steps: int = 10000) -> Plan:
+         max_steps: int = 10000, exclude=()) -> Plan:
     tb = kb.tbox  # compiled once after loading; not part of the plan time
     t0 = time.perf_counter()
     target_id = kb.iri(target)
@@ -132,12 +133,17 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
             if model.established(x) and model.specified(x):
                 return Plan(kb, target_id, x, strat.name, [], True, [], True, [], model, None,
                             {"plan_s": time.perf_counter() - t0})
+    if root is not None and popts.traverse_initial and not popts.traverse_extra:
+        # from an existing assemblage, follow parts too: their other affordances lead to the
+        # connections and assemblages already built or planned around them (paper §5.3 step 2)
+        popts = dataclasses.replace(popts, traverse_extra=(model.hasAffordance,))
     planner = Planner(kb, strat, r, popts)
+    planner.excluded.update(exclude)
     if root is None:
         with kb.store.transaction():
             root_id = planner.create_value([target_cls])
     else:
-        root_id = kb.iri(root)
+        root_id = root if isinstance(root, int) else kb.iri(root)
         if not r.is_instance(root_id, target_cls):
             with kb.store.transaction():
                 kb.store.add(root_id, kb.RDF_TYPE, target_id)

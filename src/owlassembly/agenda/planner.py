@@ -26,6 +26,7 @@ class PlannerOptions:
     traverse_initial: bool = True     # #1: initial agenda covers parts already linked to the root
     ifp_after_specialization: bool = True  # #3: inverse-functional check on the specialised property
     reuse_existing: bool = True       # #10: an existing, established instance of the target is reused
+    traverse_extra: tuple = ()        # further properties followed by the initial traversal (part links)
 
 
 class Outcome(Enum):
@@ -84,6 +85,8 @@ class Planner:
         self.created: list[int] = []
         self.touched: dict[int, None] = {}
         self.gave_up: str | None = None
+        #: individuals never chosen as values (parts that failed repeatedly, and their affordances)
+        self.excluded: set[int] = set()
         self._new_counter = 0
         self.RDF_TYPE = kb.RDF_TYPE
 
@@ -202,6 +205,7 @@ class Planner:
         out: dict[int, None] = {root: None}
         todo = [root]
         props = [p for p in self.tb.properties if self.decomposable(p) or self._focused_prop(p)]
+        props += [p for p in self.options.traverse_extra if p not in props]
         while todo:
             x = todo.pop(0)
             for p in props:
@@ -353,8 +357,8 @@ class Planner:
     def choose_integrate(self, item: Item, p: int, domain, taken: list[int]) -> int | None:
         r = self.r
         existing = set(r.values(item.subject, p))
-        for o in r.instances_of(domain):
-            if o in taken or o in existing or o == item.subject:
+        for o in r.iter_instances(domain):  # lazily: candidates after the chosen one are not tested
+            if o in taken or o in existing or o == item.subject or o in self.excluded:
                 continue
             if self._ifp_taken(item.subject, p, o):
                 continue
@@ -479,7 +483,8 @@ class Planner:
 
     def _no_value(self, item: Item, p: int, dom, desc: str, cause: str) -> Step:
         if item.serial in self.failing:
-            self.gave_up = f"giving up on `{desc}`: no consistent value, and freeing candidates did not help"
+            self.gave_up = (f"giving up on `{desc}`: no free {expr_str(self.kb, dom)} is present "
+                            "(every candidate is missing, used elsewhere or inconsistent)")
             return Step(len(self.steps) + 1, desc, item.kind, item.subject, item.prop, item.domain, cause,
                         Outcome.NO_VALUE, (), (), note=self.gave_up)
         self.failing.add(item.serial)

@@ -1,0 +1,63 @@
+"""``owlassembly simulate``: run a whole assembly in the simulated cell and print the timeline."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .cli import register
+
+EXIT_UNFINISHED = 3
+
+
+def _setup(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("files", nargs="*", metavar="FILE", help="ontology files (default: a bundled product)")
+    parser.add_argument("--package-path", action="append", dest="package_path", metavar="DIR", default=None)
+    parser.add_argument("--product", choices=("plane", "car"), default=None, help="bundled product (default plane)")
+    parser.add_argument("--target", metavar="CLASS", help="target class (required with FILEs)")
+    parser.add_argument("--strategy", metavar="IRI")
+    parser.add_argument("--faults", metavar="SPEC", default=None,
+                        help="comma-separated: slip=P, missing=PART[+PART], variant=PART:CLASS, "
+                             "appear=PART:CLASS@N, vanish=PART@N, delay=N")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--max-actions", type=int, default=200)
+    parser.add_argument("--format", choices=("text", "json"), default="text")
+
+
+def _run(args: argparse.Namespace) -> int:
+    """Run an assembly in the simulated cell (seeded faults) and print the timeline."""
+    from .cli import default_package_paths
+    from .kb import KnowledgeBase
+    from .loop import AssemblyTask, FaultSpec, simulate
+
+    try:
+        spec = FaultSpec.parse(args.faults)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    if args.files:
+        if not args.target:
+            print("error: --target CLASS is required when ontology files are given", file=sys.stderr)
+            return 2
+        kb = KnowledgeBase.from_files(args.files, args.package_path or default_package_paths())
+        target, strategy = args.target, args.strategy
+    else:
+        from .authoring import bundled_product
+        kb, target, strategy = bundled_product(args.product or "plane")
+        target = args.target or target
+        strategy = args.strategy or strategy
+    task = AssemblyTask(kb, target, strategy=strategy)
+    ok, lines = simulate(task, spec, seed=args.seed, max_actions=args.max_actions)
+    if args.format == "json":
+        json.dump({"finished": ok, "account": task.account(), "timeline": lines,
+                   "events": [{"kind": e.kind, "text": e.text} for e in task.timeline]}, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        for line in lines:
+            print(line)
+        print(task.account())
+    return 0 if ok else EXIT_UNFINISHED
+
+
+register("simulate", _setup, _run)
