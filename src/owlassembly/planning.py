@@ -139,6 +139,7 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
         popts = dataclasses.replace(popts, traverse_extra=(model.hasAffordance,))
     planner = Planner(kb, strat, r, popts)
     planner.excluded.update(exclude)
+    planner.value_filter = model.distinct_part_filter
     if root is None:
         with kb.store.transaction():
             root_id = planner.create_value([target_cls])

@@ -138,6 +138,61 @@ class TripleStore:
             n += self.add(s, p, o)
         return n
 
+    def add_bulk(self, triples) -> int:
+        """Add many triples as one all-or-nothing unit; returns how many were new.
+
+        Inside a transaction this is :meth:`add_many` (logged, undone with the transaction).
+        Outside one it is the same additions in the same order (same index order, same version
+        count), but the undo record is a compact int array instead of the change log: if the
+        iterable raises, the triples added so far are removed again and the error propagates.
+        Meant for bulk data such as benchmark distractors (millions of triples).
+        """
+        if self._tx_depth:
+            return self.add_many(triples)
+        from array import array
+        done = array("q")
+        push = done.extend
+        spo, pos, osp = self._spo, self._pos, self._osp
+        n = 0
+        try:
+            for s, p, o in triples:
+                ps = spo.get(s)
+                if ps is None:
+                    ps = spo[s] = {}
+                os_ = ps.get(p)
+                if os_ is None:
+                    os_ = ps[p] = {}
+                elif o in os_:
+                    continue
+                os_[o] = None
+                d = pos.get(p)
+                if d is None:
+                    d = pos[p] = {}
+                e = d.get(o)
+                if e is None:
+                    d[o] = {s: None}
+                else:
+                    e[s] = None
+                d = osp.get(o)
+                if d is None:
+                    d = osp[o] = {}
+                e = d.get(s)
+                if e is None:
+                    d[s] = {p: None}
+                else:
+                    e[p] = None
+                push((s, p, o))
+                n += 1
+        except BaseException:
+            self._size += n
+            self.version += n
+            for i in range(len(done) - 3, -1, -3):
+                self.remove(done[i], done[i + 1], done[i + 2])
+            raise
+        self._size += n
+        self.version += n
+        return n
+
     @contextmanager
     def transaction(self) -> Iterator[list[Change]]:
         """Group changes; yields the list that collects this transaction's changes.

@@ -87,6 +87,8 @@ class Planner:
         self.gave_up: str | None = None
         #: individuals never chosen as values (parts that failed repeatedly, and their affordances)
         self.excluded: set[int] = set()
+        #: domain hook: value_filter(subject, property, candidate) -> bool (e.g. distinct parts)
+        self.value_filter = None
         self._new_counter = 0
         self.RDF_TYPE = kb.RDF_TYPE
 
@@ -361,6 +363,8 @@ class Planner:
             if o in taken or o in existing or o == item.subject or o in self.excluded:
                 continue
             if self._ifp_taken(item.subject, p, o):
+                continue
+            if self.value_filter is not None and not self.value_filter(item.subject, p, o):
                 continue
             return o
         return None

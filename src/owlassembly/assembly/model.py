@@ -151,6 +151,32 @@ class AssemblyModel:
             return False
         return all(self.specified(b, _seen | {a}) for b in self.subassemblages(a))
 
+    # ------------------------------------------------------------------ parts of the same type
+    def distinct_part_filter(self, conn: int, prop: int, aff: int) -> bool:
+        """May connection ``conn`` take affordance ``aff``? Not when aff's part already contributes to
+        the connection while the assemblage still needs another, distinct part of that type
+        (``hasPart exactly 2 Block``): two parts of the same type are told apart by the affordance
+        each contributes, which lifts the limitation of paper §2.2."""
+        if prop < 0:
+            return True
+        owner = self.part_of_affordance(aff)
+        if owner is None:
+            return True
+        current = self.connection_parts(conn)
+        if owner not in current:
+            return True
+        for a in self.assemblages_using(conn):
+            for t in self.r.types(a):
+                for res in self.kb.tbox.restrictions(t):
+                    if type(res) is not Card or res.prop != self.hasPart or res.min < 2:
+                        continue
+                    if not self.r.is_instance(owner, res.filler):
+                        continue
+                    have = sum(1 for p in current if self.r.is_instance(p, res.filler))
+                    if have < res.min:
+                        return False
+        return True
+
     # ------------------------------------------------------------------ blocking / fixtures
     def blocked_by_established(self, aff: int) -> bool:
         for c in self.r.values(aff, inv(self.blocks)):

@@ -240,18 +240,38 @@ class Reasoner:
 
     def instances_of(self, cls) -> list[int]:
         """Individuals that are instances of cls, in store order of their type assertions."""
+        return list(self.iter_instances(cls))
+
+    def iter_instances(self, cls):
+        """:meth:`instances_of` lazily, in the same order: a caller that wants the first fitting
+        instance tests only the candidates before it. The store must not change while iterating."""
         tb = self.tbox
-        cands: dict[int, None] = {}
+        is_instance = self.is_instance
+        seen: set[int] = set()
         names = tb.named_parts(cls) if type(cls) in (Named, And) else []
         if names:
+            subjects = self.store.subjects
+            rdf_type = self.RDF_TYPE
             for sub in tb.named_subclasses(names[0]):
-                cands.update(dict.fromkeys(self.store.subjects(self.RDF_TYPE, sub)))
-        else:
-            for s, _p, o in self.store.match(None, self.RDF_TYPE, None):
-                if not self.terms.is_iri(o) or o not in tb._named_subs:
-                    cands[s] = None
-            cands.update(dict.fromkeys(s for s, _p, o in self.store.match(None, self.RDF_TYPE, None)))
-        return [x for x in cands if self.is_instance(x, cls)]
+                for x in subjects(rdf_type, sub):
+                    if x not in seen:
+                        seen.add(x)
+                        if is_instance(x, cls):
+                            yield x
+            return
+        # no named class to start from: subjects whose type is not a named class first, then
+        # every other typed subject
+        match, is_iri, subs = self.store.match, self.terms.is_iri, tb._named_subs
+        for s, _p, o in match(None, self.RDF_TYPE, None):
+            if (not is_iri(o) or o not in subs) and s not in seen:
+                seen.add(s)
+                if is_instance(s, cls):
+                    yield s
+        for s, _p, _o in match(None, self.RDF_TYPE, None):
+            if s not in seen:
+                seen.add(s)
+                if is_instance(s, cls):
+                    yield s
 
     # ------------------------------------------------------------------ §4.1 ranges
     def range_on_class(self, cls, p: int) -> tuple:
@@ -652,6 +672,19 @@ class Reasoner:
         """Rewrite a restriction on a chain property into nested existentials (reference §2.4)."""
         steps = self.expand_chain(r.prop)
         t = type(r)
+        if t is Card and r.min >= 2 and not r.qualified_minmax:
+            # "at least n distinct values" can only be produced where the chain branches: put the
+            # count on the last step that is not functional (for hasPart: needsAffordance, since a
+            # connection uses one affordance per part contribution and an affordance has one part).
+            # The reference form (count on the last step) is kept for n <= 1, where both agree.
+            k = max((i for i, st in enumerate(steps) if not self.tbox.is_functional(st)), default=len(steps) - 1)
+            inner = r.filler
+            for st in reversed(steps[k + 1:]):
+                inner = Some(st, inner)
+            inner = Card(steps[k], r.min, None, inner)
+            for st in reversed(steps[:k]):
+                inner = Some(st, inner)
+            return inner
         last = steps[-1]
         if t is Some:
             inner = Some(last, r.filler)
