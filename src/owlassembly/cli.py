@@ -171,7 +171,10 @@ register("load", _setup_load, _run_load)
 from . import cli_plan as _cli_plan  # noqa: E402,F401  (registers `plan`)
 from . import cli_lint as _cli_lint  # noqa: E402,F401  (registers `lint`)
 from . import cli_explain as _cli_explain  # noqa: E402,F401  (registers `explain`)
+from . import cli_query as _cli_query  # noqa: E402,F401
+from . import cli_bench as _cli_bench  # noqa: E402,F401  (registers `bench`)
 from . import cli_simulate as _cli_simulate  # noqa: E402,F401  (registers `simulate`)
+from . import cli_serve as _cli_serve  # noqa: E402,F401
 
 
 # ---------------------------------------------------------------------------------- entry point

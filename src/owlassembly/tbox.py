@@ -302,6 +302,25 @@ class TBox:
         return tuple(out)
 
     @lru_cache(maxsize=None)
+    def super_set(self, e) -> frozenset:
+        """:meth:`supers` as a set, for membership tests in the hot paths."""
+        return frozenset(self.supers(e))
+
+    @lru_cache(maxsize=None)
+    def definitions(self, e) -> tuple:
+        """The anonymous super-classes of e that are also sub-classes of e (its owl:equivalentClass
+        definitions; the closure holds those edges in both directions), in :meth:`supers` order."""
+        return tuple(x for x in self.supers(e)[1:] if type(x) is not Named and e in self.super_set(x))
+
+    @lru_cache(maxsize=None)
+    def range_supers(self, p: int) -> frozenset:
+        """Every class a value of p is in through the declared ranges of p (union of their supers)."""
+        out: set = set()
+        for r in self.declared_ranges(p):
+            out.update(self.supers(r))
+        return frozenset(out)
+
+    @lru_cache(maxsize=None)
     def restrictions(self, e) -> tuple:
         """Restrictions among e's super-classes (e itself included when it is one)."""
         return tuple(x for x in self.supers(e) if is_restriction(x))
@@ -324,7 +343,7 @@ class TBox:
         union with a member that a is ⊑ of."""
         if a == b or b == self.THING:
             return True
-        if b in self.supers(a):
+        if b in self.super_set(a):
             return True
         ta = type(a)
         if ta is And and any(self.is_subclass(m, b) for m in a.members):

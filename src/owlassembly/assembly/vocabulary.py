@@ -31,6 +31,7 @@ class AssemblyVocabulary:
     translation: str
     quaternion: str
     GraspingConnection: str
+    hasPose: str                 # object -> its current pose (a transform, optionally relativeTo)
 
 
 KNOWROB = AssemblyVocabulary(
@@ -43,7 +44,7 @@ KNOWROB = AssemblyVocabulary(
     linkedByAssemblage=V.KA + "linkedByAssemblage", assemblageEstablished=V.KA + "assemblageEstablished",
     graspAt=V.KA + "graspAt", usesTransform=V.KA + "usesTransform", relativeTo=V.KR + "relativeTo",
     translation=V.KR + "translation", quaternion=V.KR + "quaternion",
-    GraspingConnection=V.KA + "GraspingConnection",
+    GraspingConnection=V.KA + "GraspingConnection", hasPose=V.PS + "hasTransform",
 )
 
 OA = "http://owlassembly.org/ontology/assembly#"
@@ -57,7 +58,7 @@ OWLASSEMBLY = AssemblyVocabulary(
     linkedByAssemblage=OA + "linkedByAssemblage", assemblageEstablished=OA + "assemblageEstablished",
     graspAt=OA + "graspAt", usesTransform=OA + "usesTransform", relativeTo=OA + "relativeTo",
     translation=OA + "translation", quaternion=OA + "quaternion",
-    GraspingConnection=OA + "GraspingConnection",
+    GraspingConnection=OA + "GraspingConnection", hasPose=OA + "hasPose",
 )
 
 

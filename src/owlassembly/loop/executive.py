@@ -214,6 +214,10 @@ class AssemblyTask:
         part = self._individual(part_name) if part_name else act.mobile
         if part not in (act.mobile, *act.fixed):
             raise BeliefConflictError(f"{kb.name(part)} is not a part of action {action_id}")
+        if reason == "wrong-variant":
+            if not details.get("actual_type"):
+                raise BeliefConflictError("a wrong-variant failure needs 'actual_type'")
+            self._class(details["actual_type"])
         self.reported.add(action_id)
         self.failures[(act.assemblage, part)] += 1
         n = self.failures[(act.assemblage, part)]

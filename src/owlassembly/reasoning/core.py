@@ -180,17 +180,18 @@ class Reasoner:
             term = self.terms.term(x)
             if type(term) is Literal:
                 return cls.id == self._literal_id or self.terms.find_iri(term.datatype) == cls.id
+            super_set = tb.super_set
             for ty in self.types(x):
-                if cls in tb.supers(ty):
+                if cls in super_set(ty):
                     return True
-            for sup in tb.supers(cls)[1:]:
+            for sup in tb.definitions(cls):
                 # owl:equivalentClass definitions count (the closure holds them in both directions)
-                if type(sup) is not Named and cls in tb.supers(sup) and self.is_instance(x, sup):
+                if self.is_instance(x, sup):
                     return True
+            range_supers = tb.range_supers
             for s, p in self.store.incoming(x):
-                for rng in tb.declared_ranges(p):
-                    if cls in tb.supers(rng):
-                        return True
+                if cls in range_supers(p):
+                    return True
             return False
         if t is And:
             return all(self.is_instance(x, m) for m in cls.members)

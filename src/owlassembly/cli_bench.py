@@ -1,0 +1,142 @@
+"""``owlassembly bench``: the paper's Figure 7 experiments (§7) and a closed-world baseline.
+
+    owlassembly bench distractors --sizes 0,100,1000 --repeat 3 --seed 1 --model all --json d.json
+    owlassembly bench goals --repeat 5 --json g.json
+    owlassembly bench pddl --sizes 0,100,1000 --json p.json
+    owlassembly bench plot d.json g.json p.json --out figure7.png
+
+Progress goes to stderr, tables to stdout; ``--json`` writes one record per run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .cli import EXIT_OK, register
+
+DEFAULT_SIZES = "0,100,1000,10000,38000,100000,500000"
+
+
+def _sizes(text: str) -> list[int]:
+    try:
+        out = [int(x.replace("_", "")) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--sizes wants comma-separated integers, not {text!r}") from None
+    if any(n < 0 for n in out):
+        raise argparse.ArgumentTypeError("--sizes must not be negative")
+    return out
+
+
+def _models(text: str) -> list[str]:
+    from .bench.harness import MODELS
+    if text == "all":
+        return list(MODELS)
+    out = [m for m in text.split(",") if m]
+    bad = [m for m in out if m not in MODELS]
+    if bad:
+        raise argparse.ArgumentTypeError(f"unknown model {bad[0]!r}; known: {', '.join(MODELS)}, all")
+    return out
+
+
+def _common(p: argparse.ArgumentParser, sizes: bool = True) -> None:
+    if sizes:
+        p.add_argument("--sizes", type=_sizes, default=_sizes(DEFAULT_SIZES), metavar="N,N,...",
+                       help=f"numbers of distractor parts (default {DEFAULT_SIZES})")
+        p.add_argument("--seed", type=int, default=1, help="seed of run 0 (run r uses seed + r)")
+    p.add_argument("--repeat", type=int, default=3, help="runs per configuration")
+    p.add_argument("--model", type=_models, default=["knowrob"], metavar="knowrob|plane|all",
+                   help="the KnowRob airplane files, the bundled plane, or both (default knowrob)")
+    p.add_argument("--knowrob", metavar="DIR", default=None,
+                   help="KnowRob package root (default $OWLASSEMBLY_KNOWROB, else ../shared/knowrob)")
+    p.add_argument("--json", metavar="FILE", help="write one JSON record per run to FILE")
+    p.add_argument("--plot", metavar="FILE.png", help="draw both Figure 7 panels (needs the 'bench' extra)")
+    p.add_argument("--with", dest="with_json", action="append", default=[], metavar="FILE",
+                   help="records of earlier runs to draw beside these (repeatable)")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+
+
+def _setup(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest="bench_command", metavar="SUITE")
+    d = sub.add_parser("distractors", help="Figure 7 left: plan time with n random extra parts")
+    _common(d)
+    d.add_argument("--in-process", action="store_true",
+                   help="run everything in this process (faster; peak memory is then cumulative)")
+    g = sub.add_parser("goals", help="Figure 7 right: every goal class from the initial state")
+    _common(g, sizes=False)
+    g.add_argument("--goals", metavar="CLASS,...", default=None,
+                   help="these goal classes instead of every concrete assemblage class")
+    p = sub.add_parser("pddl", help="closed-world baseline: the plane as PDDL, solved by Fast Downward")
+    _common(p)
+    p.set_defaults(repeat=1)
+    p.add_argument("--timeout", type=float, default=300.0, help="give up on a size after this many seconds")
+    pl = sub.add_parser("plot", help="draw Figure 7 from JSON records")
+    pl.add_argument("files", nargs="+", metavar="FILE.json")
+    pl.add_argument("--out", required=True, metavar="FILE.png")
+
+
+def _write_json(path: str, records: list[dict], meta: dict) -> None:
+    with open(path, "w", encoding="utf-8") as fh:
+        json.dump({"meta": meta, "records": records}, fh, indent=1)
+        fh.write("\n")
+
+
+def read_records(path: str) -> list[dict]:
+    with open(path, encoding="utf-8") as fh:
+        data = json.load(fh)
+    return data["records"] if isinstance(data, dict) else data
+
+
+def _meta(args) -> dict:
+    import datetime
+
+    from .bench.harness import machine
+    return {"command": "owlassembly " + " ".join(sys.argv[1:]) if sys.argv and sys.argv[0].endswith("owlassembly")
+            else None, "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+            "machine": machine()}
+
+
+def _finish(args, records: list[dict]) -> int:
+    if args.json:
+        _write_json(args.json, records, _meta(args))
+    if args.plot:
+        from .bench.plot import plot_figure7
+        extra = [r for f in args.with_json for r in read_records(f)]
+        plot_figure7(records + extra, args.plot)
+        print(f"plot written to {args.plot}", file=sys.stderr)
+    return EXIT_OK
+
+
+def _run(args: argparse.Namespace) -> int:
+    """Benchmarks of the paper's Figure 7 (distractors, goals), a PDDL baseline and the plot."""
+    from .bench import harness as H
+    cmd = args.bench_command
+    if cmd is None:
+        print("usage: owlassembly bench {distractors,goals,pddl,plot} ... (see --help)", file=sys.stderr)
+        return 2
+    if cmd == "plot":
+        from .bench.plot import plot_figure7
+        plot_figure7([r for f in args.files for r in read_records(f)], args.out)
+        print(f"plot written to {args.out}", file=sys.stderr)
+        return EXIT_OK
+    if cmd == "distractors":
+        recs = H.distractor_suite(args.model, args.sizes, args.repeat, args.seed, args.knowrob,
+                                  in_process=args.in_process, progress=not args.quiet)
+        print(H.distractor_table(H.summarize_distractors(recs)))
+        return _finish(args, recs)
+    if cmd == "goals":
+        goals = [g for g in args.goals.split(",") if g] if args.goals else None
+        recs = H.goal_suite(args.model, args.repeat, args.knowrob, goals, progress=not args.quiet)
+        print(H.goal_table(H.summarize_goals(recs)))
+        return _finish(args, recs)
+    if cmd == "pddl":
+        from .bench import pddl
+        recs = pddl.pddl_suite(args.model, args.sizes, args.repeat, args.seed, args.knowrob,
+                               timeout=args.timeout, progress=not args.quiet)
+        print(pddl.pddl_table(recs))
+        return _finish(args, recs)
+    return 2  # pragma: no cover - argparse restricts the choices
+
+
+register("bench", _setup, _run)

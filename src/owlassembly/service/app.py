@@ -1,0 +1,374 @@
+"""The HTTP/JSON API of the executive interface (FastAPI): tasks, actions, reports, perceptions,
+strategy switches, the plan, belief-state queries and a Server-Sent-Events stream of the timeline.
+
+Every endpoint except ``GET /health`` needs ``Authorization: Bearer <token>`` (401 otherwise),
+``/openapi.json`` included. Errors are ``{"error": message}``: 400 bad input
+(:class:`~owlassembly.errors.OwlAssemblyError`), 404 unknown task, 409 a report or perception that
+conflicts with the beliefs (:class:`~owlassembly.errors.BeliefConflictError`) or a task that cannot
+be resumed, 422 a request body or parameter of the wrong shape, 503 the journal cannot be written.
+A rejected request changes nothing.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import os
+import secrets
+from contextlib import asynccontextmanager
+from typing import Literal
+
+from fastapi import APIRouter, Depends, FastAPI, Header, HTTPException, Query, Request
+from fastapi.concurrency import run_in_threadpool
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse, StreamingResponse
+from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, model_validator
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from ..errors import BeliefConflictError, OwlAssemblyError
+from ..loop.executive import MAX_RETRIES
+from ..models import PRODUCTS
+from .journal import Journal, JournalError
+from .tasks import ResumeError, TaskManager, TaskNotFound, engine_version
+
+try:  # the belief-state queries (optional: exposed when the module is there)
+    from ..assembly import queries as _queries
+except ImportError:  # pragma: no cover
+    _queries = None
+
+
+# ====================================================================================== request bodies
+class CreateTask(BaseModel):
+    """Either a bundled ``product`` or ontology ``files`` (paths on the server) with a ``target``."""
+
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"product": "car"}]})
+
+    product: Literal[tuple(PRODUCTS)] | None = Field(None, description="a bundled product")  # type: ignore[valid-type]
+    files: list[str] | None = Field(None, min_length=1, description="ontology files on the server")
+    package_paths: list[str] | None = Field(None, description="roots for package:// imports")
+    catalog: str | None = Field(None, description="a catalog file of 'IRI PATH' lines")
+    target: str | None = Field(None, min_length=1, description="the target class (default: the product's)")
+    strategy: str | None = Field(None, min_length=1, description="the strategy IRI")
+    root: str | None = Field(None, min_length=1, description="an existing partial assemblage to complete")
+    max_retries: int = Field(MAX_RETRIES, ge=0, le=100)
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        if (self.product is None) == (self.files is None):
+            raise ValueError("give exactly one of 'product' or 'files'")
+        if self.files is not None and not self.target:
+            raise ValueError("'target' is required with 'files'")
+        return self
+
+
+class FailureDetails(BaseModel):
+    model_config = ConfigDict(extra="allow")
+
+    reason: str | None = Field(None, description="grasp-slip, part-missing, wrong-variant, blocked, other")
+    part: str | None = Field(None, description="the part that failed (default: the mobile part)")
+    actual_type: str | None = Field(None, description="for wrong-variant: the class the part really has")
+
+
+class Report(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    action_id: str = Field(..., min_length=1)
+    success: StrictBool
+    details: FailureDetails | None = None
+
+
+class PoseIn(BaseModel):
+    model_config = ConfigDict(extra="allow")
+
+    translation: list[float] = Field(..., min_length=3, max_length=3)
+    quaternion: list[float] | None = Field(None, min_length=4, max_length=4, description="x y z w")
+
+
+class PerceptionEvent(BaseModel):
+    """``kind``: part-appeared {part, type}, part-vanished {part}, retyped {part, type},
+    pose-changed {part, pose}, connected {type, affordances, connection?}, detached {connection}."""
+
+    model_config = ConfigDict(extra="allow")
+
+    kind: str = Field(..., min_length=1)
+    part: str | None = None
+    type: str | None = None
+    pose: PoseIn | None = None
+    affordances: list[str] | None = None
+    connection: str | None = None
+
+
+class Perceive(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    event: PerceptionEvent
+
+
+class StrategySwitch(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    iri: str = Field(..., min_length=1)
+
+
+#: the belief state a query runs against
+State = Literal["beliefs", "planned"]
+
+
+# ====================================================================================== the app
+def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float = 0.05,
+               heartbeat: float = 15.0, verify_each: bool = True) -> FastAPI:
+    """The service over the journal at ``db_path``; requests must carry ``Bearer token``."""
+    if not token:
+        raise ValueError("the service needs a non-empty token")
+    journal = Journal(db_path)
+    manager = TaskManager(journal, verify_each=verify_each)
+    expected = token.encode("utf-8")
+
+    @asynccontextmanager
+    async def lifespan(_app):
+        try:
+            yield
+        finally:
+            journal.close()
+
+    app = FastAPI(title="owlassembly executive service", version=engine_version(), lifespan=lifespan,
+                  description=(__doc__ or "").strip(), openapi_url=None, docs_url=None, redoc_url=None)
+    app.state.manager = manager
+    app.state.journal = journal
+
+    bearer = HTTPBearer(auto_error=False, description="the service token (`owlassembly serve` prints it)")
+
+    def require_token(cred: HTTPAuthorizationCredentials | None = Depends(bearer)) -> None:
+        if cred is None or not secrets.compare_digest(cred.credentials.encode("utf-8"), expected):
+            raise HTTPException(401, "missing or wrong bearer token", headers={"WWW-Authenticate": "Bearer"})
+
+    # ------------------------------------------------------------------ errors
+    def _error(status: int, msg: str, headers=None) -> JSONResponse:
+        return JSONResponse({"error": msg}, status_code=status, headers=headers)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(_req, exc: StarletteHTTPException):
+        return _error(exc.status_code, str(exc.detail), getattr(exc, "headers", None))
+
+    @app.exception_handler(RequestValidationError)
+    async def _validation(_req, exc: RequestValidationError):
+        errs = json.loads(json.dumps(exc.errors(), default=str))
+        first = "; ".join(f"{'.'.join(str(x) for x in e.get('loc', ()))}: {e.get('msg')}" for e in errs[:3])
+        return JSONResponse({"error": f"invalid request: {first}", "detail": errs}, status_code=422)
+
+    @app.exception_handler(TaskNotFound)
+    async def _not_found(_req, exc):
+        return _error(404, str(exc))
+
+    @app.exception_handler(BeliefConflictError)
+    async def _conflict(_req, exc):
+        return _error(409, str(exc))
+
+    @app.exception_handler(ResumeError)
+    async def _resume(_req, exc):
+        return _error(409, f"cannot resume: {exc}")
+
+    @app.exception_handler(JournalError)
+    async def _journal(_req, exc):
+        return _error(503, f"journal: {exc}")
+
+    @app.exception_handler(OwlAssemblyError)
+    async def _bad(_req, exc):
+        return _error(400, str(exc))
+
+    # ------------------------------------------------------------------ public
+    @app.get("/health", tags=["service"], summary="liveness (no token needed)")
+    def health() -> dict:
+        return {"status": "ok", "version": engine_version()}
+
+    api = APIRouter(dependencies=[Depends(require_token)])
+
+    @api.get("/openapi.json", include_in_schema=False)
+    def openapi() -> JSONResponse:
+        return JSONResponse(app.openapi())
+
+    # ------------------------------------------------------------------ tasks
+    @api.post("/tasks", status_code=201, tags=["tasks"], summary="start an assembly task")
+    def create_task(body: CreateTask) -> dict:
+        live = manager.create(body.model_dump(exclude_none=True))
+        with live.lock:
+            st = live.state()
+        return {"id": live.id, **{k: st[k] for k in ("target", "root", "strategy", "done", "pending", "digest")}}
+
+    @api.get("/tasks", tags=["tasks"], summary="the journalled tasks")
+    def list_tasks() -> dict:
+        return {"tasks": manager.list()}
+
+    @api.get("/tasks/{task_id}", tags=["tasks"], summary="task state: done, account, pending, timeline")
+    def get_task(task_id: str) -> dict:
+        return manager.read(task_id, lambda live: live.state())
+
+    @api.get("/tasks/{task_id}/plan", tags=["tasks"], summary="the current plan")
+    def get_plan(task_id: str) -> dict:
+        return manager.read(task_id, lambda live: live.task.plan.to_json())
+
+    @api.get("/tasks/{task_id}/journal", tags=["tasks"], summary="the journalled operations (audit)")
+    def get_journal(task_id: str, changes: bool = Query(False, description="include the changed triples")) -> dict:
+        if journal.task(task_id) is None:
+            raise TaskNotFound(task_id)
+        return {"operations": [{"seq": o.seq, "op": o.op, "args": o.args, "result": o.result,
+                                "store_size": o.store_size, "digest": o.digest, "at": o.at,
+                                **({"changes": o.changes} if changes else {})}
+                               for o in journal.operations(task_id, with_changes=changes)]}
+
+    # ------------------------------------------------------------------ executive operations
+    @api.post("/tasks/{task_id}/next-action", tags=["executive"],
+              summary="the next action designator, or why none is possible")
+    def next_action(task_id: str) -> dict:
+        return manager.perform(task_id, "next_action", {})
+
+    @api.post("/tasks/{task_id}/report", tags=["executive"], summary="report an action's success or failure")
+    def report(task_id: str, body: Report) -> dict:
+        args = {"action_id": body.action_id, "success": body.success,
+                "details": body.details.model_dump(exclude_none=True) if body.details else {}}
+        return manager.perform(task_id, "report", args)
+
+    @api.post("/tasks/{task_id}/perceive", tags=["executive"], summary="a perception changes the beliefs")
+    def perceive(task_id: str, body: Perceive) -> dict:
+        return manager.perform(task_id, "perceive", {"event": body.event.model_dump(exclude_none=True)})
+
+    @api.post("/tasks/{task_id}/strategy", tags=["executive"], summary="switch the strategy mid-task")
+    def strategy(task_id: str, body: StrategySwitch) -> dict:
+        return manager.perform(task_id, "switch_strategy", {"iri": body.iri})
+
+    # ------------------------------------------------------------------ events
+    @api.get("/tasks/{task_id}/events", tags=["events"], summary="Server-Sent Events: the task's timeline",
+             response_class=StreamingResponse,
+             responses={200: {"content": {"text/event-stream": {}},
+                              "description": "`event: timeline` entries (plan, replan, action, success, "
+                                             "failure, perceive incl. pose changes, strategy, blocked), "
+                                             "then `event: end` when a limit or timeout is reached"}})
+    async def events(task_id: str, request: Request,
+                     since: int = Query(0, ge=0, description="first timeline index to send"),
+                     limit: int | None = Query(None, ge=1, description="stop after this many events"),
+                     timeout: float | None = Query(None, gt=0, description="stop after this many seconds"),
+                     kinds: str | None = Query(None, description="comma-separated kinds to send"),
+                     last_event_id: str | None = Header(None)):
+        live = await run_in_threadpool(manager.get, task_id)
+        start = since
+        if last_event_id and last_event_id.strip().isdigit():
+            start = max(start, int(last_event_id) + 1)
+        wanted = {k.strip() for k in kinds.split(",") if k.strip()} if kinds else None
+        loop = asyncio.get_running_loop()
+
+        async def stream():
+            nonlocal live
+            sent, cursor = 0, start
+            deadline = loop.time() + timeout if timeout else None
+            beat = loop.time()
+            yield "retry: 1000\n\n"
+            while True:
+                live = manager.peek(task_id) or live
+                evs = live.events
+                while cursor < len(evs):
+                    e = evs[cursor]
+                    cursor += 1
+                    if wanted and e["kind"] not in wanted:
+                        continue
+                    yield f"id: {e['index']}\nevent: timeline\ndata: {json.dumps(e)}\n\n"
+                    sent += 1
+                    if limit and sent >= limit:
+                        yield f"event: end\ndata: {json.dumps({'reason': 'limit', 'sent': sent})}\n\n"
+                        return
+                t = loop.time()
+                if deadline is not None and t >= deadline:
+                    yield f"event: end\ndata: {json.dumps({'reason': 'timeout', 'sent': sent})}\n\n"
+                    return
+                if await request.is_disconnected():
+                    return
+                if t - beat >= heartbeat:
+                    beat = t
+                    yield ": keep-alive\n\n"
+                await asyncio.sleep(poll_interval)
+
+        return StreamingResponse(stream(), media_type="text/event-stream",
+                                 headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})
+
+    # ------------------------------------------------------------------ queries
+    if _queries is not None:
+        _add_queries(api, manager)
+
+    app.include_router(api)
+    return app
+
+
+def _add_queries(api: APIRouter, manager: TaskManager) -> None:
+    """Belief-state queries (paper §3, §7) over a task's current beliefs (``state=beliefs``) or the
+    state after executing the current plan (``state=planned``)."""
+    Q = _queries
+    from ..assembly.actions import plan_actions
+
+    STATE = Query("beliefs", description="beliefs: what is established now; planned: after the plan's actions")
+
+    def _ctx(live, state: str):
+        task = live.task
+        m = task.model
+        if state == "planned":
+            actions = list(plan_actions(task.plan))
+            return m, actions, set(Q.final_state_established(actions))
+        done = [a for a in task.issued.values() if m.established(a.assemblage)]
+        return m, done, set()
+
+    def _ind(live, name: str | None, default: int | None = None) -> int:
+        if not name:
+            if default is None:
+                raise OwlAssemblyError("an individual is required")
+            return default
+        return live.kb.iri(name)
+
+    def run(task_id: str, fn) -> dict:
+        return manager.read(task_id, lambda live: fn(live).to_json(live.kb))
+
+    @api.get("/tasks/{task_id}/queries/parts", tags=["queries"], summary="parts of an assemblage")
+    def q_parts(task_id: str, assemblage: str | None = Query(None, description="default: the task's root"),
+                recursive: bool = False) -> dict:
+        return run(task_id, lambda lv: Q.parts(lv.task.model, _ind(lv, assemblage, lv.task.root), recursive))
+
+    @api.get("/tasks/{task_id}/queries/connected", tags=["queries"], summary="parts connected to a part")
+    def q_connected(task_id: str, part: str, through_fixtures: bool = False, state: State = STATE) -> dict:
+        def f(lv):
+            m, _acts, est = _ctx(lv, state)
+            return Q.connected_parts(m, _ind(lv, part), through_fixtures=through_fixtures, established=est)
+        return run(task_id, f)
+
+    @api.get("/tasks/{task_id}/queries/transform", tags=["queries"], summary="transform between two parts")
+    def q_transform(task_id: str, a: str = Query(..., description="reference part"),
+                    b: str = Query(..., description="the part whose pose is wanted"),
+                    through_fixtures: bool = False, state: State = STATE) -> dict:
+        def f(lv):
+            m, acts, est = _ctx(lv, state)
+            return Q.part_transform(m, _ind(lv, a), _ind(lv, b), established=est, actions=acts,
+                                    through_fixtures=through_fixtures)
+        return run(task_id, f)
+
+    @api.get("/tasks/{task_id}/queries/affordances", tags=["queries"], summary="affordances used in an assemblage")
+    def q_affordances(task_id: str, assemblage: str | None = None, recursive: bool = False) -> dict:
+        return run(task_id, lambda lv: Q.used_affordances(lv.task.model, _ind(lv, assemblage, lv.task.root), recursive))
+
+    @api.get("/tasks/{task_id}/queries/incomplete", tags=["queries"], summary="incomplete sub-assemblages")
+    def q_incomplete(task_id: str, assemblage: str | None = None) -> dict:
+        return run(task_id, lambda lv: Q.incomplete_subassemblages(lv.task.model, _ind(lv, assemblage, lv.task.root)))
+
+    @api.get("/tasks/{task_id}/queries/why", tags=["queries"], summary="why an assemblage is incomplete")
+    def q_why(task_id: str, assemblage: str | None = None, recursive: bool = True) -> dict:
+        return run(task_id, lambda lv: Q.why_incomplete(lv.task.model, _ind(lv, assemblage, lv.task.root), recursive))
+
+    @api.get("/tasks/{task_id}/queries/grasp", tags=["queries"], summary="how a part can be grasped for a connection")
+    def q_grasp(task_id: str, part: str, connection: str = Query(..., description="connection, assemblage or "
+                                                                                   "connection class"),
+                state: State = STATE) -> dict:
+        def f(lv):
+            m, _acts, est = _ctx(lv, state)
+            p = _ind(lv, part)
+            c = Q.resolve_connection(m, p, _ind(lv, connection))
+            return Q.grasp_options(m, p, c, established=est)
+        return run(task_id, f)
+
+
+__all__ = ["CreateTask", "Perceive", "PerceptionEvent", "Report", "StrategySwitch", "create_app"]

@@ -1,0 +1,250 @@
+"""The service's journal of transactions: an embedded SQLite database (WAL mode, one connection).
+
+A task is one row in ``tasks`` (how its knowledge base was loaded and how the task was created)
+and an ordered list of rows in ``operations``: every operation the task performed that changed
+something (``create``, ``next_action`` that issued an action, ``report``, ``perceive``,
+``switch_strategy``), with its JSON arguments, its result, the triples it changed (for audit),
+and the store size and belief digest after it. An operation is written only after it succeeded
+in memory, and the HTTP answer is sent only after the write committed; a rejected operation
+changes nothing and is not written.
+
+Schema (version 1)::
+
+    meta(key TEXT PRIMARY KEY, value TEXT)              -- schema_version, created_by
+    tasks(id TEXT PRIMARY KEY,
+          created_at TEXT,                             -- UTC, ISO 8601
+          spec TEXT,                                   -- JSON: product | files + package_paths
+                                                       --   (+ catalog), target, strategy, root,
+                                                       --   max_retries
+          sources_digest TEXT,                         -- sha256 over the loaded files' bytes
+          base_size INTEGER,                           -- triples right after loading
+          engine_version TEXT)
+    operations(task_id TEXT REFERENCES tasks(id),
+               seq INTEGER,                            -- 0 = create, then 1, 2, ... (no gaps)
+               op TEXT,                                -- create | next_action | report |
+                                                       --   perceive | switch_strategy
+               args TEXT,                              -- JSON arguments, replayed as they are
+               result TEXT,                            -- JSON result, compared on replay
+               changes TEXT,                           -- JSON [["+"|"-", s, p, o], ...] (audit)
+               store_size INTEGER,                     -- len(store) after the operation
+               digest TEXT,                            -- belief digest after the operation
+               timeline_len INTEGER,                   -- timeline entries after the operation
+               at TEXT,                                -- UTC, ISO 8601
+               PRIMARY KEY (task_id, seq))
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sqlite3
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from datetime import datetime, timezone
+
+from ..errors import OwlAssemblyError
+
+SCHEMA_VERSION = 1
+
+OPERATIONS = ("create", "next_action", "report", "perceive", "switch_strategy")
+
+_SCHEMA = f"""
+CREATE TABLE IF NOT EXISTS meta (
+    key   TEXT PRIMARY KEY,
+    value TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS tasks (
+    id             TEXT PRIMARY KEY,
+    created_at     TEXT NOT NULL,
+    spec           TEXT NOT NULL,
+    sources_digest TEXT NOT NULL,
+    base_size      INTEGER NOT NULL,
+    engine_version TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS operations (
+    task_id      TEXT NOT NULL REFERENCES tasks(id) ON DELETE CASCADE,
+    seq          INTEGER NOT NULL CHECK (seq >= 0),
+    op           TEXT NOT NULL CHECK (op IN ({", ".join(repr(o) for o in OPERATIONS)})),
+    args         TEXT NOT NULL,
+    result       TEXT NOT NULL,
+    changes      TEXT NOT NULL,
+    store_size   INTEGER NOT NULL,
+    digest       TEXT NOT NULL,
+    timeline_len INTEGER NOT NULL,
+    at           TEXT NOT NULL,
+    PRIMARY KEY (task_id, seq)
+) WITHOUT ROWID;
+"""
+
+
+class JournalError(OwlAssemblyError, RuntimeError):
+    """The journal could not be read or written (the database file is unusable or was changed by
+    someone else)."""
+
+
+@dataclass(frozen=True)
+class TaskRecord:
+    id: str
+    created_at: str
+    spec: dict
+    sources_digest: str
+    base_size: int
+    engine_version: str
+    operations: int          # number of operation rows (create included)
+    last_digest: str | None
+    last_at: str | None
+
+    def to_json(self) -> dict:
+        return {"id": self.id, "created_at": self.created_at, "spec": self.spec,
+                "operations": self.operations, "digest": self.last_digest, "updated_at": self.last_at,
+                "engine_version": self.engine_version}
+
+
+@dataclass(frozen=True)
+class Operation:
+    task_id: str
+    seq: int
+    op: str
+    args: dict
+    result: dict
+    changes: list
+    store_size: int
+    digest: str
+    timeline_len: int
+    at: str
+
+
+def now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="milliseconds")
+
+
+def _dumps(x) -> str:
+    return json.dumps(x, ensure_ascii=False, separators=(",", ":"), sort_keys=True)
+
+
+class Journal:
+    """One SQLite connection in WAL mode, shared by the service's threads under a lock.
+
+    ``synchronous=FULL``: a committed operation survives a crash of the process or the machine.
+    """
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        self.path = os.fspath(path)
+        self._lock = threading.RLock()
+        try:
+            self._db = sqlite3.connect(self.path, check_same_thread=False, isolation_level=None, timeout=10.0)
+            mode = self._db.execute("PRAGMA journal_mode=WAL").fetchone()[0]
+            if mode.lower() != "wal" and self.path != ":memory:":
+                raise JournalError(f"{self.path}: cannot switch the journal to WAL mode (got {mode!r})")
+            self._db.execute("PRAGMA synchronous=FULL")
+            self._db.execute("PRAGMA foreign_keys=ON")
+            with self._tx():
+                for stmt in _SCHEMA.split(";"):
+                    if stmt.strip():
+                        self._db.execute(stmt)
+                row = self._db.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
+                if row is None:
+                    self._db.execute("INSERT INTO meta(key, value) VALUES ('schema_version', ?)",
+                                     (str(SCHEMA_VERSION),))
+                elif int(row[0]) != SCHEMA_VERSION:
+                    raise JournalError(f"{self.path}: journal schema version {row[0]}, "
+                                       f"this owlassembly reads version {SCHEMA_VERSION}")
+        except sqlite3.Error as e:
+            raise JournalError(f"{self.path}: cannot open the journal: {e}") from e
+
+    # ------------------------------------------------------------------ plumbing
+    @contextmanager
+    def _tx(self) -> Iterator[sqlite3.Connection]:
+        with self._lock:
+            self._db.execute("BEGIN IMMEDIATE")
+            try:
+                yield self._db
+            except BaseException:
+                self._db.execute("ROLLBACK")
+                raise
+            else:
+                self._db.execute("COMMIT")
+
+    def close(self) -> None:
+        with self._lock:
+            try:
+                self._db.close()
+            except sqlite3.Error:  # pragma: no cover
+                pass
+
+    # ------------------------------------------------------------------ writing
+    def create_task(self, task_id: str, spec: dict, sources_digest: str, base_size: int,
+                    engine_version: str, first: Operation) -> None:
+        """The task row and its ``create`` operation (seq 0), in one transaction."""
+        try:
+            with self._tx() as db:
+                db.execute("INSERT INTO tasks(id, created_at, spec, sources_digest, base_size, engine_version) "
+                           "VALUES (?, ?, ?, ?, ?, ?)",
+                           (task_id, first.at, _dumps(spec), sources_digest, base_size, engine_version))
+                self._insert(db, first)
+        except sqlite3.Error as e:
+            raise JournalError(f"{self.path}: cannot record task {task_id}: {e}") from e
+
+    def append(self, op: Operation) -> None:
+        """Append one operation; its seq must be the next one (a second writer on the same task
+        makes this fail instead of interleaving)."""
+        try:
+            with self._tx() as db:
+                last = db.execute("SELECT MAX(seq) FROM operations WHERE task_id=?", (op.task_id,)).fetchone()[0]
+                if last is None or op.seq != last + 1:
+                    raise JournalError(f"{self.path}: task {op.task_id}: expected operation #{(last or 0) + 1}, "
+                                       f"got #{op.seq} (is another service writing this journal?)")
+                self._insert(db, op)
+        except sqlite3.Error as e:
+            raise JournalError(f"{self.path}: cannot record operation #{op.seq} of task {op.task_id}: {e}") from e
+
+    @staticmethod
+    def _insert(db: sqlite3.Connection, op: Operation) -> None:
+        if op.op not in OPERATIONS:
+            raise JournalError(f"unknown operation {op.op!r}")
+        db.execute("INSERT INTO operations(task_id, seq, op, args, result, changes, store_size, digest, "
+                   "timeline_len, at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                   (op.task_id, op.seq, op.op, _dumps(op.args), _dumps(op.result), _dumps(op.changes),
+                    op.store_size, op.digest, op.timeline_len, op.at))
+
+    # ------------------------------------------------------------------ reading
+    _TASK_SELECT = ("SELECT t.id, t.created_at, t.spec, t.sources_digest, t.base_size, t.engine_version, "
+                    "(SELECT COUNT(*) FROM operations o WHERE o.task_id=t.id), "
+                    "(SELECT o.digest FROM operations o WHERE o.task_id=t.id ORDER BY o.seq DESC LIMIT 1), "
+                    "(SELECT o.at FROM operations o WHERE o.task_id=t.id ORDER BY o.seq DESC LIMIT 1) "
+                    "FROM tasks t")
+
+    @staticmethod
+    def _record(row) -> TaskRecord:
+        return TaskRecord(row[0], row[1], json.loads(row[2]), row[3], row[4], row[5], row[6], row[7], row[8])
+
+    def tasks(self) -> list[TaskRecord]:
+        with self._lock:
+            try:
+                rows = self._db.execute(self._TASK_SELECT + " ORDER BY t.created_at, t.id").fetchall()
+            except sqlite3.Error as e:
+                raise JournalError(f"{self.path}: cannot read the tasks: {e}") from e
+        return [self._record(r) for r in rows]
+
+    def task(self, task_id: str) -> TaskRecord | None:
+        with self._lock:
+            try:
+                row = self._db.execute(self._TASK_SELECT + " WHERE t.id=?", (task_id,)).fetchone()
+            except sqlite3.Error as e:
+                raise JournalError(f"{self.path}: cannot read task {task_id}: {e}") from e
+        return self._record(row) if row else None
+
+    def operations(self, task_id: str, *, with_changes: bool = False) -> list[Operation]:
+        """The task's operations in order (``changes`` only if asked: replay does not need them)."""
+        cols = "changes" if with_changes else "'[]'"
+        with self._lock:
+            try:
+                rows = self._db.execute(
+                    f"SELECT task_id, seq, op, args, result, {cols}, store_size, digest, timeline_len, at "
+                    "FROM operations WHERE task_id=? ORDER BY seq", (task_id,)).fetchall()
+            except sqlite3.Error as e:
+                raise JournalError(f"{self.path}: cannot read the operations of task {task_id}: {e}") from e
+        return [Operation(r[0], r[1], r[2], json.loads(r[3]), json.loads(r[4]), json.loads(r[5]), r[6], r[7], r[8], r[9])
+                for r in rows]

@@ -1,0 +1,452 @@
+"""Assembly tasks kept in memory, journalled, and resumed by replay.
+
+Every operation runs inside one store transaction and on a snapshot of the task's Python state:
+if it raises, the store is rolled back, the state is put back and nothing is journalled. If it
+succeeds, the operation, its arguments, its result, the triples it changed and the belief digest
+after it are written to the journal before the answer goes out.
+
+Resuming (after a restart, or when a task is first touched by this process) loads the knowledge
+base exactly as at creation, re-creates the :class:`~owlassembly.loop.AssemblyTask` and replays the
+journalled operations in order. The engine is deterministic, so the replay gives the same beliefs
+and the same action ids; each replayed operation's result, store size and digest are compared with
+the journal, and a task that does not come back identical is refused (:class:`ResumeError`).
+
+The *belief digest* is the sha256 of the sorted N-Triples-like lines ``+ <s> <p> <o> .`` /
+``- <s> <p> <o> .`` of the triples added to / removed from the knowledge base as loaded: it covers
+every belief the task changed (planned assemblages, established connections, perceived parts) and
+costs one pass over the store plus the size of the change.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import os
+import threading
+import uuid
+from collections import Counter
+from dataclasses import dataclass, field
+
+from ..errors import BeliefConflictError, OwlAssemblyError
+from ..loop.executive import MAX_RETRIES, ActionRequest, AssemblyTask, NoAction
+from ..store import Op
+from ..terms import IRI, BNode, Literal
+from .journal import Journal, JournalError, Operation, now
+
+
+class TaskNotFound(OwlAssemblyError, KeyError):
+    def __init__(self, task_id: str) -> None:
+        self.task_id = task_id
+        super().__init__(f"unknown task {task_id!r}")
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class ResumeError(OwlAssemblyError, RuntimeError):
+    """A journalled task could not be brought back with the same beliefs; it is left untouched."""
+
+
+class OperationError(OwlAssemblyError, ValueError):
+    """An operation failed on input the engine did not expect; nothing was changed."""
+
+
+def engine_version() -> str:
+    try:
+        from importlib.metadata import version
+        return version("owlassembly")
+    except Exception:  # pragma: no cover - not installed
+        return "unknown"
+
+
+# ====================================================================================== digest
+def _nt(kb, tid: int) -> str:
+    t = kb.terms.term(tid)
+    if type(t) is IRI:
+        return f"<{t.value}>"
+    if type(t) is BNode:
+        return f"_:{t.label}"
+    if type(t) is Literal:
+        lex = t.lexical.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n").replace("\r", "\\r")
+        if t.language:
+            return f'"{lex}"@{t.language}'
+        return f'"{lex}"^^<{t.datatype}>'
+    return str(t)  # pragma: no cover
+
+
+def triple_text(kb, triple) -> list[str]:
+    return [_nt(kb, x) for x in triple]
+
+
+def store_delta(kb, base: frozenset) -> tuple[list, list]:
+    """Triples added to and removed from the store since ``base`` (a snapshot of it)."""
+    current = set(kb.store.match())
+    return [t for t in current if t not in base], [t for t in base if t not in current]
+
+
+def belief_digest(kb, base: frozenset) -> str:
+    added, removed = store_delta(kb, base)
+    lines = sorted(["+ " + " ".join(triple_text(kb, t)) + " ." for t in added]
+                   + ["- " + " ".join(triple_text(kb, t)) + " ." for t in removed])
+    h = hashlib.sha256()
+    for line in lines:
+        h.update(line.encode("utf-8"))
+        h.update(b"\n")
+    return h.hexdigest()
+
+
+def sources_digest(kb) -> tuple[str, list[str]]:
+    """sha256 over the bytes of every file the knowledge base was loaded from, in load order."""
+    files = [f for r in kb.reports for f in r.files]
+    h = hashlib.sha256()
+    for f in files:
+        try:
+            with open(f, "rb") as fh:
+                data = fh.read()
+        except OSError as e:
+            raise ResumeError(f"cannot read {f}: {e.strerror}") from None
+        h.update(len(data).to_bytes(8, "big"))
+        h.update(data)
+    return h.hexdigest(), files
+
+
+# ====================================================================================== spec
+@dataclass(frozen=True)
+class TaskSpec:
+    """How a task's knowledge base is loaded and the task created (recorded in the journal)."""
+
+    product: str | None = None
+    files: tuple[str, ...] = ()
+    package_paths: tuple[str, ...] = ()
+    catalog: str | None = None
+    target: str | None = None
+    strategy: str | None = None
+    root: str | None = None
+    max_retries: int = MAX_RETRIES
+
+    @classmethod
+    def from_request(cls, data: dict) -> "TaskSpec":
+        """Normalise a creation request: absolute file paths, default package paths made explicit."""
+        product = data.get("product")
+        files = tuple(os.path.abspath(f) for f in data.get("files") or ())
+        if bool(product) == bool(files):
+            raise OperationError("give either 'product' or 'files'")
+        pkg = tuple(os.path.abspath(p) for p in data.get("package_paths") or ())
+        if files and not pkg:
+            from ..cli import default_package_paths
+            pkg = tuple(os.path.abspath(p) for p in default_package_paths())
+        if files and not data.get("target"):
+            raise OperationError("'target' (a class IRI) is required with 'files'")
+        catalog = data.get("catalog")
+        return cls(product or None, files, pkg, os.path.abspath(catalog) if catalog else None,
+                   data.get("target"), data.get("strategy"), data.get("root"),
+                   int(data.get("max_retries", MAX_RETRIES)))
+
+    @classmethod
+    def from_json(cls, d: dict) -> "TaskSpec":
+        return cls(d.get("product"), tuple(d.get("files") or ()), tuple(d.get("package_paths") or ()),
+                   d.get("catalog"), d.get("target"), d.get("strategy"), d.get("root"),
+                   int(d.get("max_retries", MAX_RETRIES)))
+
+    def to_json(self) -> dict:
+        return {"product": self.product, "files": list(self.files), "package_paths": list(self.package_paths),
+                "catalog": self.catalog, "target": self.target, "strategy": self.strategy, "root": self.root,
+                "max_retries": self.max_retries}
+
+    def load(self):
+        """``(kb, target, strategy)``: the loaded knowledge base and the effective target/strategy."""
+        if self.product:
+            from ..authoring import bundled_product
+            from ..models import PRODUCTS
+            if self.product not in PRODUCTS:
+                raise OperationError(f"unknown bundled product {self.product!r}; products: {', '.join(PRODUCTS)}")
+            kb, target, strategy = bundled_product(self.product)
+            return kb, self.target or target, self.strategy or strategy
+        from ..cli import read_catalog
+        from ..kb import KnowledgeBase
+        catalog = read_catalog(self.catalog) if self.catalog else None
+        kb = KnowledgeBase.from_files(list(self.files), list(self.package_paths), catalog=catalog)
+        return kb, self.target, self.strategy
+
+
+# ====================================================================================== operations
+def _roundtrip(x):
+    """The arguments exactly as the journal will hand them to a replay."""
+    return json.loads(json.dumps(x, sort_keys=True))
+
+
+def _jsonable(x):
+    return json.loads(json.dumps(x, default=str))
+
+
+def event_json(index: int, ev) -> dict:
+    return {"index": index, "kind": ev.kind, "text": ev.text, "data": _jsonable(ev.data)}
+
+
+def apply_operation(task: AssemblyTask, op: str, args: dict) -> tuple[dict, dict]:
+    """Run one operation on the task: ``(answer JSON, result recorded in the journal)``."""
+    kb = task.kb
+    if op == "next_action":
+        r = task.next_action()
+        if isinstance(r, ActionRequest):
+            return r.to_json(kb), {"id": r.id, "attempt": r.attempt, "assemblage": kb.text(r.action.assemblage)}
+        assert isinstance(r, NoAction)
+        return {"done": r.done, "reason": r.reason}, {"done": r.done, "reason": r.reason}
+    if op == "report":
+        r = task.report(args["action_id"], bool(args["success"]), args.get("details") or {})
+    elif op == "perceive":
+        event = args.get("event")
+        if not isinstance(event, dict):
+            raise BeliefConflictError("a perception is a JSON object with a 'kind'")
+        r = task.perceive(event)
+    elif op == "switch_strategy":
+        task.switch_strategy(args["iri"])
+        res = {"strategy": task.strategy.name, "complete": task.plan.complete, "steps": len(task.plan.steps)}
+        return dict(res), res
+    else:
+        raise OperationError(f"unknown operation {op!r}")
+    res = {"accepted": r.accepted, "replanned": r.replanned, "message": r.message}
+    return dict(res), res
+
+
+def _snapshot(task: AssemblyTask) -> dict:
+    """The task's Python state, containers copied (the store is rolled back by its transaction)."""
+    out = {}
+    for k, v in vars(task).items():
+        out[k] = copy.copy(v) if isinstance(v, (list, dict, set, Counter)) else v
+    return out
+
+
+def _restore(task: AssemblyTask, snap: dict) -> None:
+    vars(task).clear()
+    vars(task).update(snap)
+
+
+# ====================================================================================== live tasks
+@dataclass
+class LiveTask:
+    id: str
+    lock: threading.RLock = field(default_factory=threading.RLock)
+    spec: TaskSpec | None = None
+    created_at: str = ""
+    task: AssemblyTask | None = None
+    base: frozenset = frozenset()
+    seq: int = -1                        # the last journalled operation
+    digest: str = ""
+    size: int = 0
+    events: list = field(default_factory=list)   # committed timeline entries (append-only)
+    resumed: bool = False                # brought back from the journal by replay
+    evicted: bool = False
+
+    @property
+    def kb(self):
+        return self.task.kb
+
+    def state(self) -> dict:
+        t, kb = self.task, self.task.kb
+        return {
+            "id": self.id, "created_at": self.created_at, "spec": self.spec.to_json(),
+            "target": kb.text(t.plan.target), "root": kb.text(t.root), "strategy": t.strategy.name,
+            "done": t.done(), "account": t.account(),
+            "pending": [kb.text(a) for a in t.pending()],
+            "assemblages": [kb.text(a) for a in t.scope],
+            "issued": list(t.issued), "open_actions": [a for a in t.issued if a not in t.reported],
+            "failures": [{"assemblage": kb.text(a), "part": kb.text(p), "count": n}
+                         for (a, p), n in t.failures.items()],
+            "avoided": [kb.text(p) for p in t.avoided],
+            "operations": self.seq + 1, "digest": self.digest, "store_size": self.size,
+            "resumed": self.resumed, "timeline": list(self.events),
+        }
+
+
+class TaskManager:
+    """The tasks of one service: created, operated on, journalled, resumed by replay."""
+
+    def __init__(self, journal: Journal, *, verify_each: bool = True) -> None:
+        self.journal = journal
+        self.verify_each = verify_each
+        self._lock = threading.Lock()
+        self._live: dict[str, LiveTask] = {}
+
+    # ------------------------------------------------------------------ lookup
+    def peek(self, task_id: str) -> LiveTask | None:
+        live = self._live.get(task_id)
+        return live if live is not None and live.task is not None else None
+
+    def get(self, task_id: str) -> LiveTask:
+        """The live task, resumed from the journal first if this process does not hold it."""
+        with self._lock:
+            live = self._live.get(task_id)
+            if live is None:
+                if self.journal.task(task_id) is None:
+                    raise TaskNotFound(task_id)
+                live = self._live[task_id] = LiveTask(task_id)
+        with live.lock:
+            if live.task is None:
+                try:
+                    self._resume(live)
+                except BaseException:
+                    with self._lock:
+                        if self._live.get(task_id) is live:
+                            del self._live[task_id]
+                    raise
+        return live
+
+    def list(self) -> list[dict]:
+        out = []
+        for rec in self.journal.tasks():
+            d = rec.to_json()
+            live = self.peek(rec.id)
+            d["loaded"] = live is not None
+            if live is not None:
+                with live.lock:
+                    d["done"] = live.task.done()
+            out.append(d)
+        return out
+
+    def _evict(self, live: LiveTask) -> None:
+        live.evicted = True
+        with self._lock:
+            if self._live.get(live.id) is live:
+                del self._live[live.id]
+
+    # ------------------------------------------------------------------ create
+    def create(self, request: dict) -> LiveTask:
+        spec = TaskSpec.from_request(request)
+        try:
+            kb, target, strategy = spec.load()
+            src, _files = sources_digest(kb)
+            base = frozenset(kb.store.match())
+            base_size = len(kb.store)
+            args = _roundtrip(spec.to_json())
+            with kb.store.transaction() as ch:
+                task = AssemblyTask(kb, target, strategy=strategy, root=spec.root, max_retries=spec.max_retries)
+        except OwlAssemblyError:
+            raise
+        except (ValueError, TypeError, KeyError, AttributeError) as e:
+            raise OperationError(f"cannot create the task ({type(e).__name__}: {e})") from e
+        tid = uuid.uuid4().hex[:16]
+        live = LiveTask(tid, spec=spec, created_at=now(), task=task, base=base)
+        result = {"root": kb.text(task.root), "target": kb.text(task.plan.target),
+                  "complete": task.plan.complete, "steps": len(task.plan.steps)}
+        digest = belief_digest(kb, base)
+        op = Operation(tid, 0, "create", args, result, [self._change(kb, c) for c in ch], len(kb.store),
+                       digest, len(task.timeline), live.created_at)
+        self.journal.create_task(tid, spec.to_json(), src, base_size, engine_version(), op)
+        live.seq, live.digest, live.size = 0, digest, len(kb.store)
+        live.events = [event_json(i, e) for i, e in enumerate(task.timeline)]
+        with self._lock:
+            self._live[tid] = live
+        return live
+
+    @staticmethod
+    def _change(kb, c) -> list:
+        return ["+" if c.op is Op.ASSERT else "-", *triple_text(kb, c.triple)]
+
+    # ------------------------------------------------------------------ operate
+    def perform(self, task_id: str, op: str, args: dict) -> dict:
+        """Run an operation; journal it if it succeeded and changed something. Raises and changes
+        nothing if the engine rejects it."""
+        live = self.get(task_id)
+        with live.lock:
+            if live.evicted or live.task is None:  # dropped meanwhile: resume afresh
+                return self.perform(task_id, op, args)
+            task, kb = live.task, live.task.kb
+            args = _roundtrip(args)
+            snap = _snapshot(task)
+            n_events = len(task.timeline)
+            try:
+                with kb.store.transaction() as ch:
+                    answer, result = apply_operation(task, op, args)
+            except OwlAssemblyError:
+                _restore(task, snap)
+                raise
+            except (ValueError, TypeError, KeyError, AttributeError) as e:
+                _restore(task, snap)
+                raise OperationError(f"{op} rejected ({type(e).__name__}: {e}); nothing was changed") from e
+            except BaseException:
+                _restore(task, snap)
+                raise
+            if op == "next_action" and "id" not in result and not ch and len(task.timeline) == n_events:
+                return answer  # nothing happened: nothing to journal
+            size, digest = len(kb.store), belief_digest(kb, live.base)
+            rec = Operation(task_id, live.seq + 1, op, args, result, [self._change(kb, c) for c in ch],
+                            size, digest, len(task.timeline), now())
+            try:
+                self.journal.append(rec)
+            except BaseException as e:
+                # memory is ahead of the journal: drop this copy; the next request resumes from the journal
+                self._evict(live)
+                if isinstance(e, JournalError):
+                    raise
+                raise JournalError(f"operation not recorded: {e}") from e
+            live.seq, live.digest, live.size = rec.seq, digest, size
+            live.events.extend(event_json(i, e) for i, e in enumerate(task.timeline[n_events:], n_events))
+            if op in ("report", "perceive"):
+                answer["changes"] = rec.changes
+            answer["operation"] = rec.seq
+            return answer
+
+    def read(self, task_id: str, fn):
+        """``fn(live)`` under the task's lock (for state, plan and queries)."""
+        live = self.get(task_id)
+        with live.lock:
+            return fn(live)
+
+    # ------------------------------------------------------------------ resume
+    def _resume(self, live: LiveTask) -> None:
+        rec = self.journal.task(live.id)
+        if rec is None:
+            raise TaskNotFound(live.id)
+        ops = self.journal.operations(live.id)
+        tid = live.id
+        if not ops or ops[0].op != "create" or ops[0].seq != 0:
+            raise ResumeError(f"task {tid}: the journal has no create operation")
+        for i, o in enumerate(ops):
+            if o.seq != i:
+                raise ResumeError(f"task {tid}: operation #{i} is missing from the journal")
+        spec = TaskSpec.from_json(rec.spec)
+        try:
+            kb, target, strategy = spec.load()
+        except OwlAssemblyError as e:
+            raise ResumeError(f"task {tid}: cannot reload its knowledge base: {e}") from e
+        src, files = sources_digest(kb)
+        if src != rec.sources_digest:
+            raise ResumeError(f"task {tid}: the ontology files changed since the task was created "
+                              f"({', '.join(files)}); its beliefs cannot be restored")
+        if len(kb.store) != rec.base_size:
+            raise ResumeError(f"task {tid}: the reloaded knowledge base has {len(kb.store)} triples, "
+                              f"{rec.base_size} at creation")
+        base = frozenset(kb.store.match())
+        try:
+            with kb.store.transaction():
+                task = AssemblyTask(kb, target, strategy=strategy, root=spec.root, max_retries=spec.max_retries)
+        except OwlAssemblyError as e:
+            raise ResumeError(f"task {tid}: re-creating the task failed: {e}") from e
+        self._check(tid, kb, base, task, ops[0], {"root": kb.text(task.root), "target": kb.text(task.plan.target),
+                                                  "complete": task.plan.complete, "steps": len(task.plan.steps)},
+                    last=len(ops) == 1)
+        for o in ops[1:]:
+            try:
+                with kb.store.transaction():
+                    _answer, result = apply_operation(task, o.op, o.args)
+            except Exception as e:
+                raise ResumeError(f"task {tid}: operation #{o.seq} ({o.op}) failed on replay: {e}") from e
+            self._check(tid, kb, base, task, o, result, last=o is ops[-1])
+        live.spec, live.created_at, live.task, live.base = spec, rec.created_at, task, base
+        live.seq, live.digest, live.size = ops[-1].seq, ops[-1].digest, ops[-1].store_size
+        live.events = [event_json(i, e) for i, e in enumerate(task.timeline)]
+        live.resumed = True
+
+    def _check(self, tid, kb, base, task, o: Operation, result: dict, *, last: bool) -> None:
+        where = f"task {tid}: replaying operation #{o.seq} ({o.op})"
+        if _jsonable(result) != o.result:
+            raise ResumeError(f"{where} gave {result}, the journal says {o.result}")
+        if len(kb.store) != o.store_size:
+            raise ResumeError(f"{where}: {len(kb.store)} triples, the journal says {o.store_size}")
+        if len(task.timeline) != o.timeline_len:
+            raise ResumeError(f"{where}: {len(task.timeline)} timeline entries, the journal says {o.timeline_len}")
+        if (last or self.verify_each) and belief_digest(kb, base) != o.digest:
+            raise ResumeError(f"{where}: the belief digest differs from the journal's; the beliefs "
+                              "cannot be restored")
