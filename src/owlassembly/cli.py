@@ -204,6 +204,12 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     try:
         return run(args)
+    except BrokenPipeError:  # output piped into `head` and the like
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return 0
     except OwlAssemblyError as e:
         print(f"error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
