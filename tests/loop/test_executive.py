@@ -171,3 +171,38 @@ def test_simulate_cli(capsys):
     assert main(["simulate", "--faults", "missing=Bolt_2"]) == 3
     assert "no free BoltThread" in capsys.readouterr().out
     assert main(["simulate", "--faults", "bogus"]) == 2
+
+
+def test_frames_follow_executed_actions():
+    """§3: after an action the mobile part is fixed relative to the reference part; pose events
+    come only from frame changes."""
+    t = _task()
+    req = t.next_action()
+    act = req.action
+    fr = t.beliefs.frames
+    mobile, ref = t.beliefs.frame(act.mobile), t.beliefs.frame(act.reference)
+    assert not fr.are_connected(mobile, ref)
+    n = len(t.pose_events)
+    t.report(req.id, True)
+    assert fr.are_connected(mobile, ref)
+    assert len(t.pose_events) > n
+    m_pose = fr.transform(ref, mobile)
+    assert m_pose.translation == pytest.approx(act.transform[0], abs=1e-9)
+    # a perceived pose change without a frame change publishes nothing
+    n = len(t.pose_events)
+    t.perceive({"kind": "pose-changed", "part": t.kb.text(act.reference),
+                "pose": {"translation": [0.1, 0.2, 0.0], "quaternion": [0, 0, 0, 1]}})
+    assert len(t.pose_events) == n
+    assert t.world_pose(t.kb.text(act.reference)).translation == pytest.approx((0.1, 0.2, 0.0))
+    # parts connected to it moved with it
+    assert fr.transform(ref, mobile).translation == pytest.approx(act.transform[0], abs=1e-9)
+    with pytest.raises(BeliefConflictError):
+        t.perceive({"kind": "pose-changed", "part": t.kb.text(act.reference), "pose": {"translation": ["x"]}})
+
+
+def test_knowrob_plane_without_faults(knowrob_dir):
+    kb = KnowledgeBase.from_files([knowrob_dir / "knowrob_assembly/owl/battat_airplane_test.owl"], [knowrob_dir])
+    t = AssemblyTask(kb, "bt:BattatPlaneBody")
+    ok, lines = simulate(t, None)
+    assert ok, "\n".join(lines)
+    assert len([x for x in lines if "AssembleTwoParts" in x]) == 9

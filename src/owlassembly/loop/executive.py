@@ -84,6 +84,10 @@ class AssemblyTask:
         self.root = self.plan.root
         self.scope: dict[int, None] = {}
         self._refresh(initial=True)
+        # the belief state's frames (paper §3): poses in the frame each object is fixed in
+        from ..assembly.beliefs import AssemblyBeliefs
+        self.beliefs = AssemblyBeliefs(self.plan.model)
+        self.pose_events: list = list(self.beliefs.events)
 
     # ------------------------------------------------------------------ planning
     @property
@@ -205,7 +209,9 @@ class AssemblyTask:
                     self._destroy_connection(c)
                 kb.store.add(act.assemblage, est, lit)
             self.reported.add(action_id)
-            self._log("success", f"{action_id}: {kb.name(act.assemblage)} established")
+            evs = self._apply_frames(act)
+            self._log("success", f"{action_id}: {kb.name(act.assemblage)} established"
+                      + (f" ({len(evs)} pose event(s))" if evs else ""))
             return ReportResult(True, False, f"{kb.name(act.assemblage)} established", tuple(ch))
         reason = details.get("reason", "other")
         if reason not in FAILURE_REASONS:
@@ -235,6 +241,21 @@ class AssemblyTask:
             self.avoid(part, f"{reason} {n} times")
             return ReportResult(True, True, f"{kb.name(part)} avoided after {n} failures; replanned")
         return ReportResult(True, False, f"will retry ({n}/{self.max_retries}) with another grasp if one exists")
+
+    def _apply_frames(self, act: AssembleAction) -> list:
+        """Re-parent the frames as the executed action did: fixtures released, the mobile part
+        grasped, connected to the reference part with the connection transform, released."""
+        try:
+            evs = self.beliefs.apply_action(act)
+        except OwlAssemblyError as e:  # the frames cannot follow (e.g. no pose known): say so
+            self._log("frames", f"frames not updated: {e}")
+            return []
+        self.pose_events.extend(evs)
+        return evs
+
+    def world_pose(self, part: str):
+        """The current world pose of a part as the belief frames have it."""
+        return self.beliefs.frames.world_pose(self.beliefs.frame(self._individual(part)))
 
     def avoid(self, part: int, why: str) -> None:
         """Take back the decisions that use this part and plan with another one."""
@@ -362,10 +383,21 @@ class AssemblyTask:
         return f"{kb.name(part)} is a {kb.name(cls)}", True
 
     def _pose(self, ev: dict):
+        from ..belief import Pose
+
         part = self._individual(ev.get("part", ""))
         pose = ev.get("pose")
-        if not pose or "translation" not in pose:
+        if not isinstance(pose, dict) or "translation" not in pose:
             raise BeliefConflictError("a pose-changed event needs 'pose': {translation, quaternion}")
+        try:
+            t = tuple(float(x) for x in pose["translation"])
+            q = tuple(float(x) for x in pose.get("quaternion", (0, 0, 0, 1)))
+            new = Pose(t, q)
+        except (TypeError, ValueError) as e:
+            raise BeliefConflictError(f"malformed pose: {e}") from None
+        name = self.beliefs.ensure_object(part)
+        # a perceived pose is a world pose; it is stored relative to the frame the part is fixed in
+        self.beliefs.frames.set_pose(name, new, relative_to=self.beliefs.frames.world)
         return f"{self.kb.name(part)} moved", False
 
     def _connected(self, ev: dict):
