@@ -150,3 +150,39 @@ def test_plan_cli_bad_target(knowrob_dir, capsys):
     rc = main(["plan", str(knowrob_dir / AIRPLANE), "--package-path", str(knowrob_dir), "--target", "bt:Nope"])
     assert rc == 1
     assert "unknown IRI 'bt:Nope'" in capsys.readouterr().err
+
+
+def test_ifp_check_after_property_specialisation(fresh_kb):
+    """Defect §6.3 #3: the original checks inverse-functionality on needsAffordance (not IFP) and
+    then asserts consumesAffordance (IFP through blocksAffordance) on an affordance that the existing
+    holder connection already consumes. With the fix, no affordance is ever consumed twice."""
+    def double_booked(p):
+        kb, m = p.kb, p.model
+        for st in p.steps:
+            for s, prop, o in st.asserted:
+                if kb.name(prop) == "consumesAffordance":
+                    if [c for c in m.r.values(o, ~m.consumes) if c != s]:
+                        return True
+        return False
+
+    old = plan(fresh_kb(), "bt:PlaneChassisOnHorizontalHolder",
+               planner_options=PlannerOptions(reuse_existing=False, ifp_after_specialization=False))
+    assert double_booked(old)            # the original behaviour: reported complete, affordances taken twice
+    new = plan(fresh_kb(), "bt:PlaneChassisOnHorizontalHolder", planner_options=PlannerOptions(reuse_existing=False))
+    assert not double_booked(new)
+    assert not new.complete and new.unsatisfied   # honest: the chassis already sits on the holder
+
+
+def test_initial_traversal_of_a_partial_assemblage(fresh_kb):
+    """Defect §6.3 #1: planning from an existing, partly specified assemblage must cover the parts
+    and connections already linked to it; the original only looked at the root."""
+    kb = fresh_kb()
+    partial = plan(kb, "bt:BattatPlaneBodyWithoutWindow", max_steps=12)
+    assert not partial.complete
+    old = plan(kb, "bt:BattatPlaneBodyWithoutWindow", root=partial.root,
+               planner_options=PlannerOptions(traverse_initial=False))
+    assert not old.complete
+    kb2 = fresh_kb()
+    partial2 = plan(kb2, "bt:BattatPlaneBodyWithoutWindow", max_steps=12)
+    new = plan(kb2, "bt:BattatPlaneBodyWithoutWindow", root=partial2.root)
+    assert new.complete, new.verdict()
