@@ -33,6 +33,7 @@ class Outcome(Enum):
     STEP = "step"
     NO_VALUE = "no-value"
     RESTRICTED = "restricted"
+    DEFERRED = "deferred"
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,8 @@ class Planner:
         self.value_filter = None
         self._new_counter = 0
         self.RDF_TYPE = kb.RDF_TYPE
+        from .specification import resolve
+        self._methods = [(pat, resolve(name)) for pat, name in strategy.perform]
 
     # ------------------------------------------------------------------ items
     def decomposable(self, p: int) -> bool:
@@ -422,6 +425,20 @@ class Planner:
             self.insert(item)
             return Step(len(self.steps) + 1, desc, item.kind, item.subject, item.prop, item.domain, cause,
                         Outcome.RESTRICTED, (), (), note="domain restricted")
+        for pat, method in self._methods:
+            if is_individual_domain(dom) or not self.matches(item, pat, item.subject):
+                continue
+            from .specification import Defer, Pick, Restrict
+            d = method(self, item, p_inf, dom, [])
+            if type(d) is Pick:
+                dom = Individual(d.individual)
+            elif type(d) is Restrict:
+                dom = d.domain
+            elif type(d) is Defer:
+                item.domain = dom if not is_individual_domain(item.domain) else item.domain
+                self.insert(item)
+                return Step(len(self.steps) + 1, desc, item.kind, item.subject, item.prop, item.domain, cause,
+                            Outcome.DEFERRED, (), (), note=f"deferred: {d.reason}")
         selection: list[int] = []
         with st.transaction() as changes:
             for _ in range(item.card):
