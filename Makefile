@@ -19,7 +19,10 @@ test: $(BIN)/.installed
 	$(BIN)/python -m pytest
 
 bench: $(BIN)/.installed
+	$(BIN)/pip install -q -e '.[bench]'
 	$(BIN)/python benchmarks/bench_load.py
+	$(BIN)/owlassembly bench distractors --sizes 0,1000,10000 --repeat 3 --model all
+	$(BIN)/owlassembly bench goals --repeat 3
 
 clean:
 	rm -rf $(VENV) build *.egg-info src/*.egg-info

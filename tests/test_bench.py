@@ -73,7 +73,7 @@ def test_store_add_bulk_rolls_back_on_error():
 
 
 def test_distractor_run_record(knowrob_dir):
-    rec = H.run_distractors_once("knowrob", 200, seed=1, knowrob=knowrob_dir)
+    rec = H.run_distractors_once("knowrob", 200, seed=1, knowrob=knowrob_dir, freeze_gc=False)
     assert rec["complete"] and rec["n"] == 200 and rec["distractor_triples"] > 200 * 8
     assert {"triples", "load_s", "plan_s", "steps", "transactions", "signature", "peak_rss_mb"} <= set(rec)
     names = {row[0] for row in rec["signature"]}
@@ -81,7 +81,7 @@ def test_distractor_run_record(knowrob_dir):
 
 
 def test_bundled_plane_distractor_run():
-    rec = H.run_distractors_once("plane", 100, seed=1)
+    rec = H.run_distractors_once("plane", 100, seed=1, freeze_gc=False)
     assert rec["complete"] and rec["part_types"] > 5
 
 
@@ -96,7 +96,7 @@ def test_cli_bench_distractors_and_goals(knowrob_dir, tmp_path, capsys):
     from owlassembly.cli import main
     out = tmp_path / "d.json"
     rc = main(["bench", "distractors", "--sizes", "0,20", "--repeat", "1", "--in-process", "--quiet",
-               "--knowrob", str(knowrob_dir), "--json", str(out)])
+               "--no-gc-freeze", "--knowrob", str(knowrob_dir), "--json", str(out)])
     assert rc == 0
     table = capsys.readouterr().out
     assert "| knowrob | 20 |" in table

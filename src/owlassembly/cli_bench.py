@@ -63,6 +63,9 @@ def _setup(parser: argparse.ArgumentParser) -> None:
     _common(d)
     d.add_argument("--in-process", action="store_true",
                    help="run everything in this process (faster; peak memory is then cumulative)")
+    d.add_argument("--no-gc-freeze", action="store_true",
+                   help="leave the cyclic garbage collector alone while adding distractors (no gc.freeze(); "
+                        "measures what the collector costs)")
     g = sub.add_parser("goals", help="Figure 7 right: every goal class from the initial state")
     _common(g, sizes=False)
     g.add_argument("--goals", metavar="CLASS,...", default=None,
@@ -122,7 +125,8 @@ def _run(args: argparse.Namespace) -> int:
         return EXIT_OK
     if cmd == "distractors":
         recs = H.distractor_suite(args.model, args.sizes, args.repeat, args.seed, args.knowrob,
-                                  in_process=args.in_process, progress=not args.quiet)
+                                  in_process=args.in_process, progress=not args.quiet,
+                                  freeze_gc=not args.no_gc_freeze)
         print(H.distractor_table(H.summarize_distractors(recs)))
         return _finish(args, recs)
     if cmd == "goals":

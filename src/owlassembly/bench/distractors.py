@@ -25,6 +25,7 @@ and a failure leaves the knowledge base as it was.
 
 from __future__ import annotations
 
+import gc
 import random
 from collections import Counter
 from dataclasses import dataclass, field
@@ -104,9 +105,17 @@ def part_types(kb, namespace: str | None = None) -> list[PartType]:
 
 
 def add_distractors(kb, n: int, seed: int, types: list[PartType] | None = None,
-                    namespace: str | None = None) -> DistractorReport:
+                    namespace: str | None = None, freeze_gc: bool = False) -> DistractorReport:
     """Assert n random parts (types drawn uniformly with ``random.Random(seed)``) with their
-    affordances into kb's store, in one transaction. Returns what was added."""
+    affordances into kb's store, all or nothing. Returns what was added.
+
+    ``freeze_gc``: the new index entries are millions of dicts, strings and ints without reference
+    cycles. The cyclic collector is switched off while they go in (it would re-scan the growing
+    heap again and again: nearly half the load time) and they are then moved to its permanent
+    generation (:func:`gc.freeze`), so that no later collection, e.g. in the middle of planning,
+    scans them (at 500,000 parts that scan costs seconds). Refcounting still frees them with the
+    knowledge base. A process-wide choice, so off by default (the harness turns it on);
+    ``False`` leaves the collector alone."""
     rep = DistractorReport(n, seed)
     if n <= 0:
         return rep
@@ -143,6 +152,9 @@ def add_distractors(kb, n: int, seed: int, types: list[PartType] | None = None,
             by_type[pt.name] += 1
 
     before, n_terms = len(st), len(terms)
+    gc_was_on = gc.isenabled()
+    if freeze_gc:
+        gc.disable()
     try:
         st.add_bulk(triples())
     except BaseException:
@@ -153,6 +165,12 @@ def add_distractors(kb, n: int, seed: int, types: list[PartType] | None = None,
         parts.clear()
         by_type.clear()
         raise
+    else:
+        if freeze_gc:
+            gc.freeze()
+    finally:
+        if gc_was_on:
+            gc.enable()
     rep.triples = len(st) - before
     return rep
 

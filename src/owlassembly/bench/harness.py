@@ -8,7 +8,6 @@ the ``bench`` command; :mod:`owlassembly.bench.plot` draws them.
 
 from __future__ import annotations
 
-import gc
 import hashlib
 import json
 import os
@@ -112,13 +111,8 @@ def run_distractors_once(model: str, n: int, seed: int, knowrob=None, freeze_gc:
     kb, target, strategy, ns = load_model(model, knowrob)
     t1 = time.perf_counter()
     types = part_types(kb, ns)
-    rep = add_distractors(kb, n, seed, types)
+    rep = add_distractors(kb, n, seed, types, freeze_gc=freeze_gc)  # freeze_gc: see add_distractors
     t2 = time.perf_counter()
-    if freeze_gc:
-        # the loaded data is long-lived: keep the cyclic collector from re-scanning millions of
-        # index dicts during planning (what a long-running robot process would do after loading)
-        gc.collect()
-        gc.freeze()
     p = plan(kb, target, strategy=strategy)
     sig = structure_signature(p)
     rec = {"bench": "distractors", "model": model, "n": n, "seed": seed, "triples": len(kb.store),
@@ -126,8 +120,6 @@ def run_distractors_once(model: str, n: int, seed: int, knowrob=None, freeze_gc:
            "ontology_s": t1 - t0, "distractor_s": t2 - t1, "load_s": t2 - t0}
     rec.update(_plan_fields(p))
     rec.update({"signature": sig, "signature_hash": signature_hash(sig), "peak_rss_mb": peak_rss_mb()})
-    if freeze_gc:
-        gc.unfreeze()
     return rec
 
 
@@ -185,9 +177,12 @@ class Progress:
 
 
 # ---------------------------------------------------------------------------------- suites
-def _spawn_one(model: str, n: int, seed: int, knowrob=None, timeout: float | None = None) -> dict:
+def _spawn_one(model: str, n: int, seed: int, knowrob=None, timeout: float | None = None,
+               freeze_gc: bool = True) -> dict:
     cmd = [sys.executable, "-m", "owlassembly.bench.harness", "one", "--model", model, "--n", str(n),
            "--seed", str(seed)]
+    if not freeze_gc:
+        cmd.append("--no-gc-freeze")
     if knowrob:
         cmd += ["--knowrob", str(knowrob)]
     env = dict(os.environ)
@@ -200,16 +195,17 @@ def _spawn_one(model: str, n: int, seed: int, knowrob=None, timeout: float | Non
 
 
 def distractor_suite(models, sizes, repeat: int, seed: int, knowrob=None, in_process: bool = False,
-                     progress: bool = True) -> list[dict]:
+                     progress: bool = True, freeze_gc: bool = True) -> list[dict]:
     """``repeat`` runs per (model, n); run r uses seed ``seed + r`` (the random part selection
     varies between repetitions, as in the paper, and is reproducible)."""
     jobs = [(m, n, r) for m in models for n in sizes for r in range(repeat)]
     bar = Progress(len(jobs), "distractors") if progress else None
     out = []
     for m, n, r in jobs:
-        rec = (run_distractors_once(m, n, seed + r, knowrob) if in_process
-               else _spawn_one(m, n, seed + r, knowrob))
+        rec = (run_distractors_once(m, n, seed + r, knowrob, freeze_gc) if in_process
+               else _spawn_one(m, n, seed + r, knowrob, freeze_gc=freeze_gc))
         rec["rep"] = r
+        rec["gc_frozen"] = freeze_gc
         out.append(rec)
         if bar:
             bar.update(f"{m} n={n} rep {r}: load {rec['load_s']:.2f}s plan {1000 * rec['plan_s']:.1f}ms "
@@ -331,8 +327,9 @@ def _main(argv=None) -> int:
     one.add_argument("--n", type=int, default=0)
     one.add_argument("--seed", type=int, default=1)
     one.add_argument("--knowrob", default=None)
+    one.add_argument("--no-gc-freeze", action="store_true")
     a = ap.parse_args(argv)
-    rec = run_distractors_once(a.model, a.n, a.seed, a.knowrob)
+    rec = run_distractors_once(a.model, a.n, a.seed, a.knowrob, freeze_gc=not a.no_gc_freeze)
     sys.stdout.write(json.dumps(rec) + "\n")
     return 0
 

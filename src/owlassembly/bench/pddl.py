@@ -28,12 +28,11 @@ import time
 
 def _require():
     try:
-        import unified_planning.shortcuts as S  # noqa: F401
-        from unified_planning.engines import PlanGenerationResultStatus  # noqa: F401
+        import unified_planning.shortcuts as S
+        import up_fast_downward  # noqa: F401  (registers the "fast-downward" engine)
     except ImportError as e:  # pragma: no cover - depends on the environment
-        raise ImportError("the PDDL baseline needs unified-planning and up-fast-downward: "
-                          "pip install 'owlassembly[bench]'") from e
-    import unified_planning.shortcuts as S
+        raise ImportError("the PDDL baseline needs unified-planning and up-fast-downward, in the optional "
+                          "extra 'bench': pip install 'owlassembly[bench]'") from e
     return S
 
 
