@@ -114,3 +114,11 @@ def test_plan_cli_json_has_actions(capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["complete"] and d["actions"] and d["actions"][0]["type"] == "AssembleTwoParts"
     assert {"part", "with_parts", "connection", "grasp", "designator"} <= set(d["actions"][0])
+
+
+def test_grasp_designator(knowrob_body):
+    kb, p, acts = knowrob_body
+    g = acts[5].grasp_designator(kb)
+    assert g.startswith("[an, action, [type: 'Grasping'], [object: [an, object, [type: 'BattatBolt']")
+    assert "[grasp-specification: 'TopGraspBoltHead_1']" in g
+    assert acts[5].to_json(kb)["grasp_designator"] == g

@@ -63,6 +63,20 @@ class AssembleAction:
                      f"[name: '{kb.name(self.connection)}']]]")
         return "[an, action, " + ", ".join(parts) + "]"
 
+    def grasp_designator(self, kb) -> str | None:
+        """The grasp action that precedes the connection (paper §6, *Grasping Something*): the grasp
+        becomes a connection that blocks its grasping affordance until the part is released."""
+        g = self.grasp
+        if g is None:
+            return None
+        holder = g.via if g.via is not None else g.part
+        parts = [f"[type: 'Grasping']",
+                 f"[object: [an, object, [type: '{kb.name(self.mobile_type)}'], [name: '{kb.name(self.mobile)}']]]",
+                 f"[grasp-affordance: [a, thing, [name: '{kb.name(g.affordance)}'], [on: '{kb.name(holder)}']]]"]
+        if g.specification is not None:
+            parts.append(f"[grasp-specification: '{kb.name(g.specification)}']")
+        return "[an, action, " + ", ".join(parts) + "]"
+
     def summary(self, kb) -> str:
         s = (f"{self.index}. AssembleTwoParts {kb.name(self.mobile)} into "
              f"{', '.join(kb.name(x) for x in self.fixed)} with {kb.name(self.connection_type)}"
@@ -98,6 +112,7 @@ class AssembleAction:
             "take_out_of_holder": [{"connection": kb.text(c), "affordance": kb.text(a)} for c, a in self.take_out],
             "mobile_choice": None if self.choice is None else list(self.choice.reasons),
             "designator": self.designator(kb),
+            "grasp_designator": self.grasp_designator(kb),
         }
 
 
