@@ -65,26 +65,49 @@ class Strategy:
                            tuple(sorted(self.selection, key=lambda c: -c.priority)))
 
 
-def load_knowrob_strategy(kb, iri: str | int) -> Strategy:
-    """Read a ``pl:AgendaStrategy`` individual (reference §1.2, §1.4) into a :class:`Strategy`."""
+@dataclass(frozen=True)
+class StrategyVocabulary:
+    """Where a strategy vocabulary keeps its knowledge pieces (KnowRob's pl:, the project's oag:)."""
+
+    ns: str
+    subject: str            # item -> subject property used in patterns (pl:itemOf, oag:about)
+    kinds: dict             # local names of item classes -> item kinds
+    pattern_class: str      # the pattern class itself (not an item kind)
+    priority: str
+    perform: str            # strategy -> perform / specification pattern
+    method: str             # perform pattern -> method individual
+    decomposable: str       # root of the decomposable properties
+
+
+KNOWROB_STRATEGY = StrategyVocabulary(V.PL, "itemOf", _KIND_CLASSES, "AgendaPattern", "selectionPriority",
+                                      "performPattern", "perform", "decomposablePredicate")
+_OAG = "http://owlassembly.org/ontology/agenda#"
+OWLASSEMBLY_STRATEGY = StrategyVocabulary(
+    _OAG, "about", {"ClassifyItem": (ItemKind.CLASSIFY,), "DecomposeItem": (ItemKind.DECOMPOSE,),
+                    "IntegrateItem": (ItemKind.INTEGRATE,), "DetachItem": (ItemKind.DETACH,),
+                    "PropertyItem": (ItemKind.DECOMPOSE, ItemKind.INTEGRATE)},
+    "AgendaPattern", "priority", "specification", "method", "decomposableProperty")
+
+
+def read_strategy(kb, iri: str | int, voc: StrategyVocabulary) -> Strategy:
+    """Read a strategy individual (reference §1.2, §1.4; agenda.ttl) into a :class:`Strategy`."""
     st, tb = kb.store, kb.tbox
     sid = kb.iri(iri) if isinstance(iri, str) else iri
-    P = lambda local: kb.terms.iri(V.PL + local)  # noqa: E731
+    P = lambda local: kb.terms.iri(voc.ns + local)  # noqa: E731
     if not any(True for _ in st.objects(sid, kb.RDF_TYPE)):
-        raise PlanningError(f"strategy {kb.qname(sid)} has no type; is it an AgendaStrategy individual?")
-    item_of = P("itemOf")
+        raise PlanningError(f"strategy {kb.qname(sid)} has no type; is it a strategy individual?")
+    subject = P(voc.subject)
 
     def pattern(pid: int) -> Pattern:
         kinds: list[ItemKind] = []
-        subj, classes, prop, dom = None, [], None, None
+        classes, prop, dom = [], None, None
         for t in st.objects(pid, kb.RDF_TYPE):
             if kb.terms.is_iri(t):
-                ks = _KIND_CLASSES.get(kb.name(t))
-                if ks and t != P("AgendaPattern"):
-                    kinds.extend(ks)
+                if kb.text(t).startswith(voc.ns) and kb.name(t) != voc.pattern_class:
+                    kinds.extend(voc.kinds.get(kb.name(t), ()))
                 continue
             e = tb.expr(t)
-            if type(e) is Only and e.prop == item_of:
+            if type(e) is Only and e.prop == subject:
                 f = e.filler
                 if type(f) is Named:
                     classes.append(f)
@@ -92,20 +115,20 @@ def load_knowrob_strategy(kb, iri: str | int) -> Strategy:
                     prop, dom = f.prop, f.filler
                 elif hasattr(f, "value") and hasattr(f, "prop"):
                     prop, dom = f.prop, f
-        for o in st.objects(pid, item_of):
+        subj = None
+        for o in st.objects(pid, subject):
             subj = o
         return Pattern(kb.name(pid), tuple(kinds) or None, subj, tuple(classes), prop,
                        None if dom == tb.THING else dom)
 
-    focus = []
-    for f in st.objects(sid, P("focus")):
-        for pid in st.objects(f, P("pattern")):
-            focus.append(pattern(pid))
+    focus = [pattern(pid) for f in st.objects(sid, P("focus")) for pid in st.objects(f, P("pattern"))]
     sel = []
     for c in st.objects(sid, P("selection")):
         types = {kb.name(t) for t in st.objects(c, kb.RDF_TYPE) if kb.terms.is_iri(t)}
-        pr = st.first_object(c, P("selectionPriority"))
-        prio = float(kb.terms.term(pr).lexical) if pr is not None else 0.0
+        pr = st.first_object(c, P(voc.priority))
+        if pr is None:
+            raise PlanningError(f"selection criterion {kb.qname(c)} has no priority ({voc.priority})")
+        prio = float(kb.terms.term(pr).lexical)
         if "InhibitionSelection" in types:
             sel.append(Criterion("inhibition", prio, name=kb.name(c)))
         elif "ContinuitySelection" in types:
@@ -115,71 +138,27 @@ def load_knowrob_strategy(kb, iri: str | int) -> Strategy:
         elif "PatternSelection" in types:
             pid = st.first_object(c, P("pattern"))
             if pid is None:
-                raise PlanningError(f"selection {kb.qname(c)} has no pl:pattern")
+                raise PlanningError(f"selection {kb.qname(c)} has no pattern")
             sel.append(Criterion("pattern", prio, pattern(pid), name=kb.name(c)))
         else:
             raise PlanningError(f"selection criterion {kb.qname(c)} has an unknown type {sorted(types)}")
     perform = []
-    for pp in st.objects(sid, P("performPattern")):
+    for pp in st.objects(sid, P(voc.perform)):
         pid = st.first_object(pp, P("pattern"))
-        meth = st.first_object(pp, P("perform"))
+        meth = st.first_object(pp, P(voc.method))
         if pid is not None and meth is not None:
             perform.append((pattern(pid), kb.name(meth)))
-    return Strategy(kb.name(sid), (P("decomposablePredicate"),), tuple(focus), tuple(sel), tuple(perform))
+    return Strategy(kb.name(sid), (P(voc.decomposable),), tuple(focus), tuple(sel), tuple(perform))
 
 
-_OAG = "http://owlassembly.org/ontology/agenda#"
-_OAG_KINDS = {"ClassifyItem": (ItemKind.CLASSIFY,), "DecomposeItem": (ItemKind.DECOMPOSE,),
-              "IntegrateItem": (ItemKind.INTEGRATE,), "DetachItem": (ItemKind.DETACH,),
-              "PropertyItem": (ItemKind.DECOMPOSE, ItemKind.INTEGRATE)}
+def load_knowrob_strategy(kb, iri: str | int) -> Strategy:
+    """Read a KnowRob ``pl:AgendaStrategy`` individual."""
+    return read_strategy(kb, iri, KNOWROB_STRATEGY)
 
 
 def load_owlassembly_strategy(kb, iri: str | int = _OAG + "DefaultAssemblyStrategy") -> Strategy:
-    """Read an ``oag:Strategy`` individual of the project's agenda ontology into a :class:`Strategy`
-    (the counterpart of :func:`load_knowrob_strategy` for the project's own vocabulary)."""
-    st, tb = kb.store, kb.tbox
-    sid = kb.iri(iri) if isinstance(iri, str) else iri
-    P = lambda local: kb.terms.iri(_OAG + local)  # noqa: E731
-    about = P("about")
-
-    def pattern(pid: int) -> Pattern:
-        kinds: list[ItemKind] = []
-        classes, prop, dom = [], None, None
-        for t in st.objects(pid, kb.RDF_TYPE):
-            if kb.terms.is_iri(t):
-                if kb.text(t).startswith(_OAG):
-                    kinds.extend(_OAG_KINDS.get(kb.name(t), ()))
-                continue
-            e = tb.expr(t)
-            if type(e) is Only and e.prop == about:
-                if type(e.filler) is Named:
-                    classes.append(e.filler)
-                elif type(e.filler) in (Some, Only):
-                    prop, dom = e.filler.prop, e.filler.filler
-        return Pattern(kb.name(pid), tuple(kinds) or None, st.first_object(pid, about), tuple(classes), prop,
-                       None if dom == tb.THING else dom)
-
-    focus = [pattern(p) for f in st.objects(sid, P("focus")) for p in st.objects(f, P("pattern"))]
-    selection = []
-    for c in st.objects(sid, P("selection")):
-        types = {kb.name(t) for t in st.objects(c, kb.RDF_TYPE) if kb.terms.is_iri(t)}
-        pr = st.first_object(c, P("priority"))
-        if pr is None:
-            raise PlanningError(f"selection criterion {kb.qname(c)} has no oag:priority")
-        prio = float(kb.terms.term(pr).lexical)
-        for cls, kind in (("InhibitionSelection", "inhibition"), ("ContinuitySelection", "continuity"),
-                          ("DepthSelection", "depth")):
-            if cls in types:
-                selection.append(Criterion(kind, prio, name=kb.name(c)))
-        if "PatternSelection" in types:
-            pid = st.first_object(c, P("pattern"))
-            if pid is None:
-                raise PlanningError(f"selection {kb.qname(c)} has no oag:pattern")
-            selection.append(Criterion("pattern", prio, pattern(pid), name=kb.name(c)))
-    perform = [(pattern(st.first_object(x, P("pattern"))), kb.name(st.first_object(x, P("method"))))
-               for x in st.objects(sid, P("specification"))
-               if st.first_object(x, P("pattern")) is not None and st.first_object(x, P("method")) is not None]
-    return Strategy(kb.name(sid), (P("decomposableProperty"),), tuple(focus), tuple(selection), tuple(perform))
+    """Read an ``oag:Strategy`` individual of the project's agenda ontology."""
+    return read_strategy(kb, iri, OWLASSEMBLY_STRATEGY)
 
 
 def strategy_individuals(kb) -> list[int]:
