@@ -58,6 +58,9 @@ class Plan:
 
     def verdict(self) -> str:
         kb = self.kb
+        if self.reused and self.steps:
+            return (f"complete: the parts are already connected; {kb.name(self.root)} "
+                    f"({kb.name(self.target)}) is recorded over the existing connection")
         if self.reused:
             return f"complete: {kb.name(self.root)} already exists and is established (no step needed)"
         if self.complete:
@@ -133,6 +136,10 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
             if model.established(x) and model.specified(x):
                 return Plan(kb, target_id, x, strat.name, [], True, [], True, [], model, None,
                             {"plan_s": time.perf_counter() - t0})
+    if root is None and popts.reuse_existing:
+        found = _assemblage_over_existing_connection(kb, r, model, target_cls, t0, strat)
+        if found is not None:
+            return found
     if root is not None and popts.traverse_initial and not popts.traverse_extra:
         # from an existing assemblage, follow parts too: their other affordances lead to the
         # connections and assemblages already built or planned around them (paper §5.3 step 2)
@@ -154,6 +161,54 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
     uns = [] if complete else _explain_incomplete(kb, r, model, planner, root_id)
     return Plan(kb, target_id, root_id, strat.name, planner.steps, complete, uns, False, list(planner.created),
                 model, planner, {"plan_s": time.perf_counter() - t0})
+
+
+def _assemblage_over_existing_connection(kb, r, model, target_cls, t0, strat):
+    """The parts may already be connected without an assemblage saying so (a part sitting on its
+    holder in the initial scene): if an established connection that no assemblage uses makes a new
+    instance of the target fully specified, record that assemblage instead of planning a second
+    connection over affordances that are already consumed."""
+    ranges = [x for x in r.range_on_class(target_cls, model.uses) if x != kb.tbox.THING]
+    if not ranges:
+        return None
+    cands = []
+    for c in r.instances_of(ranges[0]):
+        if not model.assemblages_using(c) and model.consumed(c) and all(r.is_instance(c, x) for x in ranges):
+            cands.append(c)
+    for c in cands:
+        ok = False
+        try:
+            with kb.store.transaction() as ch:
+                a = _new_name(kb, target_cls.id)
+                kb.store.add(a, kb.RDF_TYPE, target_cls.id)
+                kb.store.add(a, model.uses, c)
+                ok = model.specified(a)
+                if not ok:
+                    raise _Undo()
+        except _Undo:
+            continue
+        if ok:
+            est = kb.terms.iri(model.v.assemblageEstablished)
+            with kb.store.transaction():
+                kb.store.add(a, est, kb.terms.literal("true", "http://www.w3.org/2001/XMLSchema#boolean"))
+            from .agenda.items import ItemKind
+            step = Step(1, f"recognize {kb.name(a)} −usesConnection→ {kb.name(c)} (already connected)",
+                        ItemKind.INTEGRATE, a, model.uses, c, "the parts are already connected", Outcome.STEP,
+                        tuple(x.triple for x in ch), ())
+            return Plan(kb, target_cls.id, a, strat.name, [step], True, [], True, [a], model, None,
+                        {"plan_s": time.perf_counter() - t0})
+    return None
+
+
+class _Undo(Exception):
+    pass
+
+
+def _new_name(kb, cls_id: int) -> int:
+    base, n = kb.text(cls_id), 1
+    while kb.terms.find_iri(f"{base}_{n}") is not None:
+        n += 1
+    return kb.terms.iri(f"{base}_{n}")
 
 
 def _explain_incomplete(kb, r, model, planner, root) -> list[Unsatisfied]:

@@ -122,3 +122,14 @@ def test_grasp_designator(knowrob_body):
     assert g.startswith("[an, action, [type: 'Grasping'], [object: [an, object, [type: 'BattatBolt']")
     assert "[grasp-specification: 'TopGraspBoltHead_1']" in g
     assert acts[5].to_json(kb)["grasp_designator"] == g
+
+
+@pytest.mark.parametrize("goal", ["BottomWingOnHolder", "TopWingOnHolder", "WindowOnHolder"])
+def test_part_already_on_its_holder_is_recognized(goal):
+    """The scene has the part on its holder (a connection without an assemblage): the goal is
+    recognized over that connection instead of consuming the same affordances a second time."""
+    kb, _target, strategy = bundled_product("plane")
+    p = plan(kb, f"plane:{goal}", strategy=strategy)
+    assert p.complete and p.reused, p.verdict()
+    assert "already connected" in p.verdict()
+    assert p.model.connection(p.root) is not None and p.model.specified(p.root)
