@@ -8,7 +8,7 @@ import json
 import sys
 import time
 
-from .cli import EXIT_BAD_INPUT, add_common_load_args, load_kb_from_args, register
+from .cli import add_common_load_args, load_kb_from_args, register
 from .errors import LoadError
 
 EXIT_UNREACHABLE = 3
@@ -81,4 +81,3 @@ def _run_plan(args: argparse.Namespace) -> int:
 
 
 register("plan", _setup_plan, _run_plan)
-del EXIT_BAD_INPUT

@@ -8,7 +8,7 @@ import time
 from dataclasses import dataclass, field
 
 from .agenda import Planner, PlannerOptions, Strategy, load_strategy, strategy_individuals
-from .agenda.planner import Outcome, Step
+from .agenda.planner import Outcome, Step, fresh_individual
 from .assembly import AssemblyModel
 from .classexpr import Named
 from .errors import PlanningError, UnknownTermError
@@ -179,7 +179,7 @@ def _assemblage_over_existing_connection(kb, r, model, target_cls, t0, strat):
         ok = False
         try:
             with kb.store.transaction() as ch:
-                a = _new_name(kb, target_cls.id)
+                a, _ = fresh_individual(kb, target_cls.id)
                 kb.store.add(a, kb.RDF_TYPE, target_cls.id)
                 kb.store.add(a, model.uses, c)
                 ok = model.specified(a)
@@ -202,13 +202,6 @@ def _assemblage_over_existing_connection(kb, r, model, target_cls, t0, strat):
 
 class _Undo(Exception):
     pass
-
-
-def _new_name(kb, cls_id: int) -> int:
-    base, n = kb.text(cls_id), 1
-    while kb.terms.find_iri(f"{base}_{n}") is not None:
-        n += 1
-    return kb.terms.iri(f"{base}_{n}")
 
 
 def _explain_incomplete(kb, r, model, planner, root) -> list[Unsatisfied]:

@@ -29,6 +29,17 @@ class PlannerOptions:
     traverse_extra: tuple = ()        # further properties followed by the initial traversal (part links)
 
 
+def fresh_individual(kb, cls_id: int, counter: int = 0) -> tuple[int, int]:
+    """A new individual named ``<ClassIRI>_<n>`` with the first n above ``counter`` that is not
+    taken (deterministic, unlike the reference's random suffixes); returns (id, n)."""
+    base = kb.text(cls_id)
+    while True:
+        counter += 1
+        iri = f"{base}_{counter}"
+        if kb.terms.find_iri(iri) is None:
+            return kb.terms.iri(iri), counter
+
+
 class Outcome(Enum):
     STEP = "step"
     NO_VALUE = "no-value"
@@ -190,12 +201,8 @@ class Planner:
 
     # ------------------------------------------------------------------ initialization
     def new_individual(self, cls_id: int) -> int:
-        base = self.kb.text(cls_id)
-        while True:
-            self._new_counter += 1
-            iri = f"{base}_{self._new_counter}"
-            if self.kb.terms.find_iri(iri) is None:
-                return self.kb.terms.iri(iri)
+        new, self._new_counter = fresh_individual(self.kb, cls_id, self._new_counter)
+        return new
 
     def start(self, root: int) -> None:
         self.root = root
@@ -525,7 +532,7 @@ class Planner:
             return 0
         n = 0
         for x in self.r.instances_of(dom):
-            for v in st.subjects(q, x) if True else ():
+            for v in st.subjects(q, x):
                 if v == item.subject:
                     continue
                 self.serial += 1

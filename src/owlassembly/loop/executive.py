@@ -339,9 +339,18 @@ class AssemblyTask:
                 users = m.assemblages_using(c)
                 if users and any(m.established(a) for a in users):
                     continue
-                for q in self.kb.tbox.subprops(m.needs):
-                    if q >= 0:
-                        n += st.remove(c, q, aff)
+                n += self._unneed(c, aff)
+        return n
+
+    def _unneed(self, c: int, aff: int | None = None) -> int:
+        """Retract what connection c needs/consumes (only ``aff`` when given); returns the count."""
+        st, kb = self.kb.store, self.kb
+        n = 0
+        for q in kb.tbox.subprops(self.model.needs):
+            if q < 0:
+                continue
+            for o in [aff] if aff is not None else list(st.objects(c, q)):
+                n += st.remove(c, q, o)
         return n
 
     def _vanished(self, ev: dict):
@@ -414,9 +423,8 @@ class AssemblyTask:
                 users = m.assemblages_using(c)
                 if users and any(m.established(u) for u in users):
                     raise BeliefConflictError(f"{kb.name(a)} is already used by established {kb.name(c)}")
-                for q in kb.tbox.subprops(m.needs):
-                    if q >= 0 and st.remove(c, q, a):
-                        taken_back.append(c)
+                if self._unneed(c, a):
+                    taken_back.append(c)
         st.add(conn, kb.RDF_TYPE, cls)
         for a in affs:
             st.add(conn, m.consumes, a)
@@ -436,10 +444,7 @@ class AssemblyTask:
         for a in m.assemblages_using(c):
             for lit in list(st.objects(a, est)):
                 st.remove(a, est, lit)
-        for q in kb.tbox.subprops(m.needs):
-            if q >= 0:
-                for o in list(st.objects(c, q)):
-                    st.remove(c, q, o)
+        self._unneed(c)
 
     # ------------------------------------------------------------------ reporting
     def account(self) -> str:
