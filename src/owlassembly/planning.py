@@ -37,6 +37,7 @@ class Plan:
     model: AssemblyModel
     planner: Planner | None
     timing: dict = field(default_factory=dict)
+    step_limit: bool = False
 
     @property
     def transactions(self) -> int:
@@ -66,7 +67,8 @@ class Plan:
         if self.complete:
             return (f"complete: {kb.name(self.root)} ({kb.name(self.target)}) is fully specified after "
                     f"{len(self.steps)} steps, {self.transactions} transactions")
-        lines = [f"INCOMPLETE: {kb.name(self.root)} ({kb.name(self.target)}) is not fully specified"]
+        lines = [f"INCOMPLETE: {kb.name(self.root)} ({kb.name(self.target)}) is not fully specified"
+                 + (f" (step limit of {len(self.steps)} steps reached)" if self.step_limit else "")]
         for u in self.unsatisfied:
             lines.append(f"  - {kb.name(u.individual)} does not satisfy {expr_str(kb, u.restriction)}: {u.reason}")
         return "\n".join(lines)
@@ -100,6 +102,7 @@ class Plan:
             "unsatisfied": [{"individual": kb.text(u.individual), "restriction": expr_json(kb, u.restriction),
                              "text": expr_str(kb, u.restriction), "reason": u.reason} for u in self.unsatisfied],
             "assemblages": assemblages, "timing": self.timing, "reused": self.reused,
+            "step_limit": self.step_limit,
         }
 
 
@@ -147,20 +150,56 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
     planner = Planner(kb, strat, r, popts)
     planner.excluded.update(exclude)
     planner.value_filter = model.distinct_part_filter
+    planner.value_preference = model.preferred_affordances
     if root is None:
         with kb.store.transaction():
             root_id = planner.create_value([target_cls])
     else:
         root_id = root if isinstance(root, int) else kb.iri(root)
+        _check_root(kb, r, model, root_id, target_cls)
         if not r.is_instance(root_id, target_cls):
             with kb.store.transaction():
                 kb.store.add(root_id, kb.RDF_TYPE, target_id)
     planner.start(root_id)
     planner.run(max_steps)
-    complete = model.specified(root_id) if model.is_assemblage(root_id) else not r.unsatisfied_restrictions(root_id)
-    uns = [] if complete else _explain_incomplete(kb, r, model, planner, root_id)
+    step_limit = len(planner.steps) >= max_steps and bool(planner.agenda) and not planner.gave_up
+    if model.is_assemblage(root_id):
+        complete = model.specified(root_id)
+    else:
+        complete = not r.unsatisfied_restrictions(root_id)
+    # an item given up is a requirement no step could meet: never complete, whatever is left
+    complete = complete and not planner.gave_up and not step_limit
+    uns = [] if complete else _explain_incomplete(kb, r, model, planner, root_id, step_limit, max_steps)
     return Plan(kb, target_id, root_id, strat.name, planner.steps, complete, uns, False, list(planner.created),
-                model, planner, {"plan_s": time.perf_counter() - t0})
+                model, planner, {"plan_s": time.perf_counter() - t0}, step_limit)
+
+
+def _check_root(kb, r, model, root_id: int, target_cls) -> None:
+    """``--root`` must name an individual that can become an instance of the target: one the
+    knowledge base knows, that is not a part, an affordance or a connection, and whose types
+    are not disjoint with the target."""
+    name = kb.name(root_id)
+    tname = kb.name(target_cls.id)
+    st = kb.store
+    if not st.objects(root_id, kb.RDF_TYPE) and not any(True for _ in st.match(root_id, None, None)):
+        raise UnknownTermError(kb.text(root_id), "root individual",
+                               hint="name an existing (partial) assemblage, or leave --root out")
+    if r.is_instance(root_id, target_cls):
+        return
+    tb = kb.tbox
+    for a, b in tb.disjoint_pairs:
+        for x, y in ((a, b), (b, a)):
+            if tb.is_subclass(target_cls, x) and r.is_instance(root_id, y):
+                raise PlanningError(f"--root {name} cannot become a {tname}: it is an instance of {expr_str(kb, y)}, "
+                                    f"which is disjoint with {expr_str(kb, x)}; name an assemblage")
+    if not model.is_assemblage(root_id) and model.is_assemblage_class(target_cls):
+        kinds = [kb.name(t.id) for t in r.most_specific_types(root_id) if type(t) is Named]
+        raise PlanningError(f"--root {name} is not an assemblage ({', '.join(kinds) or 'untyped'}), so it cannot "
+                            f"become a {tname}; name an existing (partial) assemblage, or leave --root out")
+    if not r.specializable(root_id, target_cls):
+        kinds = [kb.name(t.id) for t in r.most_specific_types(root_id) if type(t) is Named]
+        raise PlanningError(f"--root {name} ({', '.join(kinds) or 'untyped'}) cannot be specialised to {tname}: "
+                            f"{tname} is not a sub-class of its type; name an assemblage of a super-class of {tname}")
 
 
 def _assemblage_over_existing_connection(kb, r, model, target_cls, t0, strat):
@@ -204,7 +243,8 @@ class _Undo(Exception):
     pass
 
 
-def _explain_incomplete(kb, r, model, planner, root) -> list[Unsatisfied]:
+def _explain_incomplete(kb, r, model, planner, root, step_limit: bool = False,
+                        max_steps: int = 0) -> list[Unsatisfied]:
     out: list[Unsatisfied] = []
     todo, seen = [root], set()
     while todo:
@@ -216,7 +256,10 @@ def _explain_incomplete(kb, r, model, planner, root) -> list[Unsatisfied]:
             [(a, res) for res in r.unsatisfied_restrictions(a)]
         for x, res in pairs:
             ups = r.up_to(x, res)
-            if not ups:
+            if step_limit:
+                reason = (f"the step limit was reached ({max_steps} steps) with {len(planner.agenda)} agenda "
+                          "item(s) left; raise --max-steps")
+            elif not ups:
                 reason = ("no individual can satisfy it from this state (not specializable: "
                           "the required parts or affordances do not exist or are taken)")
             else:
@@ -225,10 +268,20 @@ def _explain_incomplete(kb, r, model, planner, root) -> list[Unsatisfied]:
                     reason = (f"out of the focus of strategy {planner.strategy.name}: "
                               + "; ".join(it.describe(kb) for it in items[:3]))
                 elif planner.gave_up:
-                    reason = planner.gave_up
+                    gi = planner.gave_up_item
+                    mine = gi is not None and (gi.subject == x or gi.cause == (x, res)
+                                               or any(it.key()[:3] == gi.key()[:3] for it in items))
+                    reason = planner.gave_up if mine else (
+                        "not reached: planning stopped when another requirement was given up "
+                        f"({gi.describe(kb) if gi is not None else planner.gave_up})")
                 else:
                     reason = ("the agenda ran empty without a value for it: no existing individual fits "
                               + "; ".join(it.describe(kb) for it in items[:3]))
             out.append(Unsatisfied(x, res, reason))
-        todo.extend(model.subassemblages(a))
+        todo.extend(model.required(a) if model.is_assemblage(a) else ())
+    if not out and planner.gave_up:
+        out.append(Unsatisfied(root, Named(kb.tbox.THING_ID), planner.gave_up))
+    if not out and step_limit:
+        out.append(Unsatisfied(root, Named(kb.tbox.THING_ID),
+                               f"the step limit was reached ({max_steps} steps); raise --max-steps"))
     return out

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
+from itertools import chain as _chain
 
 from .. import vocab as V
 from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv, is_restriction
@@ -97,11 +98,19 @@ class Planner:
         self.created: list[int] = []
         self.touched: dict[int, None] = {}
         self.gave_up: str | None = None
+        self.gave_up_item: Item | None = None
         #: individuals never chosen as values (parts that failed repeatedly, and their affordances)
         self.excluded: set[int] = set()
         #: domain hook: value_filter(subject, property, candidate) -> bool (e.g. distinct parts)
         self.value_filter = None
+        #: domain hook: value_preference(subject, property) -> candidates tried first, in order
+        #: (the affordances of parts already in the assemblages the subject is linked to)
+        self.value_preference = None
         self._new_counter = 0
+        self._refreshed_at = -1
+        #: (kind, subject, property, domain) of every item performed: a refresh does not make the
+        #: same decision again (that would be no progress, e.g. a connection over-consuming)
+        self._performed: set = set()
         self.RDF_TYPE = kb.RDF_TYPE
         from .specification import resolve
         self._methods = [(pat, resolve(name)) for pat, name in strategy.perform]
@@ -366,10 +375,27 @@ class Planner:
                         return True
         return False
 
+    def _ifp_object_taken(self, s: int, p: int) -> bool:
+        """Decomposing ``s −p⁻→ new`` asserts ``new −p'→ s`` with p' the specialisation of p on the
+        new value's class (consumesAffordance for needsAffordance); is s already the object of an
+        inverse-functional super-property of p' for some other subject?"""
+        tb = self.tb
+        q = inv(p)
+        cands = [x for x in tb.subprops(q) if x >= 0]
+        for sub in cands:
+            if not any(x in tb.inverse_functional for x in tb.superprops(sub) if x >= 0):
+                continue
+            if self.kb.store.subjects(sub, s):
+                return True
+        return False
+
     def choose_integrate(self, item: Item, p: int, domain, taken: list[int]) -> int | None:
         r = self.r
         existing = set(r.values(item.subject, p))
-        for o in r.iter_instances(domain):  # lazily: candidates after the chosen one are not tested
+        preferred = self.value_preference(item.subject, p) if self.value_preference is not None else ()
+        preferred = [o for o in preferred if r.is_instance(o, domain)]
+        # lazily: candidates after the chosen one are not tested
+        for o in _chain(preferred, r.iter_instances(domain)):
             if o in taken or o in existing or o == item.subject or o in self.excluded:
                 continue
             if self._ifp_taken(item.subject, p, o):
@@ -458,6 +484,7 @@ class Planner:
         if not selection:
             return self._no_value(item, p_inf, dom, desc, cause)
         self.failing.clear()
+        self._performed.add(item.key()[:4])
         self._update(item, sibs, selection)
         for o in selection:
             if item.kind is not ItemKind.DETACH and item.kind is not ItemKind.CLASSIFY:
@@ -491,7 +518,7 @@ class Planner:
         if type(dom) is Individual or type(dom) is Individuals:
             ids = (dom.id,) if type(dom) is Individual else dom.ids
             for o in ids:
-                if o not in taken:
+                if o not in taken and not self._ifp_taken(s, p, o):
                     st.add(*self._orient(s, p, o))
                     self.touched[o] = None
                     return o
@@ -505,12 +532,17 @@ class Planner:
         types = self.decompose_types(item, p, dom)
         if not types:
             return None
+        if p < 0 and self._ifp_object_taken(s, p):
+            # s would become the object of a second inverse-functional assertion (an affordance
+            # consumed by two connections): no new value can fix that
+            return None
         new = self.create_value(types)
         st.add(*self._orient(s, p, new))
         return new
 
     def _no_value(self, item: Item, p: int, dom, desc: str, cause: str) -> Step:
         if item.serial in self.failing:
+            self.gave_up_item = item
             self.gave_up = (f"giving up on `{desc}`: no free {expr_str(self.kb, dom)} is present "
                             "(every candidate is missing, used elsewhere or inconsistent)")
             return Step(len(self.steps) + 1, desc, item.kind, item.subject, item.prop, item.domain, cause,
@@ -613,6 +645,8 @@ class Planner:
         if self.gave_up:
             return None
         item = self.pop()
+        if item is None and self.refresh():
+            item = self.pop()
         if item is None:
             return None
         st = self.perform(item)
@@ -621,6 +655,25 @@ class Planner:
         self.last_subject = item.subject
         self.steps.append(st)
         return st
+
+    def refresh(self) -> bool:
+        """The agenda ran empty: derive the items of every individual the plan has touched
+        again from the current belief state. Items are derived when an individual is first
+        visited; later steps can open ways that did not exist then (an affordance of another part
+        that became shared), and can close the ones recorded. Runs once per belief state, so it
+        ends; returns whether an item was added."""
+        version = self.kb.store.version
+        if version == self._refreshed_at:
+            return False
+        self._refreshed_at = version
+        before = len(self.agenda)
+        for x in list(self.touched):
+            for res in self.r.unsatisfied_restrictions(x):
+                cause = (x, res)
+                fresh = [e for e in self.r.up_to(x, res)
+                         if self.wrap(e, cause, 1).key()[:4] not in self._performed]
+                self.add_items(fresh, cause, 1)
+        return len(self.agenda) > before
 
     def run(self, max_steps: int = 10000) -> list[Step]:
         while len(self.steps) < max_steps:

@@ -31,6 +31,15 @@ class AssemblyModel:
         self.established_p = t(v.assemblageEstablished)
         self.graspAt = t(v.graspAt)
         self._relevant = {self.hasPart, self.uses, self.consumes, self.links, self.linkedBy}
+        self.r.no_new_value = self.affordance_taken
+
+    def affordance_taken(self, s: int, p: int) -> bool:
+        """An affordance that a connection consumes is taken: no other connection can need it
+        (consumesAffordance ⊑ blocksAffordance, which is inverse-functional). The reasoner asks
+        this before it lets ``s −needsAffordance⁻→ new connection`` be decomposed."""
+        if p >= 0 or not self.kb.tbox.is_subproperty(inv(p), self.needs):
+            return False
+        return bool(self.r.values(s, inv(self.consumes)))
 
     # ------------------------------------------------------------------ structure
     def connection(self, a: int) -> int | None:
@@ -75,6 +84,9 @@ class AssemblyModel:
 
     def is_assemblage(self, x: int) -> bool:
         return self.r.is_instance(x, self.ASSEMBLAGE)
+
+    def is_assemblage_class(self, cls) -> bool:
+        return self.kb.tbox.is_subclass(cls, self.ASSEMBLAGE)
 
     def assemblages(self) -> list[int]:
         return [x for x in self.r.instances_of(self.ASSEMBLAGE)]
@@ -144,12 +156,41 @@ class AssemblyModel:
     def underspecified(self, a: int) -> bool:
         return bool(self.unsatisfied(a))
 
-    def specified(self, a: int, _seen: frozenset = frozenset()) -> bool:
-        if a in _seen:
-            return True
-        if self.underspecified(a):
-            return False
-        return all(self.specified(b, _seen | {a}) for b in self.subassemblages(a))
+    def required(self, a: int) -> list[int]:
+        """Assemblages that a requires directly: its sub-assemblages, and the assemblages its
+        ``linkedByAssemblage`` / ``linksAssemblage`` restrictions ask for (a finished plane body is
+        linked by the assemblage that fixes its rear wing)."""
+        out: dict[int, None] = dict.fromkeys(self.subassemblages(a))
+        tb = self.kb.tbox
+        for t in self.r.types(a):
+            for res in tb.restrictions(t):
+                if type(res) not in (Card, Some) or res.prop < 0:
+                    continue
+                if not (tb.is_subproperty(res.prop, self.linkedBy) or tb.is_subproperty(res.prop, self.links)):
+                    continue
+                if type(res) is Card and res.min == 0:
+                    continue
+                for b in self.r.values(a, res.prop):
+                    if b != a and self.r.is_instance(b, res.filler) and self.is_assemblage(b):
+                        out[b] = None
+        return [b for b in out if b != a]
+
+    def closure(self, a: int) -> list[int]:
+        """a and every assemblage it requires, recursively (iteratively: any depth)."""
+        out: dict[int, None] = {}
+        todo = [a]
+        while todo:
+            x = todo.pop()
+            if x in out:
+                continue
+            out[x] = None
+            todo.extend(b for b in reversed(self.required(x)) if b not in out)
+        return list(out)
+
+    def specified(self, a: int) -> bool:
+        """a and every assemblage it requires (sub-assemblages and linked assemblages, recursively)
+        satisfy their part, connection and link restrictions."""
+        return not any(self.underspecified(b) for b in self.closure(a))
 
     # ------------------------------------------------------------------ parts of the same type
     def distinct_part_filter(self, conn: int, prop: int, aff: int) -> bool:
@@ -176,6 +217,19 @@ class AssemblyModel:
                     if have < res.min:
                         return False
         return True
+
+    def preferred_affordances(self, conn: int, prop: int) -> list[int]:
+        """Affordances to try first when connection ``conn`` needs one: those of the parts already
+        in the sub-assemblages of the assemblage using it. A bolt that fixes the third leg goes
+        through the hole of the leg that sits in the third socket, not through any free hole."""
+        if prop < 0 or not self.kb.tbox.is_subproperty(prop, self.needs):
+            return []
+        out: dict[int, None] = {}
+        for a in self.assemblages_using(conn):
+            for b in self.subassemblages(a):
+                for part in self.parts(b):
+                    out.update(dict.fromkeys(self.r.values(part, self.hasAffordance)))
+        return list(out)
 
     # ------------------------------------------------------------------ blocking / fixtures
     def blocked_by_established(self, aff: int) -> bool:

@@ -83,6 +83,8 @@ class AssemblyTask:
         self.plan: Plan = plan(kb, target, root=root, strategy=self.strategy)
         self.root = self.plan.root
         self.scope: dict[int, None] = {}
+        #: every individual a plan of this task created (connections and assemblages)
+        self.created: dict[int, None] = {}
         self._refresh(initial=True)
         # the belief state's frames (paper §3): poses in the frame each object is fixed in
         from ..assembly.beliefs import AssemblyBeliefs
@@ -96,6 +98,7 @@ class AssemblyTask:
 
     def _refresh(self, initial: bool = False) -> None:
         m = self.plan.model
+        self.created.update(dict.fromkeys(self.plan.created))
         for a in [self.root] + list(self.plan.created):
             if m.is_assemblage(a):
                 self.scope[a] = None
@@ -318,17 +321,25 @@ class AssemblyTask:
     def infer_affordances(self, part: int, cls: int) -> list[int]:
         """Affordance individuals from the class's hasAffordance restrictions (paper §2.2)."""
         kb, m = self.kb, self.model
-        out = []
-        for res in kb.tbox.restrictions(Named(cls)):
-            if res.prop != m.hasAffordance or type(res.filler) is not Named:
-                continue
-            n = res.min if type(res) is Card else 1 if type(res) is Some else 0
-            for i in range(n):
+        out: list[int] = []
+        tb = kb.tbox
+        wanted = [res for res in tb.restrictions(Named(cls))
+                  if res.prop == m.hasAffordance and type(res.filler) is Named and type(res) in (Card, Some)]
+        # the most specific fillers first: a generic ``hasAffordance some AssemblyAffordance`` is
+        # met by the specific affordances and must not make an extra, untyped affordance
+        wanted.sort(key=lambda res: -len(tb.super_set(res.filler)))
+        for res in wanted:
+            n = res.min if type(res) is Card else 1
+            have = sum(1 for a in out if tb.is_subclass(Named(self._type_of(a)), res.filler))
+            for i in range(have, n):
                 a = kb.iri(f"{kb.text(part)}_{kb.name(res.filler.id)}_{i + 1}", create=True)
                 kb.store.add(a, kb.RDF_TYPE, res.filler.id)
                 kb.store.add(part, m.hasAffordance, a)
                 out.append(a)
         return out
+
+    def _type_of(self, x: int) -> int:
+        return next(iter(self.kb.store.objects(x, self.kb.RDF_TYPE)))
 
     def _free_part_decisions(self, part: int) -> int:
         """Retract planned (not established) consumptions of the part's affordances."""
@@ -353,6 +364,38 @@ class AssemblyTask:
                 n += st.remove(c, q, o)
         return n
 
+    def _take_back_unexecuted(self) -> list[int]:
+        """Take back every decision not yet executed: the planned (not established) assemblages of
+        this task and their connections. A perception that removes or retypes a part can make any
+        of them wrong — a sub-assemblage built around the vanished hub part would keep its bolts
+        and compete with the assemblages planned anew — so the plan continues from what is
+        established, not from a patched plan. Returns the assemblages taken back."""
+        m, st = self.model, self.kb.store
+        taken = []
+        for a in list(self.scope):
+            if not m.is_assemblage(a) or m.established(a):
+                continue
+            for c in list(m.r.asserted_values(a, m.uses)):
+                if any(m.established(b) for b in m.assemblages_using(c)):
+                    continue
+                self._unneed(c)
+                if c in self.created:
+                    self._erase(c)
+                else:
+                    for q in self.kb.tbox.subprops(m.uses):
+                        if q >= 0:
+                            st.remove(a, q, c)
+            if a != self.root and a in self.created:
+                self._erase(a)
+            taken.append(a)
+        self.scope = {a: None for a in self.scope if a == self.root or (m.is_assemblage(a) and m.established(a))}
+        return taken
+
+    def _erase(self, x: int) -> None:
+        st = self.kb.store
+        for t in list(st.match(x, None, None)) + list(st.match(None, None, x)):
+            st.remove(*t)
+
     def _vanished(self, ev: dict):
         kb, m, st = self.kb, self.model, self.kb.store
         part = self._individual(ev.get("part", ""))
@@ -373,7 +416,10 @@ class AssemblyTask:
         self.avoided.discard(part)
         msg = f"{kb.name(part)} vanished"
         if broken:
-            msg += "; no longer established: " + ", ".join(kb.name(a) for a in broken)
+            msg += "; no longer established: " + ", ".join(kb.name(a) for a in dict.fromkeys(broken))
+        taken = self._take_back_unexecuted()
+        if taken:
+            msg += f"; {len(taken)} planned assemblage(s) taken back"
         return msg, True
 
     def _retyped(self, ev: dict):
@@ -389,7 +435,9 @@ class AssemblyTask:
                 st.remove(part, kb.RDF_TYPE, t)
         st.add(part, kb.RDF_TYPE, cls)
         self.infer_affordances(part, cls)
-        return f"{kb.name(part)} is a {kb.name(cls)}", True
+        taken = self._take_back_unexecuted()
+        return f"{kb.name(part)} is a {kb.name(cls)}" + (
+            f"; {len(taken)} planned assemblage(s) taken back" if taken else ""), True
 
     def _pose(self, ev: dict):
         from ..belief import Pose

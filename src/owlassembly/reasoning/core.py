@@ -72,6 +72,10 @@ class Reasoner:
         self._cls_spec_cache: dict = {}
         self._range_guard: set = set()
         self._literal_id = kb.terms.iri(_RDFS_LITERAL)
+        #: domain hook ``no_new_value(s, p) -> bool``: s is an individual that can take no further
+        #: value of p, whatever the cardinalities say (an affordance a connection already consumes
+        #: cannot be needed by another connection). Set by :class:`~owlassembly.assembly.AssemblyModel`.
+        self.no_new_value = None
 
     # ------------------------------------------------------------------ caches
     def _cache(self) -> _Caches:
@@ -440,6 +444,8 @@ class Reasoner:
 
     def decomposable(self, s, p: int, d, n: int) -> bool:
         """decomposable(s, P, C, n) (§4.2): n more values of p in d fit under the max cardinality."""
+        if type(s) is int and self.no_new_value is not None and self.no_new_value(s, p):
+            return False
         hi = (self.card_on_subject(s, p, d) if type(s) is int else self.card_on_class(s, p, d))[1]
         if hi is None:
             return True
