@@ -175,6 +175,7 @@ from . import cli_query as _cli_query  # noqa: E402,F401
 from . import cli_bench as _cli_bench  # noqa: E402,F401  (registers `bench`)
 from . import cli_simulate as _cli_simulate  # noqa: E402,F401  (registers `simulate`)
 from . import cli_serve as _cli_serve  # noqa: E402,F401
+from . import cli_validate as _cli_validate  # noqa: E402,F401  (registers `validate`)
 
 
 # ---------------------------------------------------------------------------------- entry point

@@ -21,6 +21,9 @@ Structural (reported for every plan):
 
 ``affordance-reused``
     an affordance is consumed (``consumesAffordance`` or a sub-property) by two connections.
+``connection-reused``
+    a connection is used (``usesConnection``) by two assemblages: each assemblage establishes its
+    own connection (two actions cannot make the same physical joint).
 ``connection-parts``
     a connection used by an assemblage joins fewer than two distinct parts (the owners, through
     ``hasAffordance⁻``, of the affordances it consumes).
@@ -46,7 +49,9 @@ Goal and executability (reported only when the plan claims ``complete: true``):
     a required assemblage that is not established initially has no action / more than one action;
     an action establishes an assemblage that the goal does not require (or that already exists).
 ``action-order``
-    an action comes before the action of one of its assemblage's sub-assemblages.
+    an action comes before the action of one of its assemblage's sub-assemblages (b is a
+    sub-assemblage of a if a's connection satisfies a ``linksAssemblage some X`` restriction with b,
+    or if b satisfies a ``linkedByAssemblage ... X`` restriction with a).
 ``action-parts``
     the action's connection is not its assemblage's connection, ``part`` + ``with_parts`` are not
     exactly the connection's parts, or the mobile part is a fixed part.
@@ -62,7 +67,7 @@ Goal and executability (reported only when the plan claims ``complete: true``):
 Incomplete plans (``complete: false``) are checked on what was planned, but only the structural
 codes are reported, and of ``connection-consumes`` only what cannot be repaired by planning further
 (too many values, values outside an ``only`` filler); missing values are expected in an
-unfinished plan. Such a plan is *valid as far as it goes*: ``Report.valid`` is true when it has no
+unfinished plan, so ``connection-parts`` (too few parts) is not reported for them either. Such a plan is *valid as far as it goes*: ``Report.valid`` is true when it has no
 structural violation, and ``Report.complete`` is false.
 
 Replaying the actions: an assemblage is established if it is ``assemblageEstablished true`` in the
@@ -78,7 +83,7 @@ from __future__ import annotations
 import json
 import os
 import re
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 
 from .errors import OwlAssemblyError
@@ -95,7 +100,8 @@ EQCLASS, EQPROP = OWL + "equivalentClass", OWL + "equivalentProperty"
 INVERSE_OF, CHAIN = OWL + "inverseOf", OWL + "propertyChainAxiom"
 THING, NOTHING = OWL + "Thing", OWL + "Nothing"
 
-STRUCTURAL_CODES = frozenset({"affordance-reused", "connection-parts", "connection-consumes", "part-reused"})
+STRUCTURAL_CODES = frozenset({"affordance-reused", "connection-reused", "connection-parts", "connection-consumes",
+                              "part-reused"})
 ALL_CODES = STRUCTURAL_CODES | {
     "restriction", "target-not-reached", "missing-action", "duplicate-action", "unneeded-action",
     "action-order", "action-parts", "fixture-not-released", "not-graspable"}
@@ -457,6 +463,10 @@ class Ontology:
 
 # ---------------------------------------------------------------------------------- evaluator
 OK, MISSING, EXCESS, UNSUPPORTED = "ok", "missing", "excess", "unsupported"
+#: (owl: property, bounds from below, bounds from above, qualified with owl:onClass / onDataRange)
+_CARDINALITIES = (("qualifiedCardinality", True, True, True), ("minQualifiedCardinality", True, False, True),
+                  ("maxQualifiedCardinality", False, True, True), ("cardinality", True, True, False),
+                  ("minCardinality", True, False, False), ("maxCardinality", False, True, False))
 Record = list[tuple[str, PropExpr, list[str]]]      # (subject, property, witnesses) of positive restrictions
 
 
@@ -655,24 +665,23 @@ class World:
             if x in vals:
                 return Outcome(OK)
             return Outcome(MISSING, f"it is not its own {pname} value")
-        for kind, lo, hi in (("qualifiedCardinality", True, True), ("minQualifiedCardinality", True, False),
-                             ("maxQualifiedCardinality", False, True), ("cardinality", True, True),
-                             ("minCardinality", True, False), ("maxCardinality", False, True)):
+        for kind, lo, hi, is_qualified in _CARDINALITIES:
             lit = g.first(r, OWL + kind)
             if lit is None:
                 continue
             n = literal_int(lit)
             if n is None:
                 break
-            if "Qualified" in kind or kind == "qualifiedCardinality":
+            filler = THING
+            if is_qualified:
                 filler = g.first(r, OWL + "onClass") or g.first(r, OWL + "onDataRange") or THING
-            else:
-                filler = THING
             wit = qualified(filler)
             if lo and n >= 1:
                 note(wit)
             c = len(wit)
-            what = f"{pname} value{'s' if c != 1 else ''}" + ("" if filler == THING else f" that {'is' if c == 1 else 'are'} {self.render(filler)}")
+            what = f"{pname} value{'s' if c != 1 else ''}"
+            if filler != THING:
+                what += f" that {'is' if c == 1 else 'are'} {self.render(filler)}"
             listing = f" ({_names(wit)})" if wit else ""
             if lo and c < n:
                 return Outcome(MISSING, f"it has {c} {what}{listing}, needs {n}", wit)
@@ -811,16 +820,19 @@ def _parse_plan(data: object) -> _Plan:
                 raise PlanInputError(f"malformed plan: {what} {key!r} must be a list of objects")
             releases += [_need_str(x.get("connection"), f"{what} {key} connection") for x in lst]
         g = grasp or {}
-        via = g.get("via")
+
+        def optional(key: str) -> str | None:
+            value = g.get(key)
+            return None if value is None else _need_str(value, f"{what} grasp {key!r}")
+
+        index = a.get("index", i)
         actions.append(_Action(
-            a.get("index", i) if isinstance(a.get("index", i), int) else i,
+            index if isinstance(index, int) else i,
             _need_str(a.get("assemblage"), f"{what} 'assemblage'"),
             _need_str(a.get("connection"), f"{what} 'connection'"),
             _need_str(a.get("part"), f"{what} 'part'"),
             tuple(_need_str(x, f"{what} 'with_parts'") for x in with_parts),
-            _need_str(g["part"], f"{what} grasp 'part'") if grasp and g.get("part") is not None else None,
-            _need_str(g["affordance"], f"{what} grasp 'affordance'") if grasp and g.get("affordance") is not None else None,
-            _need_str(via, f"{what} grasp 'via'") if via is not None else None,
+            optional("part"), optional("affordance"), optional("via"),
             grasp is not None,
             tuple(releases)))
     return _Plan(target, root, complete, steps, actions)
@@ -875,8 +887,7 @@ class _Validator:
     def _final_state(self) -> Graph:
         p = self.plan
         g = self.g0.copy()
-        w0 = World(self.g0)
-        if not w0.has_type(p.root, p.target):
+        if not self.w0.has_type(p.root, p.target):
             g.add(p.root, RDF_TYPE, p.target)
             self.notes.append(f"initialization: {short(p.root)} is instantiated as {short(p.target)} "
                               "before the first step (the planner does this; it is not listed among the steps)")
@@ -893,9 +904,9 @@ class _Validator:
     # -- structure helpers over the final world
     def _setup(self) -> None:
         self._check_known()
+        self.w0 = World(self.g0)
         self.g = self._final_state()
         self.w = World(self.g)
-        self.w0 = World(self.g0, Ontology(self.g0))
         w, v = self.w, self.v
         onto = w.onto
         self.consume_props = set(onto.sub_props(v.consumesAffordance))
@@ -969,6 +980,11 @@ class _Validator:
         for c in self.used_connections():
             users = self.users(c)
             parts = self.parts(c)
+            if len(users) > 1:
+                self.report("connection-reused", c,
+                            f"connection {self.label(c)} is used by {len(users)} assemblages ({_names(users)}); "
+                            "an assemblage establishes its own connection, so a connection is used by at most "
+                            "one assemblage")
             if complete and len(parts) < 2:
                 self.report("connection-parts", c,
                             f"connection {self.label(c)} used by assemblage {_names(users)} joins "
@@ -987,8 +1003,9 @@ class _Validator:
             self._check_part_reuse(c, users)
 
     def _roles(self, c: str) -> list[tuple[str, str]]:
-        """(restriction node, filler) of the connection's positive qualified restrictions on consumed
-        affordances: the affordance roles its class defines."""
+        """(restriction node, filler) of the affordance roles the connection's class defines: its
+        restrictions ``needsAffordance``/``consumesAffordance`` (or sub-properties) ``exactly 1 F``,
+        ``min 1 F`` or ``some F``."""
         w = self.w
         out = []
         for r, _origin in w.restrictions(c):
@@ -999,8 +1016,8 @@ class _Validator:
             if filler is None:
                 continue
             lit = (w.g.first(r, OWL + "qualifiedCardinality") or w.g.first(r, OWL + "minQualifiedCardinality"))
-            if lit is not None and (literal_int(lit) or 0) < 1:
-                continue
+            if lit is not None and literal_int(lit) != 1:
+                continue          # a role is one affordance: cardinality 1, or someValuesFrom
             if lit is None and w.g.first(r, OWL + "someValuesFrom") is None:
                 continue
             out.append((r, filler))
@@ -1134,11 +1151,14 @@ class _Validator:
                 self.report("target-not-reached", root,
                             f"root {short(root)} is not a complete {short(p.target)}: it does not satisfy "
                             f"{self.restriction_text(r, origin)}{more}")
-        if root not in self.asm_set:
-            self.report("target-not-reached", root, f"root {short(root)} is not an assemblage in the final state")
         return required, sub_of
 
     # -- check 5 (actions)
+    @staticmethod
+    def _tag(k: int, act: _Action) -> str:
+        """'action N': N is the position in execution order (and the designator's index if it differs)."""
+        return f"action {k + 1}" + (f" [index {act.index}]" if act.index != k + 1 else "")
+
     def check_actions(self, required: list[str], sub_of: dict[str, dict[str, None]]) -> None:
         w, v, acts = self.w, self.v, self.plan.actions
         by_asm: dict[str, list[int]] = {}
@@ -1153,8 +1173,9 @@ class _Validator:
                 self.report("missing-action", a, f"assemblage {self.label(a)} is required by {short(self.plan.root)} "
                                                  "and not established, but no action establishes it")
             elif n > 1:
+                which = ", ".join(self._tag(k, acts[k]) for k in by_asm[a])
                 self.report("duplicate-action", a, f"assemblage {self.label(a)} is established by {n} actions "
-                                                   f"({', '.join(str(acts[k].index) for k in by_asm[a])}); exactly one is needed")
+                                                   f"({which}); exactly one is needed")
         established = set(self.established0)
         released: set[str] = set()
         first_action = {a: ks[0] for a, ks in by_asm.items()}
@@ -1167,7 +1188,7 @@ class _Validator:
 
         for k, act in enumerate(acts):
             a, c, m = act.assemblage, act.connection, act.part
-            tag = f"action {act.index}"
+            tag = self._tag(k, act)
             if a not in self.asm_set:
                 self.report("unneeded-action", a, f"{tag} establishes {short(a)}, which is not an assemblage in the "
                                                   "plan's final state")
@@ -1195,8 +1216,8 @@ class _Validator:
                 j = first_action.get(b)
                 if j is not None and j > k:
                     self.report("action-order", a, f"{tag} establishes assemblage {short(a)} before its "
-                                                   f"sub-assemblage {short(b)} (action {acts[j].index})")
-            current = set(act.releases)
+                                                   f"sub-assemblage {short(b)} ({self._tag(j, acts[j])})")
+            current = set(act.releases) - {c}     # releasing the connection it makes is no release
             # the rigid group that moves with the mobile part
             group: dict[str, None] = {m: None}
             todo = [m]
@@ -1230,7 +1251,8 @@ class _Validator:
             self._check_grasp(act, tag, m, c, movers, conn_established)
             established.add(a)
 
-    def _check_grasp(self, act: _Action, tag: str, m: str, c: str, movers: list[str], conn_established) -> None:
+    def _check_grasp(self, act: _Action, tag: str, m: str, c: str, movers: list[str],
+                     conn_established: Callable[[str], bool]) -> None:
         w, v = self.w, self.v
         aff = act.grasp_affordance
         if not act.has_grasp or aff is None:
@@ -1267,7 +1289,8 @@ class _Validator:
             self.check_actions(required, sub_of)
         else:
             self.notes.append("the plan is incomplete: only structural violations (affordance-reused, "
-                              "connection-parts, connection-consumes beyond repair, part-reused) are reported")
+                              "connection-reused, connection-parts, connection-consumes beyond repair, part-reused) "
+                              "are reported")
         for u in list(self.w.unsupported):
             self.notes.append(f"not evaluated (assumed to hold): {u}")
         valid = not self.violations
@@ -1304,4 +1327,4 @@ def validate_plan_file(kb, path: str | os.PathLike) -> Report:
 
 __all__ = ["ALL_CODES", "KNOWROB", "OWLASSEMBLY", "STRUCTURAL_CODES", "Graph", "Ontology", "PlanInputError",
            "Report", "Violation", "Vocabulary", "World", "detect_vocabulary", "graph_from_kb", "read_plan_file",
-           "validate_plan", "validate_plan_file"]
+           "short", "validate_plan", "validate_plan_file"]
