@@ -6,9 +6,18 @@ Member order is kept as written (it decides agenda order), duplicates are droppe
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 INF = None  # an unbounded max cardinality
+
+
+def _cached_hash(self) -> int:
+    """Expressions nest deeply and are dictionary keys everywhere in the reasoner: hash once."""
+    h = self._h
+    if h is None:
+        h = hash((type(self).__name__,) + tuple(getattr(self, f) for f in self.__match_args__))
+        object.__setattr__(self, "_h", h)
+    return h
 
 
 def inv(p: int) -> int:
@@ -24,6 +33,8 @@ class Named:
 @dataclass(frozen=True, slots=True)
 class And:
     members: tuple
+    _h: int | None = field(default=None, init=False, repr=False, compare=False)
+    __hash__ = _cached_hash
 
     def __post_init__(self) -> None:
         if not self.members:
@@ -33,6 +44,8 @@ class And:
 @dataclass(frozen=True, slots=True)
 class Or:
     members: tuple
+    _h: int | None = field(default=None, init=False, repr=False, compare=False)
+    __hash__ = _cached_hash
 
     def __post_init__(self) -> None:
         if not self.members:
@@ -42,29 +55,39 @@ class Or:
 @dataclass(frozen=True, slots=True)
 class Not:
     arg: object
+    _h: int | None = field(default=None, init=False, repr=False, compare=False)
+    __hash__ = _cached_hash
 
 
 @dataclass(frozen=True, slots=True)
 class OneOf:
     items: tuple
+    _h: int | None = field(default=None, init=False, repr=False, compare=False)
+    __hash__ = _cached_hash
 
 
 @dataclass(frozen=True, slots=True)
 class Some:
     prop: int
     filler: object
+    _h: int | None = field(default=None, init=False, repr=False, compare=False)
+    __hash__ = _cached_hash
 
 
 @dataclass(frozen=True, slots=True)
 class Only:
     prop: int
     filler: object
+    _h: int | None = field(default=None, init=False, repr=False, compare=False)
+    __hash__ = _cached_hash
 
 
 @dataclass(frozen=True, slots=True)
 class Value:
     prop: int
     value: int
+    _h: int | None = field(default=None, init=False, repr=False, compare=False)
+    __hash__ = _cached_hash
 
 
 @dataclass(frozen=True, slots=True)
@@ -79,6 +102,8 @@ class Card:
     max: int | None
     filler: object
     qualified_minmax: bool = False
+    _h: int | None = field(default=None, init=False, repr=False, compare=False)
+    __hash__ = _cached_hash
 
     def __post_init__(self) -> None:
         if self.min < 0 or (self.max is not None and self.max < 0):

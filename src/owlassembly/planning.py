@@ -11,6 +11,7 @@ from .agenda import Planner, PlannerOptions, Strategy, load_strategy, strategy_i
 from .agenda.planner import Outcome, Step, fresh_individual
 from .assembly import AssemblyModel
 from .classexpr import Named
+from .deepstack import deep
 from .errors import PlanningError, UnknownTermError
 from .reasoning import Options, Reasoner
 from .reasoning.notation import expr_json, expr_str, prop_str
@@ -121,6 +122,7 @@ def find_strategy(kb, iri: str | None) -> Strategy:
     return load_strategy(kb, cands[0])
 
 
+@deep
 def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str | None = None,
          reasoner_options: Options | None = None, planner_options: PlannerOptions | None = None,
          max_steps: int = 10000, exclude=()) -> Plan:

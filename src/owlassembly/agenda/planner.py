@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
+from collections import Counter
 from itertools import chain as _chain
 
 from .. import vocab as V
@@ -91,6 +92,8 @@ class Planner:
         self.strategy = strategy
         self.options = options or PlannerOptions()
         self.agenda: list[Item] = []
+        #: keys of the items on the agenda, with multiplicity (``_present`` in O(1))
+        self._keys: Counter = Counter()
         self.serial = 0
         self.last_subject: int | None = None
         self.failing: set[int] = set()
@@ -182,6 +185,7 @@ class Planner:
     def insert(self, item: Item) -> None:
         """Sorted insertion before the first element the item strictly beats (FIFO among equals)."""
         item.vector = self.vector(item)
+        self._keys[item.key()] += 1
         for i, other in enumerate(self.agenda):
             if item.vector > other.vector:
                 self.agenda.insert(i, item)
@@ -189,7 +193,11 @@ class Planner:
         self.agenda.append(item)
 
     def _present(self, key) -> bool:
-        return any(it.key() == key for it in self.agenda)
+        return self._keys.get(key, 0) > 0
+
+    def _set_agenda(self, items: list[Item]) -> None:
+        self.agenda = items
+        self._keys = Counter(it.key() for it in items)
 
     def add_items(self, explanations, cause, depth: int, focus_check: bool = True) -> int:
         n = 0
@@ -283,6 +291,7 @@ class Planner:
     def pop(self) -> Item | None:
         while self.agenda:
             item = self.agenda.pop(0)
+            self._keys[item.key()] -= 1
             item.inhibition += 1
             if self.valid(item):
                 return item
@@ -579,7 +588,7 @@ class Planner:
         r = self.r
         n = len(selection)
         if item.kind is ItemKind.CLASSIFY:
-            self.agenda = [it for it in self.agenda if not (it.kind is ItemKind.CLASSIFY and it.subject == item.subject)]
+            self._set_agenda([it for it in self.agenda if not (it.kind is ItemKind.CLASSIFY and it.subject == item.subject)])
             depth = item.depth if (isinstance(item.cause, tuple) and item.cause[0] == item.subject) else item.depth + 1
             self.add_object(item.subject, depth)
             return
@@ -587,8 +596,8 @@ class Planner:
             for s in sibs:
                 if s.card <= n:
                     self._remove(s)
-                    self.agenda = [it for it in self.agenda if not (it.cause is s.cause or
-                                   (isinstance(it.cause, Item) and isinstance(s.cause, Item) and it.cause is s.cause))]
+                    self._set_agenda([it for it in self.agenda if not (it.cause is s.cause or
+                                   (isinstance(it.cause, Item) and isinstance(s.cause, Item) and it.cause is s.cause))])
                 else:
                     s.card -= n
             return
@@ -600,7 +609,7 @@ class Planner:
                 s.card -= n
 
     def _remove(self, item: Item) -> None:
-        self.agenda = [it for it in self.agenda if it is not item]
+        self._set_agenda([it for it in self.agenda if it is not item])
 
     def _update_specify(self, x: Item, selection: list[int]) -> bool:
         r = self.r
@@ -611,7 +620,9 @@ class Planner:
             if not self._same_cause(it.cause, x.cause) or is_individual_domain(it.domain):
                 continue
             if all(r.specializable(it.subject, Value(it.prop, o)) for o in selection):
+                self._keys[it.key()] -= 1
                 it.domain = Individual(selection[0]) if len(selection) == 1 else Individuals(tuple(selection))
+                self._keys[it.key()] += 1
         # (b) refine: selected values not yet in the sibling's domain must explain why
         if is_individual_domain(x.domain):
             return True

@@ -34,10 +34,17 @@ class AssemblyModel:
         self.r.no_new_value = self.affordance_taken
 
     def affordance_taken(self, s: int, p: int) -> bool:
-        """An affordance that a connection consumes is taken: no other connection can need it
-        (consumesAffordance ⊑ blocksAffordance, which is inverse-functional). The reasoner asks
-        this before it lets ``s −needsAffordance⁻→ new connection`` be decomposed."""
-        if p >= 0 or not self.kb.tbox.is_subproperty(inv(p), self.needs):
+        """May s take no further value of p, whatever the cardinalities say? The reasoner asks this
+        before it lets a value be added (decomposed or integrated). An affordance that a
+        connection consumes is taken: no other connection can need it (consumesAffordance ⊑
+        blocksAffordance, which is inverse-functional). And hasAffordance is never planned."""
+        tb = self.kb.tbox
+        base = p if p >= 0 else inv(p)
+        if tb.is_subproperty(base, self.hasAffordance):
+            # what a part affords is fixed by what it is: a part never gets another part's
+            # affordance, and an affordance never changes its part
+            return True
+        if p >= 0 or not tb.is_subproperty(base, self.needs):
             return False
         return bool(self.r.values(s, inv(self.consumes)))
 

@@ -337,16 +337,33 @@ def _plain_scene(b: _Builder) -> dict:
     return {"parts": parts}
 
 
-def wide(n: int) -> dict:
-    """A panel with n identical screws, each in its own threaded hole: one assemblage per screw, the
-    target (the n-th screw) requiring the other n-1. Scene: the panel and n screws."""
+def wide(n: int, *, distinct_holes: bool = False) -> dict:
+    """A panel with n identical screws, one assemblage per screw, the target (the n-th screw)
+    requiring the other n-1. Scene: the panel and n screws.
+
+    By default the panel offers one threaded-hole type n times and every screw connection type
+    consumes one of them (like the plane's bolt-holder slots); with ``distinct_holes`` each
+    connection has a hole type of its own, written the way a user would. The authoring validator
+    takes time cubic in the number of affordances a part type lists (``Index.offers`` deduplicates
+    them pairwise, uncached), so distinct holes are only practical up to about a hundred screws.
+    """
     if n < 1:
         raise ValueError("wide(n) needs n >= 1")
     b = _Builder(f"Wide{n}")
     b.part("Panel")
     b.need("Panel")
-    last, _ = _legs(b, 0, "Panel", None, n, False, leg="Screw", kind="screw")
-    return _spec(b, last, _plain_scene(b), comment=f"A panel with {n} identical screws.")
+    if distinct_holes:
+        last, _ = _legs(b, 0, "Panel", None, n, False, leg="Screw", kind="screw")
+        return _spec(b, last, _plain_scene(b), comment=f"A panel with {n} identical screws.")
+    b.part("Screw")
+    thread = b.offer("Screw", "ScrewThread", "ScrewAffordanceM")
+    hole = b.offer("Panel", "PanelHoleF", "ScrewAffordanceF", count=n)
+    names = [f"PanelWithScrew{i}" for i in range(1, n + 1)]
+    for i, name in enumerate(names, 1):
+        c = b.connect(f"Screw{i}InPanel", "screw", [thread, hole], "Panel")
+        b.assemble(name, c, names[:-1] if i == n else ())
+    b.need("Screw", n)
+    return _spec(b, names[-1], _plain_scene(b), comment=f"A panel with {n} identical screws.")
 
 
 def deep(n: int) -> dict:
@@ -578,9 +595,23 @@ def to_yaml(spec: dict) -> str:
 
 
 def model_of(spec: dict):
-    """Read and validate a spec exactly as a product file (raises LoadError, naming the field)."""
-    from ..authoring.schema import parse_model
-    return parse_model(to_yaml(spec), f"<generated {spec.get('product', {}).get('name', 'product')}>")
+    """Read and validate a spec exactly as a product file (raises LoadError naming the line of
+    :func:`to_yaml`'s text and the field).
+
+    The text is composed with libyaml when PyYAML has it (the reader's own ``parse_model`` uses the
+    pure-Python composer, which takes most of the time for large products); the nodes then go
+    through the same reader and validator as a file.
+    """
+    from ..authoring import schema
+
+    text = to_yaml(spec)
+    file = f"<generated {spec.get('product', {}).get('name', 'product')}>"
+    loader = getattr(yaml, "CSafeLoader", None)
+    reader, node = getattr(schema, "_Reader", None), getattr(schema, "Y", None)
+    if loader is None or reader is None or node is None:
+        return schema.parse_model(text, file)
+    root = yaml.compose(text, Loader=loader)
+    return reader(node(root, "", file)).read()
 
 
 def compile_spec(spec: dict, *, include_scene: bool = True) -> str:

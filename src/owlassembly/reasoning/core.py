@@ -53,6 +53,7 @@ class _Caches:
     spec: dict = field(default_factory=dict)
     subj_range: dict = field(default_factory=dict)
     unsat: dict = field(default_factory=dict)
+    upto: dict = field(default_factory=dict)
 
 
 class Reasoner:
@@ -444,13 +445,47 @@ class Reasoner:
 
     def decomposable(self, s, p: int, d, n: int) -> bool:
         """decomposable(s, P, C, n) (§4.2): n more values of p in d fit under the max cardinality."""
-        if type(s) is int and self.no_new_value is not None and self.no_new_value(s, p):
-            return False
+        if type(s) is int:
+            if self.no_new_value is not None and self.no_new_value(s, p):
+                return False
+            if self._saturated(s, p):
+                return False
         hi = (self.card_on_subject(s, p, d) if type(s) is int else self.card_on_class(s, p, d))[1]
         if hi is None:
             return True
         cur = self.count(s, p, d) if type(s) is int else 0
         return hi >= cur + n
+
+    def _saturated(self, s: int, p: int) -> bool:
+        """Every value of p on s must be in ``C1 ⊔ … ⊔ Cn`` (a universal restriction on p or a
+        super-property), and s already has the maximum number of values in each Ci: any new
+        value would exceed one of the maxima (a connection ``needsAffordance only (A ⊔ B)`` that
+        consumes exactly one A and one B and has both needs nothing more)."""
+        c = self._cache()
+        key = ("sat", s, p)
+        r = c.spec.get(key)
+        if r is not None:
+            return r
+        c.spec[key] = False
+        r = False
+        tb = self.tbox
+        for ty in self.types(s):
+            for res in tb.restrictions(ty):
+                if type(res) is not Only or not tb.is_subproperty(p, res.prop):
+                    continue
+                f = res.filler
+                members = f.members if type(f) is Or else (f,)
+                if all(type(m) is Named for m in members) and all(self._at_max(s, res.prop, m) for m in members):
+                    r = True
+                    break
+            if r:
+                break
+        c.spec[key] = r
+        return r
+
+    def _at_max(self, s: int, p: int, m) -> bool:
+        hi = self.card_on_subject(s, p, m)[1]
+        return hi is not None and self.count(s, p, m) >= hi
 
     # ------------------------------------------------------------------ §4.2 specializability
     def specializable(self, s, d, outer: bool = True) -> bool:
@@ -515,6 +550,11 @@ class Reasoner:
             otype = ots[0] if ots else self.THING
             if not self.decomposable(s, d.prop, otype, 1):
                 return False
+            if ind and not self.terms.is_literal(o):
+                # the other side must have room too: o takes s as a value of the inverse
+                for st in self.most_specific_types(s) or [self.THING]:
+                    if not self.decomposable(o, inv(d.prop), st, 1):
+                        return False
             if not all(self.specializable(o, r) for r in self.ranges(s, d.prop)):
                 return False
             return all(self.specializable(s, r) for r in self.range_on_subject(o, inv(d.prop)))
@@ -589,11 +629,18 @@ class Reasoner:
     # ------------------------------------------------------------------ §4.3 satisfied up to
     def up_to(self, s: int, d) -> list:
         """Every frontier statement at which s fails to satisfy d (empty when s ≫ d fails)."""
-        if not self.specializable(s, d):
-            return []
-        out: list = []
-        self._up(s, d, out, 0)
-        return list(dict.fromkeys(out))
+        c = self._cache()
+        key = (s, d)
+        r = c.upto.get(key)
+        if r is None:
+            if not self.specializable(s, d):
+                r = ()
+            else:
+                out: list = []
+                self._up(s, d, out, 0)
+                r = tuple(dict.fromkeys(out))
+            c.upto[key] = r
+        return list(r)
 
     def _up(self, s: int, d, out: list, depth: int) -> None:
         if depth > _MAX_DEPTH:
@@ -633,7 +680,12 @@ class Reasoner:
                         out.append(Detach(s, d.prop, Individual(o), 1))
             return
         if t is Some:
-            os_ = [o for o in self.values(s, d.prop) if self.specializable(o, d.filler, outer=False)]
+            vals = self.values(s, d.prop)
+            if depth > 0 and any(self.is_instance(o, d.filler) for o in vals):
+                # a nested existential that one value satisfies: the other values are alternatives,
+                # not needs (at the top level the reference's inner-rule quirk is kept, §2.3)
+                return
+            os_ = [o for o in vals if self.specializable(o, d.filler, outer=False)]
             if os_:
                 for o in os_:
                     self._up(o, d.filler, out, depth + 1)

@@ -1,0 +1,256 @@
+"""Soundness of planning on products a user would write (tests/products/*.yaml) and on random
+products (owlassembly.models.generate), checked from the raw triples of the belief state.
+
+Properties of every generated case (Hypothesis, derandomized; ``OWLASSEMBLY_HYPOTHESIS_EXAMPLES``
+examples per test, default 300):
+
+(a) the scene has every needed part -> the plan is complete;
+(b) a needed part is missing -> the plan is incomplete;
+(c) spare and decoy parts never change the verdict;
+(d) in a complete plan every affordance is consumed by at most one connection, every (non-holder)
+    connection joins at least two distinct parts, and no part gains or loses an affordance;
+(e) the plan validator (``owlassembly.validate``), given a fresh knowledge base in the initial
+    state, agrees with the verdict.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+
+import pytest
+from hypothesis import HealthCheck, given, note, settings
+from hypothesis import strategies as st
+
+from owlassembly.assembly.actions import designators_json
+from owlassembly.models.generate import (MODULE_KINDS, Module, deep, mixed, part_count, random_product,
+                                         to_knowledge_base, to_yaml, wide)
+from owlassembly.planning import plan
+from support import (has_affordance, load_yaml_product, part_connections, part_usage, product_file,
+                     soundness_violations)
+
+try:
+    from owlassembly.validate import validate_plan
+except ImportError:  # another engineer is writing it
+    validate_plan = None
+
+EXAMPLES = int(os.environ.get("OWLASSEMBLY_HYPOTHESIS_EXAMPLES", "300"))
+PROPERTY = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None, print_blob=False,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+MAX_PARTS = 12          # the finished product, base included
+
+
+# ---------------------------------------------------------------------------------- helpers
+def run(source):
+    """Plan a product (file or spec): (plan, kb after planning, the initial hasAffordance pairs)."""
+    kb, target, strategy = load_yaml_product(source)
+    initial = has_affordance(kb)
+    return plan(kb, target, strategy=strategy), kb, initial
+
+
+def validator_report(source, p):
+    kb0, _t, _s = load_yaml_product(source)          # a fresh knowledge base: the initial state
+    plan_json = dict(p.to_json(), actions=designators_json(p))
+    return validate_plan(kb0, plan_json)
+
+
+def _short(iri: str) -> str:
+    return iri.rsplit("#", 1)[-1]
+
+
+# ---------------------------------------------------------------------------------- the user's products
+def test_every_product_file_compiles():
+    from owlassembly.authoring import compile_model
+    for name in ("table", "table_spare", "table_missing", "gearbox", "chain", "diamond"):
+        assert compile_model(product_file(name)).startswith("# ")
+
+
+def test_table_is_complete_with_each_leg_and_bolt_used_once():
+    p, kb, initial = run(product_file("table"))
+    assert p.complete, p.verdict()
+    assert soundness_violations(kb, initial) == []
+    use = part_usage(kb)
+    assert {f"Leg_{i}": use[f"Leg_{i}"] for i in range(1, 5)} == {f"Leg_{i}": 2 for i in range(1, 5)}, \
+        "every leg is slid into one socket and fixed by one bolt"
+    assert {f"Bolt_{i}": use[f"Bolt_{i}"] for i in range(1, 5)} == {f"Bolt_{i}": 1 for i in range(1, 5)}
+
+
+def test_table_with_spares_and_decoys():
+    p, kb, initial = run(product_file("table_spare"))
+    assert p.complete, p.verdict()
+    assert soundness_violations(kb, initial) == []
+    use = part_usage(kb)
+    legs = {k: v for k, v in use.items() if k.startswith("Leg_")}
+    bolts = {k: v for k, v in use.items() if k.startswith("Bolt_")}
+    assert len(legs) == 4 and set(legs.values()) == {2}, legs
+    assert len(bolts) == 4 and set(bolts.values()) == {1}, bolts
+    assert not [k for k in use if k.split("_")[0] in ("Knob", "WoodScrew", "Shelf")], "decoys stay unused"
+
+
+def test_table_with_a_missing_bolt_is_incomplete():
+    p, kb, initial = run(product_file("table_missing"))
+    assert not p.complete, "three bolts cannot fix four legs"
+    assert p.unsatisfied
+
+
+def test_gearbox_uses_each_screw_once():
+    p, kb, initial = run(product_file("gearbox"))
+    assert p.complete, p.verdict()
+    assert soundness_violations(kb, initial) == []
+    use = part_usage(kb)
+    assert use["Screw_1"] == 1 and use["Screw_2"] == 1, dict(use)
+
+
+def test_chain_is_complete():
+    p, kb, initial = run(product_file("chain"))
+    assert p.complete, p.verdict()
+    assert soundness_violations(kb, initial) == []
+    use = part_usage(kb)
+    assert [use[f"Block{i}_1"] for i in range(6)] == [1, 2, 2, 2, 2, 1]
+
+
+def test_diamond_is_complete_with_one_shared_sub_assemblage():
+    p, kb, initial = run(product_file("diamond"))
+    assert p.complete, p.verdict()
+    assert soundness_violations(kb, initial) == []
+    posts = [c for c in part_connections(kb) if _short(c).startswith("PostInBase")]
+    assert len(posts) == 1, f"D is shared: one post in one base, got {posts}"
+    assert part_usage(kb) == {"Base_1": 1, "Post_1": 3, "LeftArm_1": 2, "RightArm_1": 2, "Crossbar_1": 1}
+
+
+@pytest.mark.skipif(validate_plan is None, reason="owlassembly.validate is not available")
+@pytest.mark.parametrize("name", ["table", "table_spare", "table_missing", "gearbox", "chain", "diamond"])
+def test_validator_agrees_on_the_product_files(name):
+    p, kb, initial = run(product_file(name))
+    report = validator_report(product_file(name), p)
+    sound = soundness_violations(kb, initial) == []
+    assert report.valid == sound, "\n".join(report.lines())
+    assert report.complete == p.complete
+
+
+# ---------------------------------------------------------------------------------- the generators
+def test_generators_are_deterministic():
+    a = random_product(random.Random(7), spares=2, decoys=2, missing=True)
+    b = random_product(random.Random(7), spares=2, decoys=2, missing=True)
+    assert to_yaml(a.spec) == to_yaml(b.spec) and a.missing == b.missing
+    assert mixed(12, random.Random(3)) == mixed(12, random.Random(3))
+    plain = random_product(random.Random(7))
+    assert plain.modules == a.modules and plain.needed == a.needed, "the scene knobs never change the product"
+    assert plain.complete and not a.complete and a.missing
+
+
+@pytest.mark.parametrize("spec", [wide(1), wide(4), wide(4, distinct_holes=True), deep(1), deep(2), deep(4)],
+                         ids=["wide1", "wide4", "wide4-distinct", "deep1", "deep2", "deep4"])
+def test_wide_and_deep_plan_completely_and_soundly(spec):
+    p, kb, initial = run(spec)
+    assert p.complete, p.verdict()
+    assert soundness_violations(kb, initial) == []
+
+
+# ---------------------------------------------------------------------------------- strategies
+@st.composite
+def module_lists(draw, budget: int = MAX_PARTS - 1) -> list[Module]:
+    out: list[Module] = []
+    used = 0
+    for _ in range(draw(st.integers(1, 3))):
+        kind = draw(st.sampled_from(list(MODULE_KINDS)))
+        lo, hi = MODULE_KINDS[kind]
+        m = Module(kind, draw(st.integers(lo, hi)), draw(st.booleans()))
+        if used + part_count(m) > budget:
+            break
+        out.append(m)
+        used += part_count(m)
+    if not out:
+        out.append(Module("legs", 1, False))
+    # a chain of identical blocks leaves no single part to build on: only as the last module
+    return [Module(m.kind, m.size, False) if (m.kind == "chain" and m.variant and m.size > 1 and i < len(out) - 1)
+            else m for i, m in enumerate(out)]
+
+
+cases = st.fixed_dictionaries({
+    "modules": module_lists(),
+    "seed": st.integers(0, 2 ** 20),
+    "base_holder": st.booleans(),
+    "fastener_tray": st.booleans(),
+    "established_holder": st.booleans(),
+})
+
+
+def product(case: dict, **scene):
+    gp = random_product(random.Random(case["seed"]), modules=case["modules"], base_holder=case["base_holder"],
+                        fastener_tray=case["fastener_tray"], established_holder=case["established_holder"],
+                        **scene)
+    note(gp.describe())
+    return gp
+
+
+def show(gp, p=None) -> str:
+    note(to_yaml(gp.spec))
+    text = gp.describe()
+    if p is not None:
+        text += "\n" + p.verdict()
+    return text
+
+
+# ---------------------------------------------------------------------------------- properties
+@PROPERTY
+@given(cases)
+def test_a_complete_when_the_scene_has_every_part(case):
+    gp = product(case)
+    assert gp.complete
+    p, kb, initial = run(gp.spec)
+    assert p.complete, show(gp, p)
+
+
+@PROPERTY
+@given(cases)
+def test_b_incomplete_when_a_part_is_missing(case):
+    gp = product(case, missing=True)
+    assert gp.missing is not None
+    p, kb, initial = run(gp.spec)
+    if p.complete:
+        used = sorted(k for k, v in part_usage(kb).items() if v)
+        note(f"parts used: {', '.join(used)}; violations: {soundness_violations(kb, initial)}")
+    assert p.complete is False, show(gp, p)
+
+
+@PROPERTY
+@given(cases, st.integers(0, 3), st.integers(0, 3), st.booleans())
+def test_c_spares_and_decoys_do_not_change_the_verdict(case, spares, decoys, missing):
+    if spares == decoys == 0:
+        spares = 1
+    base = product(case, missing=missing)
+    extra = product(case, missing=missing, spares=spares, decoys=decoys)
+    p0, _kb0, _i0 = run(base.spec)
+    p1, _kb1, _i1 = run(extra.spec)
+    assert p0.complete == p1.complete, (f"without extras: {p0.complete}, with {spares} spare(s) and {decoys} "
+                                        f"decoy(s): {p1.complete}\n" + show(extra, p1 if p1.complete else p0))
+
+
+@PROPERTY
+@given(cases, st.integers(0, 2), st.integers(0, 2), st.booleans())
+def test_d_complete_plans_are_sound(case, spares, decoys, missing):
+    gp = product(case, missing=missing, spares=spares, decoys=decoys)
+    p, kb, initial = run(gp.spec)
+    if p.complete:
+        assert soundness_violations(kb, initial) == [], show(gp, p)
+
+
+@pytest.mark.skipif(validate_plan is None, reason="owlassembly.validate is not available")
+@PROPERTY
+@given(cases, st.integers(0, 2), st.integers(0, 2), st.booleans())
+def test_e_the_validator_agrees(case, spares, decoys, missing):
+    gp = product(case, missing=missing, spares=spares, decoys=decoys)
+    p, kb, initial = run(gp.spec)
+    violations = soundness_violations(kb, initial)
+    report = validator_report(gp.spec, p)
+    note("\n".join(report.lines()))
+    assert report.complete == p.complete
+    if report.valid and report.complete:
+        assert gp.complete, "the validator accepts a complete plan for a scene that misses a part\n" + show(gp, p)
+    if p.complete:
+        # a claimed-complete plan is right iff it is sound and the scene can make the product
+        right = violations == [] and gp.complete
+        assert report.valid == right, (f"validator valid={report.valid}; independent check: "
+                                       f"{violations or 'sound'}; scene has every part: {gp.complete}\n"
+                                       + show(gp, p))
