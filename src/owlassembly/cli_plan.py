@@ -12,6 +12,8 @@ from .cli import add_common_load_args, load_kb_from_args, register
 from .errors import LoadError
 
 EXIT_UNREACHABLE = 3
+#: the planner called the plan complete, the independent validator rejected it (a bug)
+EXIT_INVALID = 4
 BUNDLED = ("plane", "car")
 
 
@@ -52,13 +54,18 @@ def _run_plan(args: argparse.Namespace) -> int:
     load_s = time.perf_counter() - t0
     result = plan(kb, target, root=args.root, strategy=strategy, max_steps=args.max_steps)
     result.timing["load_s"] = load_s
+    from .assembly.actions import designators_json
+    data = result.to_json()
+    data["actions"] = designators_json(result)
+    report = None
+    if result.complete:
+        # the verdict "complete" must be certified by the independent validator
+        from .validate import validate_final
+        t1 = time.perf_counter()
+        report = validate_final(result.kb, data)
+        data["validation"] = report.to_json()
+        data["timing"]["validate_s"] = time.perf_counter() - t1
     if args.format == "json":
-        data = result.to_json()
-        try:
-            from .assembly.actions import designators_json
-            data["actions"] = designators_json(result)
-        except ImportError:
-            pass
         json.dump(data, sys.stdout, indent=2)
         sys.stdout.write("\n")
     else:
@@ -76,7 +83,16 @@ def _run_plan(args: argparse.Namespace) -> int:
         except ImportError:
             pass
         print(result.verdict())
+        if report is not None and report.valid:
+            print("validated: the independent plan validator agrees (0 violations)")
         print(f"(load {load_s:.3f} s, plan {result.timing['plan_s']:.3f} s)")
+    if report is not None and not report.valid:
+        print("error: the planner calls this plan complete but the independent validator rejects it — "
+              "this is a bug in owlassembly, please report it with the files and the command:", file=sys.stderr)
+        print("  planner: " + result.verdict().splitlines()[0], file=sys.stderr)
+        for line in report.lines():
+            print("  validator: " + line, file=sys.stderr)
+        return EXIT_INVALID
     return 0 if result.complete else EXIT_UNREACHABLE
 
 

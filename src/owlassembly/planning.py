@@ -8,6 +8,7 @@ import time
 from dataclasses import dataclass, field
 
 from .agenda import Planner, PlannerOptions, Strategy, load_strategy, strategy_individuals
+from .agenda.items import ItemKind
 from .agenda.planner import Outcome, Step, fresh_individual
 from .assembly import AssemblyModel
 from .classexpr import Named
@@ -149,31 +150,107 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
         # from an existing assemblage, follow parts too: their other affordances lead to the
         # connections and assemblages already built or planned around them (paper §5.3 step 2)
         popts = dataclasses.replace(popts, traverse_extra=(model.hasAffordance,))
-    planner = Planner(kb, strat, r, popts)
-    planner.excluded.update(exclude)
-    planner.value_filter = model.distinct_part_filter
-    planner.value_preference = model.preferred_affordances
-    if root is None:
-        with kb.store.transaction():
-            root_id = planner.create_value([target_cls])
-    else:
+    if root is not None:
         root_id = root if isinstance(root, int) else kb.iri(root)
         _check_root(kb, r, model, root_id, target_cls)
-        if not r.is_instance(root_id, target_cls):
-            with kb.store.transaction():
-                kb.store.add(root_id, kb.RDF_TYPE, target_id)
-    planner.start(root_id)
-    planner.run(max_steps)
-    step_limit = len(planner.steps) >= max_steps and bool(planner.agenda) and not planner.gave_up
-    if model.is_assemblage(root_id):
-        complete = model.specified(root_id)
     else:
-        complete = not r.unsatisfied_restrictions(root_id)
-    # an item given up is a requirement no step could meet: never complete, whatever is left
-    complete = complete and not planner.gave_up and not step_limit
-    uns = [] if complete else _explain_incomplete(kb, r, model, planner, root_id, step_limit, max_steps)
-    return Plan(kb, target_id, root_id, strat.name, planner.steps, complete, uns, False, list(planner.created),
-                model, planner, {"plan_s": time.perf_counter() - t0}, step_limit)
+        root_id = None
+
+    def attempt(reverse: bool, forbidden: frozenset = frozenset()) -> Plan:
+        r.reverse_alternatives = reverse
+        r.forbidden = forbidden
+        planner = Planner(kb, strat, r, popts)
+        planner.excluded.update(exclude)
+        planner.value_filter = model.distinct_part_filter
+        planner.value_preference = model.preferred_affordances
+        planner.integrate_first = reverse
+        rid = root_id
+        if rid is None:
+            with kb.store.transaction():
+                rid = planner.create_value([target_cls])
+        elif not r.is_instance(rid, target_cls):
+            with kb.store.transaction():
+                kb.store.add(rid, kb.RDF_TYPE, target_id)
+        planner.start(rid)
+        planner.run(max_steps)
+        step_limit = len(planner.steps) >= max_steps and bool(planner.agenda) and not planner.gave_up
+        if model.is_assemblage(rid):
+            complete = model.specified(rid)
+        else:
+            complete = not r.unsatisfied_restrictions(rid)
+        # an item given up is a requirement no step could meet: never complete, whatever is left
+        complete = complete and not planner.gave_up and not step_limit
+        uns = [] if complete else _explain_incomplete(kb, r, model, planner, rid, step_limit, max_steps)
+        return Plan(kb, target_id, rid, strat.name, planner.steps, complete, uns, False, list(planner.created),
+                    model, planner, {"plan_s": time.perf_counter() - t0}, step_limit)
+
+    # The agenda never takes a decision back, and where a nested requirement can be met by several
+    # values (a sub-assemblage sharing either part of a connection) it follows the first one. When
+    # that way ends in a requirement no step can meet, the whole attempt is rolled back and the
+    # other way is tried; the first attempt is the one reported when neither completes.
+    # The agenda never takes a decision back. Where a nested requirement can be met through
+    # several parts (a sub-assemblage sharing either part of a connection), it follows the first
+    # one, and that way can end in a requirement no step meets (three identical blocks stacked so
+    # that the lowest one is taken). Then the attempt is rolled back and the search backtracks,
+    # depth first: the latest such choice is forbidden first ("nogood"), within a budget of
+    # MAX_ATTEMPTS attempts. The first attempt is the one reported when none completes.
+    budget = [MAX_ATTEMPTS]
+
+    def search(forbidden: frozenset) -> Plan | None:
+        budget[0] -= 1
+        result, choices = _tentatively(kb, lambda: attempt(bool(forbidden), forbidden))
+        if result is not None:
+            return result
+        for d in reversed(choices):
+            if budget[0] <= 0:
+                break
+            if d not in forbidden:
+                found = search(forbidden | {d})
+                if found is not None:
+                    return found
+        return None
+
+    result = search(frozenset())
+    if result is None:
+        result = attempt(False)
+    r.reverse_alternatives, r.forbidden = False, frozenset()
+    result.timing["plan_s"] = time.perf_counter() - t0
+    result.timing["attempts"] = MAX_ATTEMPTS - budget[0]
+    return result
+
+
+#: planning attempts before the verdict "incomplete" (each later one avoids one more dead end)
+MAX_ATTEMPTS = 16
+
+
+def _tentatively(kb, fn) -> tuple[Plan | None, list]:
+    """Run a planning attempt in a transaction: keep it when it completes (or stops at the step
+    limit); otherwise roll every change back and return the choices it made, in order."""
+    box: list = []
+    try:
+        with kb.store.transaction():
+            p = fn()
+            if p.complete or p.step_limit:
+                box.append(p)
+            else:
+                box.append(_choices(p))
+                raise _Undo()
+    except _Undo:
+        return None, box[0]
+    return box[0], []
+
+
+def _choices(p: Plan) -> list[tuple[int, int]]:
+    """The choices an attempt made that another attempt may take differently: each step that
+    built a new connection or assemblage around an existing individual (a scene part's
+    affordance) through an inverse property, as (individual, property), in step order."""
+    created = set(p.created)
+    out: dict = {}
+    for st in p.steps:
+        if st.outcome is Outcome.STEP and st.kind is ItemKind.DECOMPOSE and st.prop < 0 \
+                and st.subject not in created:
+            out[(st.subject, st.prop)] = None
+    return list(out)
 
 
 def _check_root(kb, r, model, root_id: int, target_cls) -> None:
@@ -258,7 +335,12 @@ def _explain_incomplete(kb, r, model, planner, root, step_limit: bool = False,
             [(a, res) for res in r.unsatisfied_restrictions(a)]
         for x, res in pairs:
             ups = r.up_to(x, res)
-            if step_limit:
+            if res == model.two_parts and res not in r.unsatisfied_restrictions(x):
+                c = model.connection(x)
+                reason = (f"its connection {kb.name(c)} consumes affordances of fewer than two distinct parts, "
+                          "so no action can establish it (plan a concrete assemblage class whose connection "
+                          "names the affordances it consumes)")
+            elif step_limit:
                 reason = (f"the step limit was reached ({max_steps} steps) with {len(planner.agenda)} agenda "
                           "item(s) left; raise --max-steps")
             elif not ups:

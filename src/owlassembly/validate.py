@@ -1304,6 +1304,24 @@ def validate_plan(kb, plan_json: dict) -> Report:
     return _Validator(graph_from_kb(kb), plan_json).run()
 
 
+def validate_final(kb, plan_json: dict) -> Report:
+    """:func:`validate_plan` for a knowledge base in its *final* state, right after planning (as
+    ``owlassembly plan`` does): the initial state is recovered by undoing the plan's steps, last
+    step first (retract what each step asserted, restore what it retracted)."""
+    g = graph_from_kb(kb)
+    steps = plan_json.get("steps") if isinstance(plan_json, dict) else None
+    for st in reversed(steps if isinstance(steps, list) else []):
+        if not isinstance(st, dict):
+            continue
+        for t in st.get("asserted") or ():
+            if isinstance(t, (list, tuple)) and len(t) == 3:
+                g.remove(*map(str, t))
+        for t in st.get("retracted") or ():
+            if isinstance(t, (list, tuple)) and len(t) == 3:
+                g.add(*map(str, t))
+    return _Validator(g, plan_json).run()
+
+
 def read_plan_file(path: str | os.PathLike) -> dict:
     path = os.fspath(path)
     try:
@@ -1327,4 +1345,4 @@ def validate_plan_file(kb, path: str | os.PathLike) -> Report:
 
 __all__ = ["ALL_CODES", "KNOWROB", "OWLASSEMBLY", "STRUCTURAL_CODES", "Graph", "Ontology", "PlanInputError",
            "Report", "Violation", "Vocabulary", "World", "detect_vocabulary", "graph_from_kb", "read_plan_file",
-           "short", "validate_plan", "validate_plan_file"]
+           "short", "validate_final", "validate_plan", "validate_plan_file"]

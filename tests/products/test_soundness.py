@@ -17,14 +17,14 @@ from __future__ import annotations
 
 import os
 import random
+from dataclasses import dataclass
 
 import pytest
-from hypothesis import HealthCheck, given, note, settings
+from hypothesis import HealthCheck, given, note, seed, settings
 from hypothesis import strategies as st
 
 from owlassembly.assembly.actions import designators_json
-from owlassembly.models.generate import (MODULE_KINDS, Module, deep, mixed, part_count, random_product,
-                                         to_knowledge_base, to_yaml, wide)
+from owlassembly.models.generate import MODULE_KINDS, Module, deep, mixed, part_count, random_product, to_yaml, wide
 from owlassembly.planning import plan
 from support import (has_affordance, load_yaml_product, part_connections, part_usage, product_file,
                      soundness_violations)
@@ -52,6 +52,33 @@ def validator_report(source, p):
     kb0, _t, _s = load_yaml_product(source)          # a fresh knowledge base: the initial state
     plan_json = dict(p.to_json(), actions=designators_json(p))
     return validate_plan(kb0, plan_json)
+
+
+@dataclass
+class Outcome:
+    """What planning a generated spec gave (remembered per spec: Hypothesis draws the same small
+    products again and again, within a test and across the tests)."""
+
+    complete: bool
+    verdict: str
+    violations: list[str]
+    usage: dict[str, int]
+    report: object = None       # the validator's report, when asked for
+
+
+_OUTCOMES: dict[str, Outcome] = {}
+
+
+def outcome(spec: dict, *, validate: bool = False) -> Outcome:
+    key = to_yaml(spec)
+    out = _OUTCOMES.get(key)
+    if out is None or (validate and out.report is None):
+        p, kb, initial = run(spec)
+        out = Outcome(p.complete, p.verdict(), soundness_violations(kb, initial), dict(part_usage(kb)))
+        if validate:
+            out.report = validator_report(spec, p)
+        _OUTCOMES[key] = out
+    return out
 
 
 def _short(iri: str) -> str:
@@ -169,88 +196,102 @@ def module_lists(draw, budget: int = MAX_PARTS - 1) -> list[Module]:
 
 cases = st.fixed_dictionaries({
     "modules": module_lists(),
-    "seed": st.integers(0, 2 ** 20),
+    "seed": st.integers(0, 63),     # host choices, one or several hole types
     "base_holder": st.booleans(),
     "fastener_tray": st.booleans(),
     "established_holder": st.booleans(),
 })
 
+#: One scenario per example: a product (case), and the scene changes (spares, decoys, a missing part).
+#: Every property test draws from this same strategy with the same seed, so all of them see the
+#: same examples, and each product is planned once (outcomes are remembered per spec).
+scenarios = st.tuples(cases, st.integers(0, 3), st.integers(0, 3), st.booleans())
+SCENARIO_SEED = 20180710        # AAMAS 2018
+
 
 def product(case: dict, **scene):
-    gp = random_product(random.Random(case["seed"]), modules=case["modules"], base_holder=case["base_holder"],
-                        fastener_tray=case["fastener_tray"], established_holder=case["established_holder"],
-                        **scene)
-    note(gp.describe())
-    return gp
+    return random_product(random.Random(case["seed"]), modules=case["modules"], base_holder=case["base_holder"],
+                          fastener_tray=case["fastener_tray"], established_holder=case["established_holder"],
+                          **scene)
 
 
-def show(gp, p=None) -> str:
+def show(gp, o: Outcome | None = None) -> str:
     note(to_yaml(gp.spec))
     text = gp.describe()
-    if p is not None:
-        text += "\n" + p.verdict()
+    if o is not None:
+        text += "\n" + o.verdict
+        if o.violations:
+            text += "\nviolations: " + "; ".join(o.violations)
     return text
 
 
+def scenario_products(scenario):
+    """The products of a scenario: as generated, with the part left out, and with the scene changes."""
+    case, spares, decoys, missing = scenario
+    return {"plain": product(case), "missing": product(case, missing=True),
+            "changed": product(case, missing=missing, spares=spares, decoys=decoys)}
+
+
 # ---------------------------------------------------------------------------------- properties
+@seed(SCENARIO_SEED)
 @PROPERTY
-@given(cases)
-def test_a_complete_when_the_scene_has_every_part(case):
-    gp = product(case)
+@given(scenarios)
+def test_a_complete_when_the_scene_has_every_part(scenario):
+    gp = scenario_products(scenario)["plain"]
     assert gp.complete
-    p, kb, initial = run(gp.spec)
-    assert p.complete, show(gp, p)
+    o = outcome(gp.spec)
+    assert o.complete, show(gp, o)
 
 
+@seed(SCENARIO_SEED)
 @PROPERTY
-@given(cases)
-def test_b_incomplete_when_a_part_is_missing(case):
-    gp = product(case, missing=True)
+@given(scenarios)
+def test_b_incomplete_when_a_part_is_missing(scenario):
+    gp = scenario_products(scenario)["missing"]
     assert gp.missing is not None
-    p, kb, initial = run(gp.spec)
-    if p.complete:
-        used = sorted(k for k, v in part_usage(kb).items() if v)
-        note(f"parts used: {', '.join(used)}; violations: {soundness_violations(kb, initial)}")
-    assert p.complete is False, show(gp, p)
+    o = outcome(gp.spec)
+    if o.complete:
+        note("parts used: " + ", ".join(sorted(k for k, v in o.usage.items() if v)))
+    assert o.complete is False, show(gp, o)
 
 
+@seed(SCENARIO_SEED)
 @PROPERTY
-@given(cases, st.integers(0, 3), st.integers(0, 3), st.booleans())
-def test_c_spares_and_decoys_do_not_change_the_verdict(case, spares, decoys, missing):
-    if spares == decoys == 0:
-        spares = 1
-    base = product(case, missing=missing)
-    extra = product(case, missing=missing, spares=spares, decoys=decoys)
-    p0, _kb0, _i0 = run(base.spec)
-    p1, _kb1, _i1 = run(extra.spec)
-    assert p0.complete == p1.complete, (f"without extras: {p0.complete}, with {spares} spare(s) and {decoys} "
-                                        f"decoy(s): {p1.complete}\n" + show(extra, p1 if p1.complete else p0))
+@given(scenarios)
+def test_c_spares_and_decoys_do_not_change_the_verdict(scenario):
+    _case, spares, decoys, missing = scenario
+    gps = scenario_products(scenario)
+    base, changed = gps["missing" if missing else "plain"], gps["changed"]
+    o0, o1 = outcome(base.spec), outcome(changed.spec)
+    assert o0.complete == o1.complete, (f"without extras: complete={o0.complete}, with {spares} spare(s) and "
+                                        f"{decoys} decoy(s): complete={o1.complete}\n" + show(changed, o1))
 
 
+@seed(SCENARIO_SEED)
 @PROPERTY
-@given(cases, st.integers(0, 2), st.integers(0, 2), st.booleans())
-def test_d_complete_plans_are_sound(case, spares, decoys, missing):
-    gp = product(case, missing=missing, spares=spares, decoys=decoys)
-    p, kb, initial = run(gp.spec)
-    if p.complete:
-        assert soundness_violations(kb, initial) == [], show(gp, p)
+@given(scenarios)
+def test_d_complete_plans_are_sound(scenario):
+    for label, gp in scenario_products(scenario).items():
+        o = outcome(gp.spec)
+        if o.complete:
+            assert o.violations == [], f"{label}: " + show(gp, o)
 
 
 @pytest.mark.skipif(validate_plan is None, reason="owlassembly.validate is not available")
+@seed(SCENARIO_SEED)
 @PROPERTY
-@given(cases, st.integers(0, 2), st.integers(0, 2), st.booleans())
-def test_e_the_validator_agrees(case, spares, decoys, missing):
-    gp = product(case, missing=missing, spares=spares, decoys=decoys)
-    p, kb, initial = run(gp.spec)
-    violations = soundness_violations(kb, initial)
-    report = validator_report(gp.spec, p)
+@given(scenarios)
+def test_e_the_validator_agrees(scenario):
+    gp = scenario_products(scenario)["changed"]
+    o = outcome(gp.spec, validate=True)
+    report = o.report
     note("\n".join(report.lines()))
-    assert report.complete == p.complete
+    assert report.complete == o.complete
     if report.valid and report.complete:
-        assert gp.complete, "the validator accepts a complete plan for a scene that misses a part\n" + show(gp, p)
-    if p.complete:
+        assert gp.complete, "the validator accepts a complete plan for a scene that misses a part\n" + show(gp, o)
+    if o.complete:
         # a claimed-complete plan is right iff it is sound and the scene can make the product
-        right = violations == [] and gp.complete
+        right = o.violations == [] and gp.complete
         assert report.valid == right, (f"validator valid={report.valid}; independent check: "
-                                       f"{violations or 'sound'}; scene has every part: {gp.complete}\n"
-                                       + show(gp, p))
+                                       f"{o.violations or 'sound'}; scene has every part: {gp.complete}\n"
+                                       + show(gp, o))

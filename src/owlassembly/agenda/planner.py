@@ -35,10 +35,13 @@ def fresh_individual(kb, cls_id: int, counter: int = 0) -> tuple[int, int]:
     """A new individual named ``<ClassIRI>_<n>`` with the first n above ``counter`` that is not
     taken (deterministic, unlike the reference's random suffixes); returns (id, n)."""
     base = kb.text(cls_id)
+    st = kb.store
     while True:
         counter += 1
         iri = f"{base}_{counter}"
-        if kb.terms.find_iri(iri) is None:
+        t = kb.terms.find_iri(iri)
+        # free: never seen, or seen but no longer in any triple (a planning attempt rolled back)
+        if t is None or not (st.properties_of(t) or any(True for _ in st.incoming(t))):
             return kb.terms.iri(iri), counter
 
 
@@ -109,6 +112,8 @@ class Planner:
         #: domain hook: value_preference(subject, property) -> candidates tried first, in order
         #: (the affordances of parts already in the assemblages the subject is linked to)
         self.value_preference = None
+        #: rank integrate items first (a variant used when the strategy's own order fails)
+        self.integrate_first = False
         self._new_counter = 0
         self._refreshed_at = -1
         #: (kind, subject, property, domain) of every item performed: a refresh does not make the
@@ -168,7 +173,9 @@ class Planner:
         return False
 
     def vector(self, item: Item) -> tuple:
-        out = []
+        # later planning attempts complete connections before they look for sub-assemblages
+        # (ranked right after inhibition, so an item that failed still yields to its detach items)
+        out: list = []
         for c in self.strategy.selection:
             if c.kind == "inhibition":
                 out.append(-item.inhibition)
@@ -180,6 +187,11 @@ class Planner:
                 out.append(1 if self.matches(item, c.pattern, item.subject) else 0)
             else:
                 out.append(c.func(self, item))
+        if self.integrate_first:
+            k = 0
+            while k < len(self.strategy.selection) and self.strategy.selection[k].kind == "inhibition":
+                k += 1
+            out.insert(k, 1 if item.kind is ItemKind.INTEGRATE else 0)
         return tuple(out)
 
     def insert(self, item: Item) -> None:

@@ -269,7 +269,8 @@ def plan_actions(plan) -> list[AssembleAction]:
     """The action designators for a finished plan, bottom-up in execution order."""
     m: AssemblyModel = plan.model
     kb = plan.kb
-    created = [x for x in plan.created if m.is_assemblage(x)]
+    # an assemblage already established (recognised over an existing connection) needs no action
+    created = [x for x in plan.created if m.is_assemblage(x) and not m.established(x)]
     if plan.root not in created and m.is_assemblage(plan.root) and not m.established(plan.root):
         created.append(plan.root)
     # when each assemblage got its last fact: the step that completed it

@@ -30,7 +30,7 @@ class AssemblyModel:
         self.linkedBy = t(v.linkedByAssemblage)
         self.established_p = t(v.assemblageEstablished)
         self.graspAt = t(v.graspAt)
-        self._relevant = {self.hasPart, self.uses, self.consumes, self.links, self.linkedBy}
+        self._relevant = {self.hasPart, self.uses, self.needs, self.consumes, self.links, self.linkedBy}
         self.r.no_new_value = self.affordance_taken
 
     def affordance_taken(self, s: int, p: int) -> bool:
@@ -44,6 +44,10 @@ class AssemblyModel:
             # what a part affords is fixed by what it is: a part never gets another part's
             # affordance, and an affordance never changes its part
             return True
+        if p < 0 and tb.is_subproperty(base, self.uses):
+            # each assemblage establishes its own connection: a connection already used by an
+            # assemblage is not used by another one
+            return bool(self.r.values(s, p))
         if p >= 0 or not tb.is_subproperty(base, self.needs):
             return False
         return bool(self.r.values(s, inv(self.consumes)))
@@ -154,11 +158,21 @@ class AssemblyModel:
     def unsatisfied(self, a: int) -> list[tuple[int, object]]:
         """(individual, restriction) pairs that keep assemblage a from being specified."""
         out = []
-        for x in [a] + ([self.connection(a)] if self.connection(a) is not None else []):
+        c = self.connection(a)
+        for x in [a] + ([c] if c is not None else []):
             for res in self.r.unsatisfied_restrictions(x):
                 if self._relevant_prop(res.prop):
                     out.append((x, res))
+        if c is not None and len(self.connection_parts(c)) < 2 and not any(x == c for x, _ in out):
+            # a connection joins parts: one that consumes no affordance of two distinct parts
+            # (an abstract assemblage class planned through plain needsAffordance) builds nothing
+            out.append((a, self.two_parts))
         return out
+
+    @property
+    def two_parts(self) -> Card:
+        """The structural requirement that every assemblage's connection joins two parts."""
+        return Card(self.hasPart, 2, None, Named(self.kb.tbox.THING_ID))
 
     def underspecified(self, a: int) -> bool:
         return bool(self.unsatisfied(a))
@@ -212,7 +226,7 @@ class AssemblyModel:
             return True
         current = self.connection_parts(conn)
         if owner not in current:
-            return True
+            return not self._joint_cycle(conn, owner, aff, current)
         for a in self.assemblages_using(conn):
             for t in self.r.types(a):
                 for res in self.kb.tbox.restrictions(t):
@@ -224,6 +238,50 @@ class AssemblyModel:
                     if have < res.min:
                         return False
         return True
+
+    def _roles(self, c: int, part: int) -> set:
+        """The affordance types through which ``part`` takes part in connection c."""
+        return {t for aff in self.consumed(c) if self.part_of_affordance(aff) == part
+                for t in self.r.most_specific_types(aff)}
+
+    def _edge(self, roles: dict) -> tuple[int, int] | None:
+        """A two-part joint as a directed edge: from the part whose affordance type comes first
+        (by IRI) to the other one — block on block is "upper → lower" for every joint of the kind."""
+        if len(roles) != 2:
+            return None
+        (p, tp), (q, tq) = roles.items()
+        kp = min((self.kb.text(t.id) for t in tp if type(t) is Named), default="")
+        kq = min((self.kb.text(t.id) for t in tq if type(t) is Named), default="")
+        if kp == kq:
+            return None
+        return (p, q) if kp < kq else (q, p)
+
+    def _joint_cycle(self, conn: int, owner: int, aff: int, current: list[int]) -> bool:
+        """Would ``owner`` joining ``conn`` through ``aff`` close a cycle of joints of the same
+        kind — block A on B, B on C and C on A — which no robot can build?"""
+        kinds = set(self.r.most_specific_types(conn))
+        roles = {q: self._roles(conn, q) for q in current}
+        roles.setdefault(owner, set()).update(self.r.most_specific_types(aff))
+        e = self._edge(roles)
+        if e is None:
+            return False
+        tail, head = e
+        seen, todo = {head}, [head]
+        while todo:
+            x = todo.pop()
+            for xa in self.r.values(x, self.hasAffordance):
+                for c2 in self.r.values(xa, inv(self.consumes)):
+                    if c2 == conn or not kinds & set(self.r.most_specific_types(c2)):
+                        continue
+                    e2 = self._edge({q: self._roles(c2, q) for q in self.connection_parts(c2)})
+                    if e2 is None or e2[0] != x:
+                        continue
+                    if e2[1] == tail:
+                        return True
+                    if e2[1] not in seen:
+                        seen.add(e2[1])
+                        todo.append(e2[1])
+        return False
 
     def preferred_affordances(self, conn: int, prop: int) -> list[int]:
         """Affordances to try first when connection ``conn`` needs one: those of the parts already

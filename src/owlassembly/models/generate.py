@@ -568,14 +568,15 @@ def _draw_modules(rng: random.Random, budget: int, at_least: int) -> list[Module
                     m = Module(kind, size, variant)
                     if part_count(m) <= room:
                         choices.append(m)
-        if out and out[-1].kind == "chain" and out[-1].variant and out[-1].size > 1:
-            break           # a chain of identical blocks leaves no single part to build on
         if not choices:
             break
         m = rng.choice(choices)
+        ends = m.kind == "chain" and m.variant and m.size > 1   # identical blocks: nothing single to build on
+        if ends and used + part_count(m) < at_least:
+            m, ends = Module("chain", m.size, False), False
         out.append(m)
         used += part_count(m)
-        if used >= at_least and rng.random() < 0.35:
+        if ends or (used >= at_least and rng.random() < 0.35):
             break
     if not out:
         # the budget is too small for any module: the smallest one (a single leg)

@@ -77,6 +77,12 @@ class Reasoner:
         #: value of p, whatever the cardinalities say (an affordance a connection already consumes
         #: cannot be needed by another connection). Set by :class:`~owlassembly.assembly.AssemblyModel`.
         self.no_new_value = None
+        #: explore alternative values of a nested existential last-first (a second planning attempt
+        #: takes the other way: see :func:`owlassembly.planning.plan`)
+        self.reverse_alternatives = False
+        #: (individual, property) pairs that take no new value in this planning attempt: ways a
+        #: failed attempt took that led to a requirement no step could meet (see planning.plan)
+        self.forbidden: frozenset = frozenset()
 
     # ------------------------------------------------------------------ caches
     def _cache(self) -> _Caches:
@@ -446,6 +452,8 @@ class Reasoner:
     def decomposable(self, s, p: int, d, n: int) -> bool:
         """decomposable(s, P, C, n) (§4.2): n more values of p in d fit under the max cardinality."""
         if type(s) is int:
+            if (s, p) in self.forbidden:
+                return False
             if self.no_new_value is not None and self.no_new_value(s, p):
                 return False
             if self._saturated(s, p):
@@ -686,10 +694,12 @@ class Reasoner:
                 # not needs (at the top level the reference's inner-rule quirk is kept, §2.3)
                 return
             os_ = [o for o in vals if self.specializable(o, d.filler, outer=False)]
+            if self.reverse_alternatives:
+                os_.reverse()
             if os_:
                 for o in os_:
                     self._up(o, d.filler, out, depth + 1)
-            else:
+            elif depth == 0 or (self.decomposable(s, d.prop, d.filler, 1) and self._range_checks(s, d.prop, d.filler)):
                 out.append(Specify(s, d.prop, d.filler, 1))
             return
         if t is Card:
