@@ -4,6 +4,7 @@
     owlassembly bench goals --repeat 5 --json g.json
     owlassembly bench pddl --sizes 0,100,1000 --json p.json
     owlassembly bench plot d.json g.json p.json --out figure7.png
+    owlassembly bench growth --shape wide,deep,mixed --sizes 10,100,1000 --json growth.json --plot growth.png
 
 Progress goes to stderr, tables to stdout; ``--json`` writes one record per run.
 """
@@ -74,6 +75,17 @@ def _setup(parser: argparse.ArgumentParser) -> None:
     _common(p)
     p.set_defaults(repeat=1)
     p.add_argument("--timeout", type=float, default=300.0, help="give up on a size after this many seconds")
+    gr = sub.add_parser("growth", help="plan time against product size (wide, deep, mixed generated products)")
+    gr.add_argument("--shape", default="wide,deep", metavar="wide|deep|mixed,...",
+                    help="product shapes (comma-separated; default wide,deep)")
+    gr.add_argument("--sizes", type=_sizes, default=_sizes("10,20,50,100"), metavar="N,N,...",
+                    help="product sizes N (default 10,20,50,100)")
+    gr.add_argument("--repeat", type=int, default=1, help="runs per (shape, N)")
+    gr.add_argument("--seed", type=int, default=1, help="seed of the mixed shape (run r uses seed + r)")
+    gr.add_argument("--timeout", type=float, default=600.0, help="give up on one run after this many seconds")
+    gr.add_argument("--json", metavar="FILE", help="write one JSON record per run to FILE")
+    gr.add_argument("--plot", metavar="FILE.png", help="log-log plot of plan time against N (needs matplotlib)")
+    gr.add_argument("--quiet", action="store_true", help="no progress output")
     pl = sub.add_parser("plot", help="draw Figure 7 from JSON records")
     pl.add_argument("files", nargs="+", metavar="FILE.json")
     pl.add_argument("--out", required=True, metavar="FILE.png")
@@ -116,7 +128,7 @@ def _run(args: argparse.Namespace) -> int:
     from .bench import harness as H
     cmd = args.bench_command
     if cmd is None:
-        print("usage: owlassembly bench {distractors,goals,pddl,plot} ... (see --help)", file=sys.stderr)
+        print("usage: owlassembly bench {distractors,goals,pddl,growth,plot} ... (see --help)", file=sys.stderr)
         return 2
     if cmd == "plot":
         from .bench.plot import plot_figure7
@@ -134,6 +146,22 @@ def _run(args: argparse.Namespace) -> int:
         recs = H.goal_suite(args.model, args.repeat, args.knowrob, goals, progress=not args.quiet)
         print(H.goal_table(H.summarize_goals(recs)))
         return _finish(args, recs)
+    if cmd == "growth":
+        from .bench import growth
+        shapes = [x for x in args.shape.split(",") if x]
+        bad = [x for x in shapes if x not in growth.SHAPES]
+        if bad:
+            print(f"error: unknown shape {bad[0]!r}; one of {', '.join(growth.SHAPES)}", file=sys.stderr)
+            return 2
+        recs = growth.growth_suite(shapes, args.sizes, args.repeat, args.seed, args.timeout, progress=not args.quiet)
+        rows = growth.summarize(recs)
+        print(growth.table(rows))
+        if args.json:
+            _write_json(args.json, recs, _meta(args))
+        if args.plot:
+            growth.plot(rows, args.plot)
+            print(f"plot written to {args.plot}", file=sys.stderr)
+        return EXIT_OK
     if cmd == "pddl":
         from .bench import pddl
         recs = pddl.pddl_suite(args.model, args.sizes, args.repeat, args.seed, args.knowrob,

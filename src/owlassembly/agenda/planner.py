@@ -306,12 +306,29 @@ class Planner:
             self._keys[item.key()] -= 1
             item.inhibition += 1
             if self.valid(item):
+                if self.integrate_first:
+                    self._freshest_alternative(item)
                 return item
             cause = item.cause
             if isinstance(cause, tuple):
                 c, res = cause
                 self.add_items(self.r.up_to(c, res), cause, item.depth, focus_check=False)
         return None
+
+    def _freshest_alternative(self, item: Item) -> None:
+        """Later planning attempts: a decompose item derived from a nested requirement that
+        several individuals can meet (a sub-assemblage sharing either part of a connection) takes
+        the first of the alternatives as they are now, not as they were when the item was derived
+        (the connection may have got its other parts since)."""
+        if item.kind is not ItemKind.DECOMPOSE or not isinstance(item.cause, tuple):
+            return
+        for e in self.r.up_to(*item.cause):
+            if type(e) is not Specify or e.prop != item.prop or e.domain != item.domain:
+                continue
+            if e.subject != item.subject and not self._present(
+                    (item.kind, e.subject, item.prop, item.domain, item.key()[4])):
+                item.subject = e.subject
+            return
 
     # ------------------------------------------------------------------ perform
     def siblings(self, item: Item) -> list[Item]:
