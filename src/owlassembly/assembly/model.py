@@ -32,6 +32,9 @@ class AssemblyModel:
         self.graspAt = t(v.graspAt)
         self._relevant = {self.hasPart, self.uses, self.needs, self.consumes, self.links, self.linkedBy}
         self.r.no_new_value = self.affordance_taken
+        self._reach_cache: dict = {}
+        self._edges: dict = {}
+        self._reach_version = -1
 
     def affordance_taken(self, s: int, p: int) -> bool:
         """May s take no further value of p, whatever the cardinalities say? The reasoner asks this
@@ -259,29 +262,59 @@ class AssemblyModel:
     def _joint_cycle(self, conn: int, owner: int, aff: int, current: list[int]) -> bool:
         """Would ``owner`` joining ``conn`` through ``aff`` close a cycle of joints of the same
         kind — block A on B, B on C and C on A — which no robot can build?"""
-        kinds = set(self.r.most_specific_types(conn))
+        kinds = frozenset(self.r.most_specific_types(conn))
         roles = {q: self._roles(conn, q) for q in current}
         roles.setdefault(owner, set()).update(self.r.most_specific_types(aff))
         e = self._edge(roles)
         if e is None:
             return False
         tail, head = e
-        seen, todo = {head}, [head]
+        if not any(kinds & set(self.r.most_specific_types(c2))
+                   for oa in self.r.values(owner, self.hasAffordance)
+                   for c2 in self.r.values(oa, inv(self.consumes)) if c2 != conn):
+            return False  # the part has no joint of this kind yet: it cannot close a cycle
+        # a cycle needs a path head → … → tail; search from the part already in the connection
+        # (the same for every candidate of one choice, so the search is done once per state)
+        if owner == head:
+            return head in self._reach(tail, kinds, forward=False)
+        return tail in self._reach(head, kinds, forward=True)
+
+    def _edge_of(self, c: int) -> tuple[int, int] | None:
+        """:meth:`_edge` of connection c, remembered for as long as c consumes the same affordances."""
+        consumed = self.consumed(c)
+        hit = self._edges.get(c)
+        if hit is not None and hit[0] == consumed:
+            return hit[1]
+        e = self._edge({q: self._roles(c, q) for q in self.connection_parts(c)})
+        self._edges[c] = (consumed, e)
+        return e
+
+    def _reach(self, start: int, kinds: frozenset, forward: bool) -> frozenset:
+        """Parts reachable from ``start`` along (forward) or against (backward) the edges of the
+        joints of these kinds, in the current belief state."""
+        version = self.kb.store.version
+        if self._reach_version != version:
+            self._reach_cache, self._reach_version = {}, version
+        key = (start, kinds, forward)
+        r = self._reach_cache.get(key)
+        if r is not None:
+            return r
+        seen, todo = {start}, [start]
         while todo:
             x = todo.pop()
             for xa in self.r.values(x, self.hasAffordance):
                 for c2 in self.r.values(xa, inv(self.consumes)):
-                    if c2 == conn or not kinds & set(self.r.most_specific_types(c2)):
+                    if not kinds & set(self.r.most_specific_types(c2)):
                         continue
-                    e2 = self._edge({q: self._roles(c2, q) for q in self.connection_parts(c2)})
-                    if e2 is None or e2[0] != x:
+                    e2 = self._edge_of(c2)
+                    if e2 is None:
                         continue
-                    if e2[1] == tail:
-                        return True
-                    if e2[1] not in seen:
-                        seen.add(e2[1])
-                        todo.append(e2[1])
-        return False
+                    a, b = e2 if forward else (e2[1], e2[0])
+                    if a == x and b not in seen:
+                        seen.add(b)
+                        todo.append(b)
+        r = self._reach_cache[key] = frozenset(seen - {start})
+        return r
 
     def preferred_affordances(self, conn: int, prop: int) -> list[int]:
         """Affordances to try first when connection ``conn`` needs one: those of the parts already
