@@ -42,7 +42,8 @@ class TripleStore:
     Changes made inside :meth:`transaction` are logged and undone together if the block raises.
     """
 
-    __slots__ = ("_spo", "_pos", "_osp", "_size", "version", "_log", "_tx_depth", "_positions")
+    __slots__ = ("_spo", "_pos", "_osp", "_size", "version", "_log", "_tx_depth", "_positions", "node_version",
+                 "epoch")
 
     def __init__(self) -> None:
         self._spo: dict[int, dict[int, dict[int, None]]] = {}
@@ -55,6 +56,11 @@ class TripleStore:
         # version of a RETRACT made in a transaction -> where its keys sat, so that a rollback
         # puts them back in place (enumeration order is part of the contract)
         self._positions: dict[int, list] = {}
+        #: per term: how often a triple with it as subject or object was added or removed (caches
+        #: of results that depend on one node's triples only stay valid while this is unchanged)
+        self.node_version: dict[int, int] = {}
+        #: bumped by bulk changes that do not count node versions: every node-keyed cache is stale
+        self.epoch = 0
 
     def __len__(self) -> int:
         return self._size
@@ -76,6 +82,9 @@ class TripleStore:
         self._osp.setdefault(o, {}).setdefault(s, {})[p] = None
         self._size += 1
         self.version += 1
+        nv = self.node_version
+        nv[s] = nv.get(s, 0) + 1
+        nv[o] = nv.get(o, 0) + 1
         if self._tx_depth:
             self._log.append(Change(Op.ASSERT, (s, p, o), self.version))
         return True
@@ -86,6 +95,9 @@ class TripleStore:
             return False
         if self._tx_depth:
             positions = self._record_positions(s, p, o)
+        nv = self.node_version
+        nv[s] = nv.get(s, 0) + 1
+        nv[o] = nv.get(o, 0) + 1
         del os_[o]
         if not os_:
             del self._spo[s][p]
@@ -191,6 +203,7 @@ class TripleStore:
             raise
         self._size += n
         self.version += n
+        self.epoch += 1
         return n
 
     @contextmanager

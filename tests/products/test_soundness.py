@@ -1,16 +1,22 @@
 """Soundness of planning on products a user would write (tests/products/*.yaml) and on random
 products (owlassembly.models.generate), checked from the raw triples of the belief state.
 
-Properties of every generated case (Hypothesis, derandomized; ``OWLASSEMBLY_HYPOTHESIS_EXAMPLES``
-examples per test, default 300):
+Properties of every generated case (Hypothesis; ``OWLASSEMBLY_HYPOTHESIS_EXAMPLES`` examples per
+test, default 300):
 
 (a) the scene has every needed part -> the plan is complete;
 (b) a needed part is missing -> the plan is incomplete;
 (c) spare and decoy parts never change the verdict;
 (d) in a complete plan every affordance is consumed by at most one connection, every (non-holder)
-    connection joins at least two distinct parts, and no part gains or loses an affordance;
+    connection joins at least two distinct parts, no connection is used by two assemblages, and no
+    part gains or loses an affordance (``support.soundness_violations``);
 (e) the plan validator (``owlassembly.validate``), given a fresh knowledge base in the initial
     state, agrees with the verdict.
+
+Deterministic: ``derandomize`` and one fixed ``@seed`` for all five properties, no example
+database. With the same seed and strategy the five tests draw the same examples, so each generated
+product is compiled and planned once per session (``outcome`` remembers the result per spec); a
+property test run alone computes what it needs itself.
 """
 
 from __future__ import annotations

@@ -119,13 +119,36 @@ class Planner:
         #: (kind, subject, property, domain) of every item performed: a refresh does not make the
         #: same decision again (that would be no progress, e.g. a connection over-consuming)
         self._performed: set = set()
+        self._decomposable: dict = {}
         self.RDF_TYPE = kb.RDF_TYPE
         from .specification import resolve
         self._methods = [(pat, resolve(name)) for pat, name in strategy.perform]
 
     # ------------------------------------------------------------------ items
     def decomposable(self, p: int) -> bool:
-        return any(self.tb.is_subproperty(p, root) for root in self.strategy.decomposable)
+        r = self._decomposable.get(p)
+        if r is None:
+            r = self._decomposable[p] = any(self.tb.is_subproperty(p, root) for root in self.strategy.decomposable)
+        return r
+
+    def _kind_of(self, e) -> ItemKind:
+        if type(e) is Classify:
+            return ItemKind.CLASSIFY
+        if type(e) is Specify:
+            return ItemKind.DECOMPOSE if self.decomposable(e.prop) else ItemKind.INTEGRATE
+        return ItemKind.DETACH
+
+    def _key_of(self, e, cause) -> tuple:
+        """The key :meth:`wrap` would give the item of explanation e (without making it)."""
+        kind = self._kind_of(e)
+        if kind is ItemKind.CLASSIFY:
+            prop, dom = self.RDF_TYPE, e.cls
+        elif kind is ItemKind.DETACH:
+            prop, dom = e.prop, e.value
+        else:
+            prop, dom = e.prop, e.domain
+        c = cause if isinstance(cause, tuple) else ("item", cause.serial)
+        return (kind, e.subject, prop, dom, c)
 
     def wrap(self, e, cause, depth: int) -> Item:
         self.serial += 1
@@ -214,10 +237,10 @@ class Planner:
     def add_items(self, explanations, cause, depth: int, focus_check: bool = True) -> int:
         n = 0
         for e in explanations:
+            if self._present(self._key_of(e, cause)):
+                continue
             it = self.wrap(e, cause, depth)
             if focus_check and not self.in_focus(it):
-                continue
-            if self._present(it.key()):
                 continue
             self.insert(it)
             n += 1
@@ -276,14 +299,17 @@ class Planner:
             return self.valid(cause, seen)
         c, res = cause
         for e in self.r.up_to(c, res):
-            it = self.wrap(e, cause, item.depth)
-            if it.subject != item.subject:
+            if e.subject != item.subject:
                 continue
+            kind = self._kind_of(e)
             if item.kind is ItemKind.CLASSIFY:
-                if it.kind is ItemKind.CLASSIFY and self.domain_spec(item.domain, it.domain):
+                if kind is ItemKind.CLASSIFY and self.domain_spec(item.domain, e.cls):
                     return True
                 continue
-            if it.prop == item.prop and self.domain_spec(item.domain, it.domain):
+            if kind is ItemKind.CLASSIFY:
+                continue
+            dom = e.value if kind is ItemKind.DETACH else e.domain
+            if e.prop == item.prop and self.domain_spec(item.domain, dom):
                 return True
         return False
 

@@ -73,6 +73,12 @@ class Reasoner:
         self._cls_spec_cache: dict = {}
         self._range_guard: set = set()
         self._literal_id = kb.terms.iri(_RDFS_LITERAL)
+        # results that depend on one node's triples, kept across belief states while that node's
+        # version (Store.node_version) is unchanged
+        self._stable_values: dict = {}
+        self._stable_instance: dict = {}
+        self._local: dict = {}
+        self._defs: dict = {}
         #: domain hook ``no_new_value(s, p) -> bool``: s is an individual that can take no further
         #: value of p, whatever the cardinalities say (an affordance a connection already consumes
         #: cannot be needed by another connection). Set by :class:`~owlassembly.assembly.AssemblyModel`.
@@ -130,6 +136,14 @@ class Reasoner:
         r = c.values.get(key)
         if r is not None:
             return r
+        local = self._local_prop(p)
+        if local:
+            # depends on s's own triples only: valid for as long as s's node version is unchanged
+            nv = (self.store.node_version.get(s, 0), self.store.epoch)
+            hit = self._stable_values.get(key)
+            if hit is not None and hit[0] == nv:
+                c.values[key] = hit[1]
+                return hit[1]
         c.values[key] = ()  # guard against recursive chains
         tb, st = self.tbox, self.store
         out: dict[int, None] = {}
@@ -167,6 +181,19 @@ class Reasoner:
                         out[y] = None
                         todo.append(y)
         r = c.values[key] = tuple(out)
+        if local:
+            self._stable_values[key] = (nv, r)
+        return r
+
+    def _local_prop(self, p: int) -> bool:
+        """Are the values of p on s read from s's own triples only (no chain, no transitivity)?"""
+        r = self._local.get(p)
+        if r is None:
+            tb = self.tbox
+            base = p if p >= 0 else inv(p)
+            r = not tb.chain(p) and base not in tb.transitive and not any(
+                tb.chain(q) for form in tb.equivalent_forms(p) for q in tb.subprops(form))
+            self._local[p] = r
         return r
 
     # ------------------------------------------------------------------ instances
@@ -180,8 +207,24 @@ class Reasoner:
         key = (x, cls)
         r = c.instance.get(key)
         if r is None:
+            stable = type(cls) is Named and not self._has_definitions(cls)
+            if stable:
+                # a named class without definitions: x's types and incoming triples decide
+                nv = (self.store.node_version.get(x, 0), self.store.epoch)
+                hit = self._stable_instance.get(key)
+                if hit is not None and hit[0] == nv:
+                    c.instance[key] = hit[1]
+                    return hit[1]
             c.instance[key] = False  # cycle guard
             r = c.instance[key] = self._is_instance(x, cls)
+            if stable:
+                self._stable_instance[key] = (nv, r)
+        return r
+
+    def _has_definitions(self, cls) -> bool:
+        r = self._defs.get(cls)
+        if r is None:
+            r = self._defs[cls] = bool(self.tbox.definitions(cls))
         return r
 
     def _is_instance(self, x: int, cls) -> bool:
@@ -697,7 +740,11 @@ class Reasoner:
             if self.reverse_alternatives:
                 os_.reverse()
             if os_:
-                for o in os_:
+                # a nested existential is met by any one of its values: the first one that can be
+                # specialised stands for all of them (one frontier per requirement, not one per
+                # candidate: a panel with N free holes and N screws to place gives N items, not
+                # N²); the top level keeps every value, as the reference does
+                for o in (os_[:1] if depth > 0 else os_):
                     self._up(o, d.filler, out, depth + 1)
             elif depth == 0 or (self.decomposable(s, d.prop, d.filler, 1) and self._range_checks(s, d.prop, d.filler)):
                 out.append(Specify(s, d.prop, d.filler, 1))
