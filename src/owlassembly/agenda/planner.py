@@ -246,10 +246,24 @@ class Planner:
             n += 1
         return n
 
+    def add_local(self, pairs, cause, depth: int, focus_check: bool = True) -> int:
+        """:meth:`add_items` for ``(explanation, local restriction)`` pairs (Reasoner.up_to_local)."""
+        n = 0
+        for e, loc in pairs:
+            if self._present(self._key_of(e, cause)):
+                continue
+            it = self.wrap(e, cause, depth)
+            it.local = loc if loc != cause else None
+            if focus_check and not self.in_focus(it):
+                continue
+            self.insert(it)
+            n += 1
+        return n
+
     def add_object(self, x: int, depth: int) -> None:
         self.touched[x] = None
         for res in self.r.unsatisfied_restrictions(x):
-            self.add_items(self.r.up_to(x, res), (x, res), depth)
+            self.add_local(self.r.up_to_local(x, res), (x, res), depth)
 
     # ------------------------------------------------------------------ initialization
     def new_individual(self, cls_id: int) -> int:
@@ -297,7 +311,7 @@ class Planner:
                 return False
             seen.add(cause.serial)
             return self.valid(cause, seen)
-        c, res = cause
+        c, res = item.local if item.local is not None else cause
         for e in self.r.up_to(c, res):
             if e.subject != item.subject:
                 continue
@@ -337,8 +351,12 @@ class Planner:
                 return item
             cause = item.cause
             if isinstance(cause, tuple):
-                c, res = cause
-                self.add_items(self.r.up_to(c, res), cause, item.depth, focus_check=False)
+                # what the item's (local) restriction needs now instead
+                src = item.local if item.local is not None else cause
+                pairs = self.r.up_to_local(*src)
+                if item.local is not None:
+                    pairs = [(e, loc if loc != src else item.local) for e, loc in pairs]
+                self.add_local(pairs, cause, item.depth, focus_check=False)
         return None
 
     def _freshest_alternative(self, item: Item) -> None:
@@ -736,9 +754,9 @@ class Planner:
         for x in list(self.touched):
             for res in self.r.unsatisfied_restrictions(x):
                 cause = (x, res)
-                fresh = [e for e in self.r.up_to(x, res)
-                         if self.wrap(e, cause, 1).key()[:4] not in self._performed]
-                self.add_items(fresh, cause, 1)
+                fresh = [(e, loc) for e, loc in self.r.up_to_local(x, res)
+                         if self._key_of(e, cause)[:4] not in self._performed]
+                self.add_local(fresh, cause, 1)
         return len(self.agenda) > before
 
     def run(self, max_steps: int = 10000) -> list[Step]:

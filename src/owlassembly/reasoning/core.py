@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv, or_of
+from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv, is_restriction, or_of
 from ..terms import Literal
 from ..vocab import RDFS
 from .explain import Classify, Detach, Individual, Individuals, Specify
@@ -76,6 +76,7 @@ class Reasoner:
         # results that depend on one node's triples, kept across belief states while that node's
         # version (Store.node_version) is unchanged
         self._stable_values: dict = {}
+        self._loc: tuple | None = None  # the local restriction while up_to runs
         self._stable_instance: dict = {}
         self._local: dict = {}
         self._defs: dict = {}
@@ -680,6 +681,13 @@ class Reasoner:
     # ------------------------------------------------------------------ §4.3 satisfied up to
     def up_to(self, s: int, d) -> list:
         """Every frontier statement at which s fails to satisfy d (empty when s ≫ d fails)."""
+        return [e for e, _loc in self.up_to_local(s, d)]
+
+    def up_to_local(self, s: int, d) -> list:
+        """:meth:`up_to` with, for each frontier statement, the restriction it answers locally:
+        ``(individual, restriction)`` of the innermost conjunct it came from (``(s, d)`` when d
+        has no conjunction on the way). An agenda item stays valid while its local restriction
+        still has it on its frontier, so its check does not re-derive every other conjunct."""
         c = self._cache()
         key = (s, d)
         r = c.upto.get(key)
@@ -688,8 +696,15 @@ class Reasoner:
                 r = ()
             else:
                 out: list = []
-                self._up(s, d, out, 0)
-                r = tuple(dict.fromkeys(out))
+                saved, self._loc = self._loc, (s, d)
+                try:
+                    self._up(s, d, out, 0)
+                finally:
+                    self._loc = saved
+                first: dict = {}
+                for e, loc in out:
+                    first.setdefault(e, loc)
+                r = tuple(first.items())
             c.upto[key] = r
         return list(r)
 
@@ -700,11 +715,15 @@ class Reasoner:
         tb = self.tbox
         if t is Named:
             if not self.is_instance(s, d):
-                out.append(Classify(s, d))
+                out.append(self._at_loc(Classify(s, d)))
             return
         if t is And:
+            saved = self._loc
             for m in d.members:
+                if depth > 0 and is_restriction(m):
+                    self._loc = (s, m)
                 self._up(s, m, out, depth + 1)
+                self._loc = saved
             return
         if t is Or:
             if any(self.is_instance(s, m) for m in d.members):
@@ -720,7 +739,7 @@ class Reasoner:
                 return
         if t is Value:
             if d.value not in self.values(s, d.prop):
-                out.append(Specify(s, d.prop, Individual(d.value), 1))
+                out.append(self._at_loc(Specify(s, d.prop, Individual(d.value), 1)))
             return
         if t is Only:
             for o in self.values(s, d.prop):
@@ -728,7 +747,7 @@ class Reasoner:
                     if self.specializable(o, d.filler, outer=False):
                         self._up(o, d.filler, out, depth + 1)
                     else:
-                        out.append(Detach(s, d.prop, Individual(o), 1))
+                        out.append(self._at_loc(Detach(s, d.prop, Individual(o), 1)))
             return
         if t is Some:
             vals = self.values(s, d.prop)
@@ -736,9 +755,15 @@ class Reasoner:
                 # a nested existential that one value satisfies: the other values are alternatives,
                 # not needs (at the top level the reference's inner-rule quirk is kept, §2.3)
                 return
-            os_ = [o for o in vals if self.specializable(o, d.filler, outer=False)]
-            if self.reverse_alternatives:
-                os_.reverse()
+            if depth > 0:
+                # nested: the first value that can be specialised stands for all (see below)
+                seq = reversed(vals) if self.reverse_alternatives else vals
+                first = next((o for o in seq if self.specializable(o, d.filler, outer=False)), None)
+                os_ = [] if first is None else [first]
+            else:
+                os_ = [o for o in vals if self.specializable(o, d.filler, outer=False)]
+                if self.reverse_alternatives:
+                    os_.reverse()
             if os_:
                 # a nested existential is met by any one of its values: the first one that can be
                 # specialised stands for all of them (one frontier per requirement, not one per
@@ -747,7 +772,7 @@ class Reasoner:
                 for o in (os_[:1] if depth > 0 else os_):
                     self._up(o, d.filler, out, depth + 1)
             elif depth == 0 or (self.decomposable(s, d.prop, d.filler, 1) and self._range_checks(s, d.prop, d.filler)):
-                out.append(Specify(s, d.prop, d.filler, 1))
+                out.append(self._at_loc(Specify(s, d.prop, d.filler, 1)))
             return
         if t is Card:
             if d.qualified_minmax and self.options.qualified_minmax == "ignore":
@@ -763,16 +788,19 @@ class Reasoner:
                     self._up(o, d.filler, out, depth + 1)
                 n = d.min - c - len(cands)
                 if n > 0:
-                    out.append(Specify(s, d.prop, d.filler, n))
+                    out.append(self._at_loc(Specify(s, d.prop, d.filler, n)))
             elif d.max is not None and c > d.max:
                 n = c - d.max if self.options.detach_count == "excess" else c
-                out.append(Detach(s, d.prop, d.filler, n))
+                out.append(self._at_loc(Detach(s, d.prop, d.filler, n)))
             else:
                 for o in self.asserted_values(s, d.prop):
                     if self.is_instance(o, d.filler):
                         self._up(o, d.filler, out, depth + 1)
             return
         # complements and enumerations: nothing (reference, paper-era)
+
+    def _at_loc(self, e) -> tuple:
+        return (e, self._loc)
 
     def expand_chain(self, p: int) -> list[int]:
         """A chain property as a flat list of non-chain steps (inverse chains reversed and inverted)."""
