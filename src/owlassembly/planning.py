@@ -213,7 +213,7 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
     result = search(frozenset())
     if result is None:
         result = attempt(False)
-    r.reverse_alternatives, r.forbidden = False, frozenset()
+    r.reverse_alternatives, r.forbidden, r.reserved = False, frozenset(), None
     result.timing["plan_s"] = time.perf_counter() - t0
     result.timing["attempts"] = MAX_ATTEMPTS - budget[0]
     return result

@@ -97,6 +97,9 @@ class Planner:
         self.agenda: list[Item] = []
         #: keys of the items on the agenda, with multiplicity (``_present`` in O(1))
         self._keys: Counter = Counter()
+        #: subjects of decompose items on the agenda (Reasoner.reserved)
+        self._reserved: Counter = Counter()
+        self.r.reserved = self._reserved
         self.serial = 0
         self.last_subject: int | None = None
         self.failing: set[int] = set()
@@ -221,6 +224,8 @@ class Planner:
         """Sorted insertion before the first element the item strictly beats (FIFO among equals)."""
         item.vector = self.vector(item)
         self._keys[item.key()] += 1
+        if item.kind is ItemKind.DECOMPOSE and item.prop < 0:
+            self._reserved[item.subject] += 1
         for i, other in enumerate(self.agenda):
             if item.vector > other.vector:
                 self.agenda.insert(i, item)
@@ -233,6 +238,8 @@ class Planner:
     def _set_agenda(self, items: list[Item]) -> None:
         self.agenda = items
         self._keys = Counter(it.key() for it in items)
+        self._reserved.clear()
+        self._reserved.update(it.subject for it in items if it.kind is ItemKind.DECOMPOSE and it.prop < 0)
 
     def add_items(self, explanations, cause, depth: int, focus_check: bool = True) -> int:
         n = 0
@@ -311,8 +318,11 @@ class Planner:
                 return False
             seen.add(cause.serial)
             return self.valid(cause, seen)
-        c, res = item.local if item.local is not None else cause
-        for e in self.r.up_to(c, res):
+        if item.local is not None:
+            frontier = [e for e, _loc in self.r.up_to_local(*item.local, nested=True)]
+        else:
+            frontier = self.r.up_to(*cause)
+        for e in frontier:
             if e.subject != item.subject:
                 continue
             kind = self._kind_of(e)
@@ -344,6 +354,8 @@ class Planner:
         while self.agenda:
             item = self.agenda.pop(0)
             self._keys[item.key()] -= 1
+            if item.kind is ItemKind.DECOMPOSE and item.prop < 0:
+                self._reserved[item.subject] -= 1
             item.inhibition += 1
             if self.valid(item):
                 if self.integrate_first:
@@ -353,7 +365,7 @@ class Planner:
             if isinstance(cause, tuple):
                 # what the item's (local) restriction needs now instead
                 src = item.local if item.local is not None else cause
-                pairs = self.r.up_to_local(*src)
+                pairs = self.r.up_to_local(*src, nested=item.local is not None)
                 if item.local is not None:
                     pairs = [(e, loc if loc != src else item.local) for e, loc in pairs]
                 self.add_local(pairs, cause, item.depth, focus_check=False)
@@ -702,13 +714,18 @@ class Planner:
         for o in selection:
             if r.is_instance(o, x.domain):
                 continue
-            ups = r.up_to(o, x.domain)
+            ups = r.up_to_local(o, x.domain)
             if not ups:
                 return False
-            for e in ups:
+            # the requirement is the sibling's: its subject needs some value in its domain (one
+            # selected value that gets there is enough; the others are alternatives)
+            need = (x.subject, Some(x.prop, x.domain))
+            for e, loc in ups:
+                if self._present(self._key_of(e, x.cause)):
+                    continue
                 it = self.wrap(e, x.cause, x.depth)
-                if not self._present(it.key()):
-                    self.insert(it)
+                it.local = need if loc == (o, x.domain) else loc
+                self.insert(it)
         return True
 
     @staticmethod

@@ -77,6 +77,9 @@ class Reasoner:
         # version (Store.node_version) is unchanged
         self._stable_values: dict = {}
         self._loc: tuple | None = None  # the local restriction while up_to runs
+        #: individuals that agenda items are already about to build something around (set by the
+        #: planner); a nested alternative prefers others
+        self.reserved: dict | None = None
         self._stable_instance: dict = {}
         self._local: dict = {}
         self._defs: dict = {}
@@ -683,13 +686,13 @@ class Reasoner:
         """Every frontier statement at which s fails to satisfy d (empty when s ≫ d fails)."""
         return [e for e, _loc in self.up_to_local(s, d)]
 
-    def up_to_local(self, s: int, d) -> list:
+    def up_to_local(self, s: int, d, nested: bool = False) -> list:
         """:meth:`up_to` with, for each frontier statement, the restriction it answers locally:
         ``(individual, restriction)`` of the innermost conjunct it came from (``(s, d)`` when d
         has no conjunction on the way). An agenda item stays valid while its local restriction
         still has it on its frontier, so its check does not re-derive every other conjunct."""
         c = self._cache()
-        key = (s, d)
+        key = (s, d, nested)
         r = c.upto.get(key)
         if r is None:
             if not self.specializable(s, d):
@@ -698,7 +701,9 @@ class Reasoner:
                 out: list = []
                 saved, self._loc = self._loc, (s, d)
                 try:
-                    self._up(s, d, out, 0)
+                    # nested: d is evaluated as a part of a larger requirement (no top-level
+                    # quirks: an existential that one value satisfies needs nothing more)
+                    self._up(s, d, out, 1 if nested else 0)
                 finally:
                     self._loc = saved
                 first: dict = {}
@@ -720,7 +725,7 @@ class Reasoner:
         if t is And:
             saved = self._loc
             for m in d.members:
-                if depth > 0 and is_restriction(m):
+                if is_restriction(m):
                     self._loc = (s, m)
                 self._up(s, m, out, depth + 1)
                 self._loc = saved
@@ -757,8 +762,16 @@ class Reasoner:
                 return
             if depth > 0:
                 # nested: the first value that can be specialised stands for all (see below)
-                seq = reversed(vals) if self.reverse_alternatives else vals
-                first = next((o for o in seq if self.specializable(o, d.filler, outer=False)), None)
+                seq = list(reversed(vals)) if self.reverse_alternatives else vals
+                res = self.reserved
+                first = None
+                if res:
+                    # prefer a value no other agenda item is already built around (N screws
+                    # to place get N different holes, not all the first free one)
+                    first = next((o for o in seq if not res.get(o) and
+                                  self.specializable(o, d.filler, outer=False)), None)
+                if first is None:
+                    first = next((o for o in seq if self.specializable(o, d.filler, outer=False)), None)
                 os_ = [] if first is None else [first]
             else:
                 os_ = [o for o in vals if self.specializable(o, d.filler, outer=False)]
