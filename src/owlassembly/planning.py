@@ -163,6 +163,7 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
         planner.excluded.update(exclude)
         planner.value_filter = model.distinct_part_filter
         planner.value_preference = model.preferred_affordances
+        planner.value_defer = model.joined_alike
         planner.integrate_first = reverse
         rid = root_id
         if rid is None:

@@ -117,6 +117,8 @@ class Planner:
         self.value_preference = None
         #: rank integrate items first (a variant used when the strategy's own order fails)
         self.integrate_first = False
+        #: domain hook: value_defer(subject, property, candidate) -> try the candidate last
+        self.value_defer = None
         self._new_counter = 0
         self._refreshed_at = -1
         #: (kind, subject, property, domain) of every item performed: a refresh does not make the
@@ -488,15 +490,24 @@ class Planner:
         existing = set(r.values(item.subject, p))
         preferred = self.value_preference(item.subject, p) if self.value_preference is not None else ()
         preferred = [o for o in preferred if r.is_instance(o, domain)]
-        # lazily: candidates after the chosen one are not tested
+        # lazily: candidates after the chosen one are not tested; those the domain says to try
+        # last (a part already joined by a joint of this kind) wait until no other one fits
+        later: list[int] = []
+        defer = self.value_defer
         for o in _chain(preferred, r.iter_instances(domain)):
             if o in taken or o in existing or o == item.subject or o in self.excluded:
                 continue
             if self._ifp_taken(item.subject, p, o):
                 continue
+            if defer is not None and defer(item.subject, p, o):
+                later.append(o)
+                continue
             if self.value_filter is not None and not self.value_filter(item.subject, p, o):
                 continue
             return o
+        for o in later:
+            if self.value_filter is None or self.value_filter(item.subject, p, o):
+                return o
         return None
 
     def decompose_types(self, item: Item, p: int, domain) -> list:

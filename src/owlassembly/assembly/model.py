@@ -247,6 +247,20 @@ class AssemblyModel:
         return {t for aff in self.consumed(c) if self.part_of_affordance(aff) == part
                 for t in self.r.most_specific_types(aff)}
 
+    def joined_alike(self, conn: int, prop: int, aff: int) -> bool:
+        """Is the part of ``aff`` already joined by another joint of ``conn``'s kind (then it is
+        tried last: a fresh block goes under the stack before a block of the stack is checked
+        for a joint cycle)?"""
+        if prop < 0:
+            return False
+        owner = self.part_of_affordance(aff)
+        if owner is None or owner in self.connection_parts(conn):
+            return False
+        kinds = set(self.r.most_specific_types(conn))
+        return any(kinds & set(self.r.most_specific_types(c2))
+                   for oa in self.r.values(owner, self.hasAffordance)
+                   for c2 in self.r.values(oa, inv(self.consumes)) if c2 != conn)
+
     def _edge(self, roles: dict) -> tuple[int, int] | None:
         """A two-part joint as a directed edge: from the part whose affordance type comes first
         (by IRI) to the other one — block on block is "upper → lower" for every joint of the kind."""
