@@ -125,3 +125,13 @@ def test_pddl_baseline_solves_small():
     from owlassembly.bench.pddl import run_pddl_once
     rec = run_pddl_once("knowrob", 10, seed=1, timeout=120)
     assert rec["solved"] and rec["plan_length"] == rec["slots"] + rec["connections"]
+
+
+def test_growth_bench_plans_generated_products(capsys):
+    """`owlassembly bench growth`: each (shape, N) in a fresh process, a table with every run complete."""
+    from owlassembly.cli import main
+    assert main(["bench", "growth", "--shape", "wide,deep,mixed", "--sizes", "3", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    rows = [line for line in out.splitlines() if line.startswith(("| wide", "| deep", "| mixed"))]
+    assert len(rows) == 3 and all(line.rstrip().endswith("| yes |") for line in rows), out
+    assert main(["bench", "growth", "--shape", "tall", "--sizes", "3", "--quiet"]) == 2
