@@ -7,9 +7,9 @@ is one store transaction; the transaction log says what was asserted and retract
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 from enum import Enum
-from collections import Counter
 from itertools import chain as _chain
 
 from .. import vocab as V
@@ -43,6 +43,12 @@ def fresh_individual(kb, cls_id: int, counter: int = 0) -> tuple[int, int]:
         # free: never seen, or seen but no longer in any triple (a planning attempt rolled back)
         if t is None or not (st.properties_of(t) or any(True for _ in st.incoming(t))):
             return kb.terms.iri(iri), counter
+
+
+def _reserves(item: Item) -> bool:
+    """A decompose item through an inverse property is about to build something around its
+    subject (Planner._reserved, Reasoner.reserved)."""
+    return item.kind is ItemKind.DECOMPOSE and item.prop < 0
 
 
 class Outcome(Enum):
@@ -201,8 +207,6 @@ class Planner:
         return False
 
     def vector(self, item: Item) -> tuple:
-        # later planning attempts complete connections before they look for sub-assemblages
-        # (ranked right after inhibition, so an item that failed still yields to its detach items)
         out: list = []
         for c in self.strategy.selection:
             if c.kind == "inhibition":
@@ -216,6 +220,8 @@ class Planner:
             else:
                 out.append(c.func(self, item))
         if self.integrate_first:
+            # later planning attempts complete connections before they look for sub-assemblages
+            # (ranked right after inhibition: an item that failed still yields to its detach items)
             k = 0
             while k < len(self.strategy.selection) and self.strategy.selection[k].kind == "inhibition":
                 k += 1
@@ -226,7 +232,7 @@ class Planner:
         """Sorted insertion before the first element the item strictly beats (FIFO among equals)."""
         item.vector = self.vector(item)
         self._keys[item.key()] += 1
-        if item.kind is ItemKind.DECOMPOSE and item.prop < 0:
+        if _reserves(item):
             self._reserved[item.subject] += 1
         for i, other in enumerate(self.agenda):
             if item.vector > other.vector:
@@ -241,22 +247,11 @@ class Planner:
         self.agenda = items
         self._keys = Counter(it.key() for it in items)
         self._reserved.clear()
-        self._reserved.update(it.subject for it in items if it.kind is ItemKind.DECOMPOSE and it.prop < 0)
-
-    def add_items(self, explanations, cause, depth: int, focus_check: bool = True) -> int:
-        n = 0
-        for e in explanations:
-            if self._present(self._key_of(e, cause)):
-                continue
-            it = self.wrap(e, cause, depth)
-            if focus_check and not self.in_focus(it):
-                continue
-            self.insert(it)
-            n += 1
-        return n
+        self._reserved.update(it.subject for it in items if _reserves(it))
 
     def add_local(self, pairs, cause, depth: int, focus_check: bool = True) -> int:
-        """:meth:`add_items` for ``(explanation, local restriction)`` pairs (Reasoner.up_to_local)."""
+        """Insert the items of ``(explanation, local restriction)`` pairs (Reasoner.up_to_local)
+        that are not on the agenda yet (and, with focus_check, are in the strategy's focus)."""
         n = 0
         for e, loc in pairs:
             if self._present(self._key_of(e, cause)):
@@ -356,7 +351,7 @@ class Planner:
         while self.agenda:
             item = self.agenda.pop(0)
             self._keys[item.key()] -= 1
-            if item.kind is ItemKind.DECOMPOSE and item.prop < 0:
+            if _reserves(item):
                 self._reserved[item.subject] -= 1
             item.inhibition += 1
             if self.valid(item):

@@ -256,10 +256,13 @@ class AssemblyModel:
         owner = self.part_of_affordance(aff)
         if owner is None or owner in self.connection_parts(conn):
             return False
-        kinds = set(self.r.most_specific_types(conn))
+        return self._joined_by_kind(owner, set(self.r.most_specific_types(conn)), conn)
+
+    def _joined_by_kind(self, part: int, kinds: set, conn: int) -> bool:
+        """Is ``part`` joined by a connection other than ``conn`` of one of these kinds?"""
         return any(kinds & set(self.r.most_specific_types(c2))
-                   for oa in self.r.values(owner, self.hasAffordance)
-                   for c2 in self.r.values(oa, inv(self.consumes)) if c2 != conn)
+                   for pa in self.r.values(part, self.hasAffordance)
+                   for c2 in self.r.values(pa, inv(self.consumes)) if c2 != conn)
 
     def _edge(self, roles: dict) -> tuple[int, int] | None:
         """A two-part joint as a directed edge: from the part whose affordance type comes first
@@ -283,9 +286,7 @@ class AssemblyModel:
         if e is None:
             return False
         tail, head = e
-        if not any(kinds & set(self.r.most_specific_types(c2))
-                   for oa in self.r.values(owner, self.hasAffordance)
-                   for c2 in self.r.values(oa, inv(self.consumes)) if c2 != conn):
+        if not self._joined_by_kind(owner, kinds, conn):
             return False  # the part has no joint of this kind yet: it cannot close a cycle
         # a cycle needs a path head → … → tail; search from the part already in the connection
         # (the same for every candidate of one choice, so the search is done once per state)

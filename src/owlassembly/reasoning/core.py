@@ -143,7 +143,7 @@ class Reasoner:
         local = self._local_prop(p)
         if local:
             # depends on s's own triples only: valid for as long as s's node version is unchanged
-            nv = (self.store.node_version.get(s, 0), self.store.epoch)
+            nv = self._node_stamp(s)
             hit = self._stable_values.get(key)
             if hit is not None and hit[0] == nv:
                 c.values[key] = hit[1]
@@ -189,6 +189,10 @@ class Reasoner:
             self._stable_values[key] = (nv, r)
         return r
 
+    def _node_stamp(self, x: int) -> tuple[int, int]:
+        """What a result that depends on x's own triples only stays valid for (Store.node_version)."""
+        return (self.store.node_version.get(x, 0), self.store.epoch)
+
     def _local_prop(self, p: int) -> bool:
         """Are the values of p on s read from s's own triples only (no chain, no transitivity)?"""
         r = self._local.get(p)
@@ -214,7 +218,7 @@ class Reasoner:
             stable = type(cls) is Named and not self._has_definitions(cls)
             if stable:
                 # a named class without definitions: x's types and incoming triples decide
-                nv = (self.store.node_version.get(x, 0), self.store.epoch)
+                nv = self._node_stamp(x)
                 hit = self._stable_instance.get(key)
                 if hit is not None and hit[0] == nv:
                     c.instance[key] = hit[1]
