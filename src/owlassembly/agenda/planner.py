@@ -131,6 +131,8 @@ class Planner:
         #: same decision again (that would be no progress, e.g. a connection over-consuming)
         self._performed: set = set()
         self._decomposable: dict = {}
+        self._expr_text: dict = {}  # restriction -> its text in causes (see _cause_str)
+        self._dead: dict = {}  # (property, domain, subject types) -> {taken candidate: node stamp}
         self.RDF_TYPE = kb.RDF_TYPE
         from .specification import resolve
         self._methods = [(pat, resolve(name)) for pat, name in strategy.perform]
@@ -489,10 +491,23 @@ class Planner:
         # last (a part already joined by a joint of this kind) wait until no other one fits
         later: list[int] = []
         defer = self.value_defer
-        for o in _chain(preferred, r.iter_instances(domain)):
+        # candidates found taken by another subject (inverse-functional) for subjects of these
+        # types: skipped without a test while their node is unchanged (a stack of N blocks would
+        # otherwise test every consumed affordance below the free one, N² tests)
+        dead = self._dead.setdefault((p, domain, tuple(r.most_specific_types(item.subject))), {})
+        st = self.kb.store
+        nv, epoch, subj = st.node_version, st.epoch, item.subject
+
+        def known_dead(o: int) -> bool:
+            # (a subject that is itself the one taker is not refused: it is tested)
+            return dead.get(o) == (nv.get(o, 0), epoch) and not st.predicates(subj, o)
+
+        for o in _chain(preferred, r.iter_instances(domain, skip=known_dead)):
             if o in taken or o in existing or o == item.subject or o in self.excluded:
                 continue
             if self._ifp_taken(item.subject, p, o):
+                if p >= 0:  # taken through o's own triples: o's node version guards it
+                    dead[o] = (nv.get(o, 0), epoch)
                 continue
             if defer is not None and defer(item.subject, p, o):
                 later.append(o)
@@ -700,15 +715,32 @@ class Planner:
                 s.card -= n
 
     def _remove(self, item: Item) -> None:
-        self._set_agenda([it for it in self.agenda if it is not item])
+        for i, it in enumerate(self.agenda):
+            if it is item:
+                del self.agenda[i]
+                self._keys[item.key()] -= 1
+                if _reserves(item):
+                    self._reserved[item.subject] -= 1
+                return
 
     def _update_specify(self, x: Item, selection: list[int]) -> bool:
         r = self.r
         # (a) share the decision with same-cause items on other subjects
+        room: dict = {}  # (subject's most specific types) -> can every selected value take one more?
         for it in self.agenda:
             if it is x or it.subject == x.subject or it.prop != x.prop or it.card != x.card:
                 continue
             if not self._same_cause(it.cause, x.cause) or is_individual_domain(it.domain):
+                continue
+            ts = tuple(r.most_specific_types(it.subject))
+            ok = room.get(ts)
+            if ok is None:
+                # a necessary condition of s ≫ (p value o), the same for every subject of these
+                # types: o has room for one more value of p⁻ of them (a hole consumed by the
+                # selected connection rules out all N other holes at once)
+                ok = room[ts] = all(self.kb.terms.is_literal(o) or all(
+                    r.decomposable(o, inv(x.prop), t, 1) for t in ts or (r.THING,)) for o in selection)
+            if not ok:
                 continue
             if all(r.specializable(it.subject, Value(it.prop, o)) for o in selection):
                 self._keys[it.key()] -= 1
@@ -745,7 +777,11 @@ class Planner:
         if isinstance(c, Item):
             return f"item #{c.serial}: {c.describe(self.kb)}"
         x, res = c
-        return f"{self.kb.name(x)} ⊑ {expr_str(self.kb, res)}"
+        text = self._expr_text.get(res)
+        if text is None:
+            # a product's target restriction can name every one of its N sub-assemblages
+            text = self._expr_text[res] = expr_str(self.kb, res)
+        return f"{self.kb.name(x)} ⊑ {text}"
 
     # ------------------------------------------------------------------ loop
     def step(self) -> Step | None:

@@ -81,6 +81,8 @@ class Reasoner:
         #: planner); a nested alternative prefers others
         self.reserved: dict | None = None
         self._stable_instance: dict = {}
+        self._stable_types: dict = {}
+        self._stable_specific: dict = {}  # types tuple -> most specific of them (TBox only)
         self._local: dict = {}
         self._defs: dict = {}
         #: domain hook ``no_new_value(s, p) -> bool``: s is an individual that can take no further
@@ -107,14 +109,26 @@ class Reasoner:
         c = self._cache()
         t = c.types.get(x)
         if t is None:
+            # x's own rdf:type triples decide: kept while x's node version is unchanged
+            nv = self._node_stamp(x)
+            hit = self._stable_types.get(x)
+            if hit is not None and hit[0] == nv:
+                t = c.types[x] = hit[1]
+                return t
             tb = self.tbox
             skip = (tb.NAMED_INDIVIDUAL,)
             t = c.types[x] = tuple(tb.expr(o) for o in self.store.objects(x, self.RDF_TYPE) if o not in skip)
+            self._stable_types[x] = (nv, t)
         return t
 
     def most_specific_types(self, x: int) -> list:
         ts = self.types(x)
-        return self.tbox.most_specific(ts) if ts else []
+        if not ts:
+            return []
+        hit = self._stable_specific.get(ts)
+        if hit is None:
+            hit = self._stable_specific[ts] = tuple(self.tbox.most_specific(ts))
+        return list(hit)
 
     def asserted_values(self, s: int, p: int) -> tuple[int, ...]:
         """Told values of p on s, through sub-properties (rdf_has), no chains or inverses of names."""
@@ -305,9 +319,10 @@ class Reasoner:
         """Individuals that are instances of cls, in store order of their type assertions."""
         return list(self.iter_instances(cls))
 
-    def iter_instances(self, cls):
+    def iter_instances(self, cls, skip=None):
         """:meth:`instances_of` lazily, in the same order: a caller that wants the first fitting
-        instance tests only the candidates before it. The store must not change while iterating."""
+        instance tests only the candidates before it. ``skip(x)`` leaves out candidates the caller
+        already knows it will refuse, before any test. The store must not change while iterating."""
         tb = self.tbox
         is_instance = self.is_instance
         seen: set[int] = set()
@@ -319,7 +334,7 @@ class Reasoner:
                 for x in subjects(rdf_type, sub):
                     if x not in seen:
                         seen.add(x)
-                        if is_instance(x, cls):
+                        if (skip is None or not skip(x)) and is_instance(x, cls):
                             yield x
             return
         # no named class to start from: subjects whose type is not a named class first, then
@@ -328,12 +343,12 @@ class Reasoner:
         for s, _p, o in match(None, self.RDF_TYPE, None):
             if (not is_iri(o) or o not in subs) and s not in seen:
                 seen.add(s)
-                if is_instance(s, cls):
+                if (skip is None or not skip(s)) and is_instance(s, cls):
                     yield s
         for s, _p, _o in match(None, self.RDF_TYPE, None):
             if s not in seen:
                 seen.add(s)
-                if is_instance(s, cls):
+                if (skip is None or not skip(s)) and is_instance(s, cls):
                     yield s
 
     # ------------------------------------------------------------------ §4.1 ranges
