@@ -34,6 +34,10 @@ class Item:
     #: (individual, restriction) of the conjunct of the cause this item answers (see
     #: Reasoner.up_to_local); its validity is checked against that conjunct only
     local: object = None
+    #: (value, filler) the item's derivation descended to below ``local`` through nested
+    #: existentials (Reasoner.up_to_routes), or None: while ``local`` is unmet, the item's
+    #: validity is checked from there
+    inner: object = None
 
     def __post_init__(self) -> None:
         if self.card < 1:

@@ -252,14 +252,15 @@ class Planner:
         self._reserved.update(it.subject for it in items if _reserves(it))
 
     def add_local(self, pairs, cause, depth: int, focus_check: bool = True) -> int:
-        """Insert the items of ``(explanation, local restriction)`` pairs (Reasoner.up_to_local)
-        that are not on the agenda yet (and, with focus_check, are in the strategy's focus)."""
+        """Insert the items of ``(explanation, local restriction[, route])`` tuples
+        (Reasoner.up_to_local, Reasoner.up_to_routes) that are not on the agenda yet (and, with focus_check, are in the strategy's focus)."""
         n = 0
-        for e, loc in pairs:
+        for e, loc, *route in pairs:
             if self._present(self._key_of(e, cause)):
                 continue
             it = self.wrap(e, cause, depth)
             it.local = loc if loc != cause else None
+            it.inner = route[0] if route else None
             if focus_check and not self.in_focus(it):
                 continue
             self.insert(it)
@@ -269,7 +270,7 @@ class Planner:
     def add_object(self, x: int, depth: int) -> None:
         self.touched[x] = None
         for res in self.r.unsatisfied_restrictions(x):
-            self.add_local(self.r.up_to_local(x, res), (x, res), depth)
+            self.add_local(self.r.up_to_routes(x, res), (x, res), depth)
 
     # ------------------------------------------------------------------ initialization
     def new_individual(self, cls_id: int) -> int:
@@ -318,7 +319,13 @@ class Planner:
             seen.add(cause.serial)
             return self.valid(cause, seen)
         if item.local is not None:
-            frontier = [e for e, _loc in self.r.up_to_local(*item.local, nested=True)]
+            if item.inner is not None and type(item.local[1]) is Some:
+                # the route's own requirement, as long as the local one is unmet
+                if self.r.holds(*item.local):
+                    return False
+                frontier = [e for e, _loc in self.r.up_to_local(*item.inner, nested=True)]
+            else:
+                frontier = [e for e, _loc in self.r.up_to_local(*item.local, nested=True)]
         else:
             frontier = self.r.up_to(*cause)
         for e in frontier:
@@ -364,9 +371,9 @@ class Planner:
             if isinstance(cause, tuple):
                 # what the item's (local) restriction needs now instead
                 src = item.local if item.local is not None else cause
-                pairs = self.r.up_to_local(*src, nested=item.local is not None)
+                pairs = self.r.up_to_routes(*src, nested=item.local is not None)
                 if item.local is not None:
-                    pairs = [(e, loc if loc != src else item.local) for e, loc in pairs]
+                    pairs = [(e, loc if loc != src else item.local, inner) for e, loc, inner in pairs]
                 self.add_local(pairs, cause, item.depth, focus_check=False)
         return None
 
@@ -752,17 +759,20 @@ class Planner:
         for o in selection:
             if r.is_instance(o, x.domain):
                 continue
-            ups = r.up_to_local(o, x.domain)
+            ups = r.up_to_routes(o, x.domain)
             if not ups:
                 return False
             # the requirement is the sibling's: its subject needs some value in its domain (one
-            # selected value that gets there is enough; the others are alternatives)
+            # selected value that gets there is enough; the others are alternatives), by way of o
             need = (x.subject, Some(x.prop, x.domain))
-            for e, loc in ups:
+            for e, loc, inner in ups:
                 if self._present(self._key_of(e, x.cause)):
                     continue
                 it = self.wrap(e, x.cause, x.depth)
-                it.local = need if loc == (o, x.domain) else loc
+                if loc == (o, x.domain):
+                    it.local, it.inner = need, inner or loc
+                else:
+                    it.local, it.inner = loc, inner
                 self.insert(it)
         return True
 
@@ -813,7 +823,7 @@ class Planner:
         for x in list(self.touched):
             for res in self.r.unsatisfied_restrictions(x):
                 cause = (x, res)
-                fresh = [(e, loc) for e, loc in self.r.up_to_local(x, res)
+                fresh = [(e, loc, inner) for e, loc, inner in self.r.up_to_routes(x, res)
                          if self._key_of(e, cause)[:4] not in self._performed]
                 self.add_local(fresh, cause, 1)
         return len(self.agenda) > before

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv, is_restriction, or_of
 from ..terms import Literal
-from ..vocab import RDFS
+from ..vocab import OWL, RDFS
 from .explain import Classify, Detach, Individual, Individuals, Specify
 
 _RDFS_LITERAL = RDFS + "Literal"
@@ -77,6 +77,9 @@ class Reasoner:
         # version (Store.node_version) is unchanged
         self._stable_values: dict = {}
         self._loc: tuple | None = None  # the local restriction while up_to runs
+        self._inner: tuple | None = None  # the route's innermost (value, filler) while up_to runs
+        self._backward: dict = {}
+        self._hv: set | None = None
         #: individuals that agenda items are already about to build something around (set by the
         #: planner); a nested alternative prefers others
         self.reserved: dict | None = None
@@ -710,6 +713,15 @@ class Reasoner:
         ``(individual, restriction)`` of the innermost conjunct it came from (``(s, d)`` when d
         has no conjunction on the way). An agenda item stays valid while its local restriction
         still has it on its frontier, so its check does not re-derive every other conjunct."""
+        return [(e, loc) for e, loc, _inner in self.up_to_routes(s, d, nested)]
+
+    def up_to_routes(self, s: int, d, nested: bool = False) -> list:
+        """:meth:`up_to_local` with the route of each frontier statement: ``inner`` is the
+        innermost ``(value, filler)`` the derivation descended to through nested existentials
+        below the local restriction (the free hole of a panel that a new connection will take),
+        or None. While the local restriction is still unmet, an item is valid as long as its
+        route's requirement still has it on its frontier (:meth:`holds`, Planner.valid): the
+        check costs the same however many other values the route passed by."""
         c = self._cache()
         key = (s, d, nested)
         r = c.upto.get(key)
@@ -718,19 +730,92 @@ class Reasoner:
                 r = ()
             else:
                 out: list = []
-                saved, self._loc = self._loc, (s, d)
+                saved, saved_inner = self._loc, self._inner
+                self._loc, self._inner = (s, d), None
                 try:
                     # nested: d is evaluated as a part of a larger requirement (no top-level
                     # quirks: an existential that one value satisfies needs nothing more)
                     self._up(s, d, out, 1 if nested else 0)
                 finally:
-                    self._loc = saved
+                    self._loc, self._inner = saved, saved_inner
                 first: dict = {}
-                for e, loc in out:
-                    first.setdefault(e, loc)
-                r = tuple(first.items())
+                for e, loc, inner in out:
+                    if e not in first:
+                        first[e] = (loc, inner)
+                r = tuple((e, loc, inner) for e, (loc, inner) in first.items())
             c.upto[key] = r
         return list(r)
+
+    def holds(self, s: int, d) -> bool:
+        """Is the requirement ``s : d`` met? (is_instance; an existential over a property chain
+        with a named filler is decided from both ends, so a hub part with N affordances on the
+        chain's way is not walked).)"""
+        if type(d) is Some:
+            steps: list[int] = []
+            f = d
+            while type(f) is Some:
+                steps.extend(self.expand_chain(f.prop))
+                f = f.filler
+            if type(f) is Named and len(steps) > 1:
+                r = self._chain_some(s, steps, f)
+                if r is not None:
+                    return r
+        return self.is_instance(s, d)
+
+    def _chain_some(self, s: int, steps: list, filler: Named):
+        """``s : p1 some (p2 some … (pk some filler))`` (a chain existential, or nested ones),
+        searched from s forwards and from the filler's instances backwards until the two
+        frontiers meet (expanding the smaller one first); None when the filler's instances cannot
+        be listed from the store (definitions, range typing) or a step has class-level values
+        (hasValue) that only the forward direction sees."""
+        if not self._backward_ok(filler, steps):
+            return None
+        back: dict[int, None] = {}
+        for x in self.iter_instances(filler):
+            back[x] = None
+            if len(back) > 256:
+                return None
+        fwd: dict[int, None] = {s: None}
+        i, j = 0, len(steps)
+        values = self.values
+        while i < j:
+            if not fwd or not back:
+                return False
+            if len(fwd) <= len(back):
+                nxt: dict[int, None] = {}
+                for x in fwd:
+                    nxt.update(dict.fromkeys(values(x, steps[i])))
+                fwd, i = nxt, i + 1
+            else:
+                nxt = {}
+                for y in back:
+                    nxt.update(dict.fromkeys(values(y, inv(steps[j - 1]))))
+                back, j = nxt, j - 1
+        return any(x in back for x in fwd)
+
+    def _backward_ok(self, filler: Named, steps: list) -> bool:
+        key = (filler, tuple(steps))
+        r = self._backward.get(key)
+        if r is None:
+            tb = self.tbox
+            r = not self._has_definitions(filler) and not any(
+                filler in tb.range_supers(q) for q in tb.properties)
+            if r:
+                hv = self._has_value_props()
+                bases = {st if st >= 0 else inv(st) for st in steps}
+                r = not any(tb.is_subproperty(q, b) or tb.is_subproperty(q, inv(b)) for q in hv for b in bases)
+            self._backward[key] = r
+        return r
+
+    def _has_value_props(self) -> set:
+        if self._hv is None:
+            st, terms = self.store, self.terms
+            hv, onp = terms.find_iri(OWL + "hasValue"), terms.find_iri(OWL + "onProperty")
+            self._hv = set()
+            if hv is not None and onp is not None:
+                for node, _p, _o in st.match(None, hv, None):
+                    self._hv.update(st.objects(node, onp))
+        return self._hv
 
     def _up(self, s: int, d, out: list, depth: int) -> None:
         if depth > _MAX_DEPTH:
@@ -742,12 +827,12 @@ class Reasoner:
                 out.append(self._at_loc(Classify(s, d)))
             return
         if t is And:
-            saved = self._loc
+            saved, saved_inner = self._loc, self._inner
             for m in d.members:
                 if is_restriction(m):
-                    self._loc = (s, m)
+                    self._loc, self._inner = (s, m), None
                 self._up(s, m, out, depth + 1)
-                self._loc = saved
+                self._loc, self._inner = saved, saved_inner
             return
         if t is Or:
             if any(self.is_instance(s, m) for m in d.members):
@@ -759,6 +844,8 @@ class Reasoner:
         if t in (Some, Only, Value, Card):
             chain = tb.chain(d.prop)
             if chain:
+                if t is Some and depth > 0 and self.holds(s, d):
+                    return  # a nested existential already met (see the Some case below)
                 self._up(s, self.unwrap_chain(d), out, depth + 1)
                 return
         if t is Value:
@@ -775,7 +862,8 @@ class Reasoner:
             return
         if t is Some:
             vals = self.values(s, d.prop)
-            if depth > 0 and any(self.is_instance(o, d.filler) for o in vals):
+            if depth > 0 and (self.holds(s, d) if type(d.filler) is Some else
+                              any(self.is_instance(o, d.filler) for o in vals)):
                 # a nested existential that one value satisfies: the other values are alternatives,
                 # not needs (at the top level the reference's inner-rule quirk is kept, §2.3)
                 return
@@ -801,8 +889,15 @@ class Reasoner:
                 # specialised stands for all of them (one frontier per requirement, not one per
                 # candidate: a panel with N free holes and N screws to place gives N items, not
                 # N²); the top level keeps every value, as the reference does
-                for o in (os_[:1] if depth > 0 else os_):
-                    self._up(o, d.filler, out, depth + 1)
+                if depth > 0:
+                    saved_inner, self._inner = self._inner, (os_[0], d.filler)
+                    try:
+                        self._up(os_[0], d.filler, out, depth + 1)
+                    finally:
+                        self._inner = saved_inner
+                else:
+                    for o in os_:
+                        self._up(o, d.filler, out, depth + 1)
             elif depth == 0 or (self.decomposable(s, d.prop, d.filler, 1) and self._range_checks(s, d.prop, d.filler)):
                 out.append(self._at_loc(Specify(s, d.prop, d.filler, 1)))
             return
@@ -832,7 +927,7 @@ class Reasoner:
         # complements and enumerations: nothing (reference, paper-era)
 
     def _at_loc(self, e) -> tuple:
-        return (e, self._loc)
+        return (e, self._loc, self._inner)
 
     def expand_chain(self, p: int) -> list[int]:
         """A chain property as a flat list of non-chain steps (inverse chains reversed and inverted)."""
