@@ -155,4 +155,4 @@ def test_detach_count(small_kb, mode, count):
     s, p, cls = kb.iri("ex:s"), kb.iri("ex:p"), named(kb, "C")
     out: list = []
     r._up(s, Card(p, 0, 1, cls), out, 0)  # below the guard: the only way to reach this case
-    assert [e for e, _local in out] == [Detach(s, p, cls, count)]
+    assert [e for e, _local, _route in out] == [Detach(s, p, cls, count)]

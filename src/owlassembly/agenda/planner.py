@@ -45,6 +45,11 @@ def fresh_individual(kb, cls_id: int, counter: int = 0) -> tuple[int, int]:
             return kb.terms.iri(iri), counter
 
 
+def _cause_key(cause) -> object:
+    """Items of one cause share a key (a cause is an (individual, restriction) pair or an item)."""
+    return cause if isinstance(cause, tuple) else ("item", cause.serial)
+
+
 def _reserves(item: Item) -> bool:
     """A decompose item through an inverse property is about to build something around its
     subject (Planner._reserved, Reasoner.reserved)."""
@@ -106,6 +111,8 @@ class Planner:
         #: subjects of decompose items on the agenda (Reasoner.reserved)
         self._reserved: Counter = Counter()
         self.r.reserved = self._reserved
+        #: the items on the agenda by cause (sharing a decision, _update_specify)
+        self._by_cause: dict = {}
         self.serial = 0
         self.last_subject: int | None = None
         self.failing: set[int] = set()
@@ -132,7 +139,7 @@ class Planner:
         self._performed: set = set()
         self._decomposable: dict = {}
         self._expr_text: dict = {}  # restriction -> its text in causes (see _cause_str)
-        self._dead: dict = {}  # (property, domain, subject types) -> {taken candidate: node stamp}
+        self._dead: dict = {}  # (property, domain) -> {taken candidate: node stamp} (choose_integrate)
         self.RDF_TYPE = kb.RDF_TYPE
         from .specification import resolve
         self._methods = [(pat, resolve(name)) for pat, name in strategy.perform]
@@ -230,12 +237,21 @@ class Planner:
             out.insert(k, 1 if item.kind is ItemKind.INTEGRATE else 0)
         return tuple(out)
 
+    def _track(self, item: Item, n: int) -> None:
+        """Book-keeping of an item entering (n = 1) or leaving (n = -1) the agenda."""
+        self._keys[item.key()] += n
+        if _reserves(item):
+            self._reserved[item.subject] += n
+        group = self._by_cause.setdefault(_cause_key(item.cause), {})
+        if n > 0:
+            group[item.serial] = item
+        else:
+            group.pop(item.serial, None)
+
     def insert(self, item: Item) -> None:
         """Sorted insertion before the first element the item strictly beats (FIFO among equals)."""
         item.vector = self.vector(item)
-        self._keys[item.key()] += 1
-        if _reserves(item):
-            self._reserved[item.subject] += 1
+        self._track(item, 1)
         for i, other in enumerate(self.agenda):
             if item.vector > other.vector:
                 self.agenda.insert(i, item)
@@ -250,6 +266,9 @@ class Planner:
         self._keys = Counter(it.key() for it in items)
         self._reserved.clear()
         self._reserved.update(it.subject for it in items if _reserves(it))
+        self._by_cause = {}
+        for it in items:
+            self._by_cause.setdefault(_cause_key(it.cause), {})[it.serial] = it
 
     def add_local(self, pairs, cause, depth: int, focus_check: bool = True) -> int:
         """Insert the items of ``(explanation, local restriction[, route])`` tuples
@@ -359,9 +378,7 @@ class Planner:
     def pop(self) -> Item | None:
         while self.agenda:
             item = self.agenda.pop(0)
-            self._keys[item.key()] -= 1
-            if _reserves(item):
-                self._reserved[item.subject] -= 1
+            self._track(item, -1)
             item.inhibition += 1
             if self.valid(item):
                 if self.integrate_first:
@@ -459,10 +476,16 @@ class Planner:
             s, p, o = o, inv(p), s
         return s, self.specialise_property(s, p, o), o
 
-    def _ifp_taken(self, s: int, p: int, o: int) -> bool:
-        """o is already the object of an inverse-functional p (or sub-property) elsewhere."""
+    def _ifp_taken(self, s: int, p: int, o: int, specialise: bool = True) -> bool:
+        """o is already the object of an inverse-functional p (or sub-property) elsewhere.
+        ``specialise=False`` tests p itself, not its specialisation on s: a sufficient condition
+        that depends on s only through ``x != s`` (the specialisation has every super-property
+        of p)."""
         tb = self.tb
-        ss, pp, oo = self._orient(s, p, o) if self.options.ifp_after_specialization else (s, p, o)
+        if specialise and self.options.ifp_after_specialization:
+            ss, pp, oo = self._orient(s, p, o)
+        else:
+            ss, pp, oo = s, p, o
         if pp < 0:
             return False
         ifps = [q for q in tb.superprops(pp) if q >= 0 and q in tb.inverse_functional]
@@ -498,10 +521,10 @@ class Planner:
         # last (a part already joined by a joint of this kind) wait until no other one fits
         later: list[int] = []
         defer = self.value_defer
-        # candidates found taken by another subject (inverse-functional) for subjects of these
-        # types: skipped without a test while their node is unchanged (a stack of N blocks would
+        # candidates found taken by another subject (inverse-functional): skipped without a test
+        # while their node is unchanged (a stack of N blocks would
         # otherwise test every consumed affordance below the free one, N² tests)
-        dead = self._dead.setdefault((p, domain, tuple(r.most_specific_types(item.subject))), {})
+        dead = self._dead.setdefault((p, domain), {})
         st = self.kb.store
         nv, epoch, subj = st.node_version, st.epoch, item.subject
 
@@ -513,7 +536,9 @@ class Planner:
             if o in taken or o in existing or o == item.subject or o in self.excluded:
                 continue
             if self._ifp_taken(item.subject, p, o):
-                if p >= 0:  # taken through o's own triples: o's node version guards it
+                if p >= 0 and self._ifp_taken(item.subject, p, o, specialise=False):
+                    # taken through p itself, by another subject: so for every subject but the
+                    # taker, while o's node is unchanged
                     dead[o] = (nv.get(o, 0), epoch)
                 continue
             if defer is not None and defer(item.subject, p, o):
@@ -725,19 +750,17 @@ class Planner:
         for i, it in enumerate(self.agenda):
             if it is item:
                 del self.agenda[i]
-                self._keys[item.key()] -= 1
-                if _reserves(item):
-                    self._reserved[item.subject] -= 1
+                self._track(item, -1)
                 return
 
     def _update_specify(self, x: Item, selection: list[int]) -> bool:
         r = self.r
         # (a) share the decision with same-cause items on other subjects
         room: dict = {}  # (subject's most specific types) -> can every selected value take one more?
-        for it in self.agenda:
+        for it in list(self._by_cause.get(_cause_key(x.cause), {}).values()):
             if it is x or it.subject == x.subject or it.prop != x.prop or it.card != x.card:
                 continue
-            if not self._same_cause(it.cause, x.cause) or is_individual_domain(it.domain):
+            if is_individual_domain(it.domain):
                 continue
             ts = tuple(r.most_specific_types(it.subject))
             ok = room.get(ts)
@@ -757,7 +780,7 @@ class Planner:
         if is_individual_domain(x.domain):
             return True
         for o in selection:
-            if r.is_instance(o, x.domain):
+            if r.holds(o, x.domain):
                 continue
             ups = r.up_to_routes(o, x.domain)
             if not ups:
@@ -775,12 +798,6 @@ class Planner:
                     it.local, it.inner = loc, inner
                 self.insert(it)
         return True
-
-    @staticmethod
-    def _same_cause(a, b) -> bool:
-        if isinstance(a, tuple) and isinstance(b, tuple):
-            return a == b
-        return a is b
 
     def _cause_str(self, item: Item) -> str:
         c = item.cause

@@ -146,7 +146,7 @@ class AssemblyModel:
                     if c2 == c:
                         continue
                     for b in self.assemblages_using(c2):
-                        if b != a and any(self.r.is_instance(b, k) for k in kinds):
+                        if b != a and self.r.is_instance_of_any(b, kinds):
                             out[b] = None
         return list(out)
 

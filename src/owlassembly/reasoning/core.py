@@ -79,6 +79,7 @@ class Reasoner:
         self._loc: tuple | None = None  # the local restriction while up_to runs
         self._inner: tuple | None = None  # the route's innermost (value, filler) while up_to runs
         self._backward: dict = {}
+        self._witness: dict = {}  # (individual, existential) -> index of the value that met it
         self._hv: set | None = None
         #: individuals that agenda items are already about to build something around (set by the
         #: planner); a nested alternative prefers others
@@ -246,6 +247,18 @@ class Reasoner:
                 self._stable_instance[key] = (nv, r)
         return r
 
+    def is_instance_of_any(self, x: int, classes) -> bool:
+        """any(is_instance(x, k) for k in classes), in one pass over x's types when the classes are
+        named and without definitions (an assemblage asking for N sub-assemblage kinds)."""
+        if len(classes) > 2 and not self.terms.is_literal(x) and all(
+                type(k) is Named and not self._has_definitions(k) for k in classes):
+            ks = set(classes)
+            tb = self.tbox
+            if any(not ks.isdisjoint(tb.super_set(ty)) for ty in self.types(x)):
+                return True
+            return any(not ks.isdisjoint(tb.range_supers(p)) for _s, p in self.store.incoming(x))
+        return any(self.is_instance(x, k) for k in classes)
+
     def _has_definitions(self, cls) -> bool:
         r = self._defs.get(cls)
         if r is None:
@@ -286,6 +299,10 @@ class Reasoner:
         t = type(r)
         if t is Some:
             f = r.filler
+            if type(f) is Some or self.tbox.chain(r.prop):
+                met = self._some_both_ends(x, r)
+                if met is not None:
+                    return met
             return any(self.is_instance(v, f) for v in self.values(x, r.prop))
         if t is Only:
             f = r.filler
@@ -609,7 +626,7 @@ class Reasoner:
                 return True
             return all(self.specializable(o, d.filler, outer=False) for o in self.values(s, d.prop))
         if td is Some:
-            if ind and any(self.specializable(o, d.filler, outer=False) for o in self.values(s, d.prop)):
+            if ind and self._some_value_specializable(s, d):
                 return True
             return self.decomposable(s, d.prop, d.filler, 1) and self._range_checks(s, d.prop, d.filler)
         if td is Card:
@@ -643,6 +660,28 @@ class Reasoner:
             if ind:
                 return not self.is_instance(s, d.arg)
             return not tb.is_subclass(s, d.arg)
+        return False
+
+    def _some_value_specializable(self, s: int, d: Some) -> bool:
+        """Can some value of d.prop on s be specialised to d.filler? The scan starts at the value
+        that could last time (the witness) and goes round: a hub part whose first k affordances
+        are taken costs one test per step, not k."""
+        vals = self.values(s, d.prop)
+        n = len(vals)
+        if not n:
+            return False
+        key = (s, d)
+        start = self._witness.get(key, 0)
+        if start >= n:
+            start = 0
+        f = d.filler
+        for k in range(n):
+            i = start + k
+            if i >= n:
+                i -= n
+            if self.specializable(vals[i], f, outer=False):
+                self._witness[key] = i
+                return True
         return False
 
     def _range_checks(self, s, p: int, f) -> bool:
@@ -747,20 +786,35 @@ class Reasoner:
         return list(r)
 
     def holds(self, s: int, d) -> bool:
-        """Is the requirement ``s : d`` met? (is_instance; an existential over a property chain
-        with a named filler is decided from both ends, so a hub part with N affordances on the
-        chain's way is not walked).)"""
-        if type(d) is Some:
-            steps: list[int] = []
-            f = d
-            while type(f) is Some:
-                steps.extend(self.expand_chain(f.prop))
-                f = f.filler
-            if type(f) is Named and len(steps) > 1:
-                r = self._chain_some(s, steps, f)
-                if r is not None:
-                    return r
+        """Is the requirement ``s : d`` met? (is_instance: an existential over a property chain,
+        or nested existentials, with a named filler is decided from both ends, so a hub part with
+        N affordances on the way is not walked; see :meth:`satisfies`.)"""
         return self.is_instance(s, d)
+
+    def _some_both_ends(self, s: int, d: Some):
+        steps: list[int] = []
+        f = d
+        while type(f) is Some:
+            if self._told_chain(f.prop):
+                return None
+            steps.extend(self.expand_chain(f.prop))
+            f = f.filler
+        if type(f) is Named and len(steps) > 1:
+            return self._chain_some(s, steps, f)
+        return None
+
+    def _told_chain(self, p: int) -> bool:
+        """Has a chain property on p's way told values of its own (``linksAssemblage`` triples
+        asserted beside the chain)? Then only :meth:`values` sees them all."""
+        tb = self.tbox
+        if not tb.chain(p):
+            return False
+        subjects_of = self.store.subjects_of_property
+        for form in tb.equivalent_forms(p):
+            for q in tb.subprops(form):
+                if next(iter(subjects_of(q if q >= 0 else inv(q))), None) is not None:
+                    return True
+        return any(self._told_chain(st) for st in tb.chain(p))
 
     def _chain_some(self, s: int, steps: list, filler: Named):
         """``s : p1 some (p2 some … (pk some filler))`` (a chain existential, or nested ones),
