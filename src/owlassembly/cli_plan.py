@@ -24,7 +24,9 @@ def _setup_plan(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--strategy", metavar="IRI", help="consistency strategy individual")
     parser.add_argument("--product", choices=BUNDLED, default=None,
                         help="plan a bundled product (the default when no FILE is given: plane)")
-    parser.add_argument("--max-steps", type=int, default=10000, help="stop after this many steps")
+    parser.add_argument("--max-steps", type=int, default=None,
+                        help="stop after this many steps (default: 10,000 or the number of triples "
+                             "loaded, whichever is larger)")
 
 
 def _bundled(args) -> tuple[object, str, str | None]:

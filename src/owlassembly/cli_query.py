@@ -39,7 +39,9 @@ def add_source_args(parser: argparse.ArgumentParser) -> None:
                         help="use a bundled product (the default when no FILE is given: plane)")
     parser.add_argument("--target", metavar="CLASS", help="target assemblage class (IRI or prefix:Name)")
     parser.add_argument("--strategy", metavar="IRI", help="consistency strategy individual")
-    parser.add_argument("--max-steps", type=int, default=10000, help="stop planning after this many steps")
+    parser.add_argument("--max-steps", type=int, default=None,
+                        help="stop after this many steps (default: 10,000 or the number of triples "
+                             "loaded, whichever is larger)")
 
 
 def load_source(args: argparse.Namespace) -> tuple[object, str | None, str | None]:

@@ -126,8 +126,10 @@ def find_strategy(kb, iri: str | None) -> Strategy:
 @deep
 def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str | None = None,
          reasoner_options: Options | None = None, planner_options: PlannerOptions | None = None,
-         max_steps: int = 10000, exclude=()) -> Plan:
+         max_steps: int | None = None, exclude=()) -> Plan:
     tb = kb.tbox  # compiled once after loading; not part of the plan time
+    if max_steps is None:
+        max_steps = default_max_steps(kb)
     t0 = time.perf_counter()
     target_id = kb.iri(target)
     if target_id not in tb.named_classes:
@@ -219,6 +221,15 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
     result.timing["attempts"] = MAX_ATTEMPTS - budget[0]
     return result
 
+
+def default_max_steps(kb) -> int:
+    """The step limit when none is given: a safety net against a runaway agenda that grows with
+    the product (a plan takes a few steps per part, a part takes several triples)."""
+    return max(DEFAULT_MAX_STEPS, len(kb.store))
+
+
+#: the smallest default step limit (see default_max_steps)
+DEFAULT_MAX_STEPS = 10000
 
 #: planning attempts before the verdict "incomplete" (each later one avoids one more dead end)
 MAX_ATTEMPTS = 16

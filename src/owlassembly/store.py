@@ -43,7 +43,7 @@ class TripleStore:
     """
 
     __slots__ = ("_spo", "_pos", "_osp", "_size", "version", "_log", "_tx_depth", "_positions", "node_version",
-                 "epoch")
+                 "epoch", "removals")
 
     def __init__(self) -> None:
         self._spo: dict[int, dict[int, dict[int, None]]] = {}
@@ -61,6 +61,9 @@ class TripleStore:
         self.node_version: dict[int, int] = {}
         #: bumped by bulk changes that do not count node versions: every node-keyed cache is stale
         self.epoch = 0
+        #: triples removed so far (a result that only additions cannot change stays valid while
+        #: this and ``epoch`` are unchanged)
+        self.removals = 0
 
     def __len__(self) -> int:
         return self._size
@@ -95,6 +98,7 @@ class TripleStore:
             return False
         if self._tx_depth:
             positions = self._record_positions(s, p, o)
+        self.removals += 1
         nv = self.node_version
         nv[s] = nv.get(s, 0) + 1
         nv[o] = nv.get(o, 0) + 1

@@ -7,6 +7,7 @@ is one store transaction; the transaction log says what was asserted and retract
 
 from __future__ import annotations
 
+import heapq
 from collections import Counter
 from dataclasses import dataclass, field
 from enum import Enum
@@ -139,7 +140,7 @@ class Planner:
         self._performed: set = set()
         self._decomposable: dict = {}
         self._expr_text: dict = {}  # restriction -> its text in causes (see _cause_str)
-        self._dead: dict = {}  # (property, domain) -> {taken candidate: node stamp} (choose_integrate)
+        self._cands: dict = {}  # (property, domain) -> candidates (see _integrate_candidates)
         self.RDF_TYPE = kb.RDF_TYPE
         from .specification import resolve
         self._methods = [(pat, resolve(name)) for pat, name in strategy.perform]
@@ -521,25 +522,11 @@ class Planner:
         # last (a part already joined by a joint of this kind) wait until no other one fits
         later: list[int] = []
         defer = self.value_defer
-        # candidates found taken by another subject (inverse-functional): skipped without a test
-        # while their node is unchanged (a stack of N blocks would
-        # otherwise test every consumed affordance below the free one, N² tests)
-        dead = self._dead.setdefault((p, domain), {})
-        st = self.kb.store
-        nv, epoch, subj = st.node_version, st.epoch, item.subject
-
-        def known_dead(o: int) -> bool:
-            # (a subject that is itself the one taker is not refused: it is tested)
-            return dead.get(o) == (nv.get(o, 0), epoch) and not st.predicates(subj, o)
-
-        for o in _chain(preferred, r.iter_instances(domain, skip=known_dead)):
-            if o in taken or o in existing or o == item.subject or o in self.excluded:
+        subj = item.subject
+        for o in _chain(preferred, self._integrate_candidates(subj, p, domain)):
+            if o in taken or o in existing or o == subj or o in self.excluded:
                 continue
-            if self._ifp_taken(item.subject, p, o):
-                if p >= 0 and self._ifp_taken(item.subject, p, o, specialise=False):
-                    # taken through p itself, by another subject: so for every subject but the
-                    # taker, while o's node is unchanged
-                    dead[o] = (nv.get(o, 0), epoch)
+            if self._ifp_taken(subj, p, o):
                 continue
             if defer is not None and defer(item.subject, p, o):
                 later.append(o)
@@ -551,6 +538,67 @@ class Planner:
             if self.value_filter is None or self.value_filter(item.subject, p, o):
                 return o
         return None
+
+    def _integrate_candidates(self, s: int, p: int, domain):
+        """Instances of domain in store order (Reasoner.iter_instances) without those a subject
+        already holds through p (or its specialisation on s) inverse-functionally. Only a removal
+        can free such a candidate, so once found it is left out of later calls for as long as
+        nothing was removed and no instance was added: a stack of N blocks would otherwise test
+        every consumed affordance below the free one (N² tests); now each is tested once. A
+        candidate whose only holder is s itself is still offered to s, in its place. The caller
+        tests every candidate offered: this only leaves out ones it would refuse."""
+        st, r = self.kb.store, self.r
+        if type(domain) is not Named or r._has_definitions(domain):
+            # membership can change with any triple: no snapshot
+            yield from r.iter_instances(domain)
+            return
+        token = (st.removals, st.epoch, self._instance_sizes(domain))
+        # holders through p itself when p is inverse-functional; else through the property p is
+        # specialised to on s, which s's types decide (a connection's needsAffordance becomes
+        # consumesAffordance)
+        generic = p >= 0 and any(q >= 0 and q in self.tb.inverse_functional for q in self.tb.superprops(p))
+        key = (p, domain) if generic else (p, domain, tuple(r.types(s)))
+        entry = self._cands.get(key)
+        if entry is None or entry[0] != token:
+            cands = list(r.iter_instances(domain))
+            entry = self._cands[key] = [token, cands, dict.fromkeys(range(len(cands))), {}]
+        _token, cands, free, sole = entry
+        mine = sole.get(s)
+        for i in (heapq.merge(list(free), sorted(mine)) if mine else list(free)):
+            o = cands[i]
+            if i not in free:
+                yield o  # held by s alone
+                continue
+            if p >= 0:
+                spec = not generic and self.options.ifp_after_specialization
+                holders = self._ifp_holders(self._orient(s, p, o)[1] if spec else p, o)
+                if holders:
+                    # held through p (or its specialisation) by a subject: never a candidate
+                    # again while the token holds, but to a sole holder (see above)
+                    del free[i]
+                    if len(holders) == 1:
+                        sole.setdefault(next(iter(holders)), []).append(i)
+                    if s not in holders or len(holders) > 1:
+                        continue
+            yield o
+
+    def _instance_sizes(self, domain: Named) -> tuple:
+        """How many individuals each named sub-class of domain has (a new instance changes it)."""
+        subjects = self.kb.store.subjects
+        return tuple(len(subjects(self.RDF_TYPE, sub)) for sub in self.tb.named_subclasses(domain.id))
+
+    def _ifp_holders(self, p: int, o: int) -> set:
+        """Subjects that hold o through an inverse-functional super-property of p (see
+        _ifp_taken)."""
+        tb = self.tb
+        out: set = set()
+        for q in tb.superprops(p):
+            if q < 0 or q not in tb.inverse_functional:
+                continue
+            for sub in tb.subprops(q):
+                if sub >= 0:
+                    out.update(self.kb.store.subjects(sub, o))
+        return out
 
     def decompose_types(self, item: Item, p: int, domain) -> list:
         tb, r = self.tb, self.r
@@ -757,7 +805,11 @@ class Planner:
         r = self.r
         # (a) share the decision with same-cause items on other subjects
         room: dict = {}  # (subject's most specific types) -> can every selected value take one more?
-        for it in list(self._by_cause.get(_cause_key(x.cause), {}).values()):
+        lit = self.kb.terms.is_literal
+        group = self._by_cause.get(_cause_key(x.cause), {})
+        if len(group) > 1 and any(not lit(o) and r.takes_no_value(o, inv(x.prop)) for o in selection):
+            group = {}  # a selected value takes nothing more, whatever the subject's class
+        for it in list(group.values()):
             if it is x or it.subject == x.subject or it.prop != x.prop or it.card != x.card:
                 continue
             if is_individual_domain(it.domain):
@@ -768,7 +820,7 @@ class Planner:
                 # a necessary condition of s ≫ (p value o), the same for every subject of these
                 # types: o has room for one more value of p⁻ of them (a hole consumed by the
                 # selected connection rules out all N other holes at once)
-                ok = room[ts] = all(self.kb.terms.is_literal(o) or all(
+                ok = room[ts] = all(lit(o) or all(
                     r.decomposable(o, inv(x.prop), t, 1) for t in ts or (r.THING,)) for o in selection)
             if not ok:
                 continue

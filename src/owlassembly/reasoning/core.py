@@ -537,18 +537,23 @@ class Reasoner:
 
     def decomposable(self, s, p: int, d, n: int) -> bool:
         """decomposable(s, P, C, n) (§4.2): n more values of p in d fit under the max cardinality."""
-        if type(s) is int:
-            if (s, p) in self.forbidden:
-                return False
-            if self.no_new_value is not None and self.no_new_value(s, p):
-                return False
-            if self._saturated(s, p):
-                return False
+        if type(s) is int and self.takes_no_value(s, p):
+            return False
         hi = (self.card_on_subject(s, p, d) if type(s) is int else self.card_on_class(s, p, d))[1]
         if hi is None:
             return True
         cur = self.count(s, p, d) if type(s) is int else 0
         return hi >= cur + n
+
+    def takes_no_value(self, s: int, p: int) -> bool:
+        """The individual s can take no new value of p of any class: the way is forbidden in
+        this attempt, the domain says so (no_new_value), or p's universal fillers are all at
+        their maximum."""
+        if (s, p) in self.forbidden:
+            return True
+        if self.no_new_value is not None and self.no_new_value(s, p):
+            return True
+        return self._saturated(s, p)
 
     def _saturated(self, s: int, p: int) -> bool:
         """Every value of p on s must be in ``C1 ⊔ … ⊔ Cn`` (a universal restriction on p or a
