@@ -15,6 +15,8 @@ from .explain import Classify, Detach, Individual, Individuals, Specify
 
 _RDFS_LITERAL = RDFS + "Literal"
 _MAX_DEPTH = 40
+#: most instances of a filler that an existential over a chain is searched backwards from
+_BACKWARD_MAX = 64
 
 
 @dataclass(frozen=True)
@@ -829,11 +831,10 @@ class Reasoner:
         (hasValue) that only the forward direction sees."""
         if not self._backward_ok(filler, steps):
             return None
-        back: dict[int, None] = {}
-        for x in self.iter_instances(filler):
-            back[x] = None
-            if len(back) > 256:
-                return None
+        subjects, rdf_type = self.store.subjects, self.RDF_TYPE
+        if sum(len(subjects(rdf_type, c)) for c in self.tbox.named_subclasses(filler.id)) > _BACKWARD_MAX:
+            return None  # many instances: the forward walk is the cheaper one
+        back: dict[int, None] = dict.fromkeys(self.iter_instances(filler))
         fwd: dict[int, None] = {s: None}
         i, j = 0, len(steps)
         values = self.values
