@@ -76,8 +76,9 @@ def _setup(parser: argparse.ArgumentParser) -> None:
     p.set_defaults(repeat=1)
     p.add_argument("--timeout", type=float, default=300.0, help="give up on a size after this many seconds")
     gr = sub.add_parser("growth", help="plan time against product size (wide, deep, mixed generated products)")
-    gr.add_argument("--shape", default="wide,deep", metavar="wide|deep|mixed,...",
-                    help="product shapes (comma-separated; default wide,deep)")
+    gr.add_argument("--shape", default="wide,deep", metavar="wide|deep|mixed|wide-knowrob,...",
+                    help="product shapes (comma-separated; default wide,deep; wide-knowrob is the wide product "
+                         "in KnowRob's modelling next to the KnowRob plane world)")
     gr.add_argument("--sizes", type=_sizes, default=_sizes("10,20,50,100"), metavar="N,N,...",
                     help="product sizes N (default 10,20,50,100)")
     gr.add_argument("--repeat", type=int, default=1, help="runs per (shape, N)")

@@ -6,7 +6,12 @@ Generated products (:mod:`owlassembly.models.generate`) of three shapes, planned
   other N − 1 (many repeated fasteners on one level);
 - ``deep``  — N identical blocks stacked on a base, each assemblage requiring the one below (a
   long chain of dependent steps);
-- ``mixed`` — N parts in legs, chains, diamonds, covers and wheels (seeded).
+- ``mixed`` — N parts in legs, chains, diamonds, covers and wheels (seeded);
+- ``wide-knowrob`` — the ``wide`` product written in KnowRob's own modelling (one ``usesConnection
+  exactly 1 (C_N ⊓ linksAssemblage some A_i)`` restriction per child) and loaded next to the
+  KnowRob plane world (:mod:`owlassembly.models.knowrob_wide`; needs the KnowRob files, found as
+  ``owlassembly bench distractors`` finds them: ``$OWLASSEMBLY_KNOWROB``, else ../shared/knowrob).
+  Its load time and triple count include the plane world.
 
 Each (shape, N, repetition) runs in a fresh process, so peak memory is that run's; a run that
 exceeds ``--timeout`` is recorded as such. Records: load (generate + compile + load) time, plan
@@ -23,11 +28,19 @@ import sys
 import time
 from pathlib import Path
 
-SHAPES = ("wide", "deep", "mixed")
+SHAPES = ("wide", "deep", "mixed", "wide-knowrob")
+#: Shapes whose product is KnowRob OWL text rather than an authoring spec.
+KNOWROB_SHAPES = ("wide-knowrob",)
 
 
 def make_spec(shape: str, n: int, seed: int = 1) -> dict:
+    """The product of one run: an authoring spec, or for a KnowRob shape ``{"knowrob": text,
+    "name": ..., "target": IRI, "strategy": IRI}``."""
     from ..models import generate as G
+    if shape == "wide-knowrob":
+        from ..models.knowrob_wide import knowrob_wide
+        text, target, strategy = knowrob_wide(n)
+        return {"knowrob": text, "name": f"knowrob_wide_{n}", "target": target, "strategy": strategy}
     if shape == "wide":
         return G.wide(n)
     if shape == "deep":
@@ -44,7 +57,12 @@ def run_once(shape: str, n: int, seed: int = 1) -> dict:
     from .harness import peak_rss_mb
 
     t0 = time.perf_counter()
-    kb, target, strategy = to_knowledge_base(make_spec(shape, n, seed))
+    spec = make_spec(shape, n, seed)
+    if "knowrob" in spec:
+        from ..models.knowrob_wide import load_text
+        kb, target, strategy = load_text(spec["knowrob"], spec["name"]), spec["target"], spec["strategy"]
+    else:
+        kb, target, strategy = to_knowledge_base(spec)
     _ = kb.tbox
     t1 = time.perf_counter()
     c0 = time.process_time()
