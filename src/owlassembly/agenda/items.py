@@ -31,6 +31,8 @@ class Item:
     cause: object             # (individual, restriction) or another Item
     inhibition: int = 0
     vector: tuple = field(default=(), compare=False)
+    #: where the item sits on the agenda: (vector, descending; insertion sequence) (Planner.insert)
+    order: tuple = field(default=(), compare=False)
     #: (individual, restriction) of the conjunct of the cause this item answers (see
     #: Reasoner.up_to_local); its validity is checked against that conjunct only
     local: object = None

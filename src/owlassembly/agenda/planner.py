@@ -7,6 +7,7 @@ is one store transaction; the transaction log says what was asserted and retract
 
 from __future__ import annotations
 
+import bisect
 import heapq
 from collections import Counter
 from dataclasses import dataclass, field
@@ -44,6 +45,27 @@ def fresh_individual(kb, cls_id: int, counter: int = 0) -> tuple[int, int]:
         # free: never seen, or seen but no longer in any triple (a planning attempt rolled back)
         if t is None or not (st.properties_of(t) or any(True for _ in st.incoming(t))):
             return kb.terms.iri(iri), counter
+
+
+class _Desc:
+    """A selection vector that sorts in descending order."""
+
+    __slots__ = ("v",)
+
+    def __init__(self, v: tuple) -> None:
+        self.v = v
+
+    def __lt__(self, other: "_Desc") -> bool:
+        return other.v < self.v
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, _Desc) and self.v == other.v
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def _order(item: Item) -> tuple:
+    return item.order
 
 
 def _cause_key(cause) -> object:
@@ -112,8 +134,11 @@ class Planner:
         #: subjects of decompose items on the agenda (Reasoner.reserved)
         self._reserved: Counter = Counter()
         self.r.reserved = self._reserved
-        #: the items on the agenda by cause (sharing a decision, _update_specify)
+        #: the items on the agenda by cause (sharing a decision, _update_specify) and by subject
+        #: (siblings)
         self._by_cause: dict = {}
+        self._by_subject: dict = {}
+        self._seq = 0  # insertion sequence (Item.order)
         self.serial = 0
         self.last_subject: int | None = None
         self.failing: set[int] = set()
@@ -244,20 +269,22 @@ class Planner:
         if _reserves(item):
             self._reserved[item.subject] += n
         group = self._by_cause.setdefault(_cause_key(item.cause), {})
+        same = self._by_subject.setdefault(item.subject, {})
         if n > 0:
             group[item.serial] = item
+            same[item.serial] = item
         else:
             group.pop(item.serial, None)
+            same.pop(item.serial, None)
 
     def insert(self, item: Item) -> None:
-        """Sorted insertion before the first element the item strictly beats (FIFO among equals)."""
+        """Sorted insertion before the first element the item strictly beats (FIFO among equals):
+        the agenda is kept in (vector descending, insertion sequence) order, found by bisection."""
         item.vector = self.vector(item)
+        self._seq += 1
+        item.order = (_Desc(item.vector), self._seq)
         self._track(item, 1)
-        for i, other in enumerate(self.agenda):
-            if item.vector > other.vector:
-                self.agenda.insert(i, item)
-                return
-        self.agenda.append(item)
+        self.agenda.insert(bisect.bisect_right(self.agenda, item.order, key=_order), item)
 
     def _present(self, key) -> bool:
         return self._keys.get(key, 0) > 0
@@ -268,8 +295,10 @@ class Planner:
         self._reserved.clear()
         self._reserved.update(it.subject for it in items if _reserves(it))
         self._by_cause = {}
+        self._by_subject = {}
         for it in items:
             self._by_cause.setdefault(_cause_key(it.cause), {})[it.serial] = it
+            self._by_subject.setdefault(it.subject, {})[it.serial] = it
 
     def add_local(self, pairs, cause, depth: int, focus_check: bool = True) -> int:
         """Insert the items of ``(explanation, local restriction[, route])`` tuples
@@ -412,10 +441,13 @@ class Planner:
 
     # ------------------------------------------------------------------ perform
     def siblings(self, item: Item) -> list[Item]:
+        """The item and the agenda items of the same kind on its subject whose property is a
+        sub- or super-property of the item's, in agenda order."""
         tb = self.tb
         out = [item]
-        for it in self.agenda:
-            if it is item or it.subject != item.subject or it.kind is not item.kind:
+        same = sorted(self._by_subject.get(item.subject, {}).values(), key=_order)
+        for it in same:
+            if it is item or it.kind is not item.kind:
                 continue
             if tb.is_subproperty(it.prop, item.prop) or tb.is_subproperty(item.prop, it.prop):
                 out.append(it)
@@ -795,16 +827,15 @@ class Planner:
                 s.card -= n
 
     def _remove(self, item: Item) -> None:
-        for i, it in enumerate(self.agenda):
-            if it is item:
-                del self.agenda[i]
-                self._track(item, -1)
-                return
+        i = bisect.bisect_left(self.agenda, item.order, key=_order)
+        if i < len(self.agenda) and self.agenda[i] is item:
+            del self.agenda[i]
+            self._track(item, -1)
 
     def _update_specify(self, x: Item, selection: list[int]) -> bool:
         r = self.r
         # (a) share the decision with same-cause items on other subjects
-        room: dict = {}  # (subject's most specific types) -> can every selected value take one more?
+        room: dict = {}  # a subject's types -> can every selected value take one more of them?
         lit = self.kb.terms.is_literal
         group = self._by_cause.get(_cause_key(x.cause), {})
         if len(group) > 1 and any(not lit(o) and r.takes_no_value(o, inv(x.prop)) for o in selection):
@@ -814,13 +845,14 @@ class Planner:
                 continue
             if is_individual_domain(it.domain):
                 continue
-            ts = tuple(r.most_specific_types(it.subject))
-            ok = room.get(ts)
+            raw = r.types(it.subject)
+            ok = room.get(raw)
             if ok is None:
+                ts = r.most_specific_types(it.subject)
                 # a necessary condition of s ≫ (p value o), the same for every subject of these
                 # types: o has room for one more value of p⁻ of them (a hole consumed by the
                 # selected connection rules out all N other holes at once)
-                ok = room[ts] = all(lit(o) or all(
+                ok = room[raw] = all(lit(o) or all(
                     r.decomposable(o, inv(x.prop), t, 1) for t in ts or (r.THING,)) for o in selection)
             if not ok:
                 continue

@@ -140,13 +140,14 @@ class AssemblyModel:
         if not kinds:
             return []
         out: dict[int, None] = {}
+        of_kind = self.r.instance_of_any(kinds)
         for part in self.connection_parts(c):
             for aff in self.r.values(part, self.hasAffordance):
                 for c2 in self.r.values(aff, inv(self.consumes)):
                     if c2 == c:
                         continue
                     for b in self.assemblages_using(c2):
-                        if b != a and self.r.is_instance_of_any(b, kinds):
+                        if b != a and of_kind(b):
                             out[b] = None
         return list(out)
 

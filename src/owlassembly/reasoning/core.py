@@ -249,17 +249,23 @@ class Reasoner:
                 self._stable_instance[key] = (nv, r)
         return r
 
-    def is_instance_of_any(self, x: int, classes) -> bool:
-        """any(is_instance(x, k) for k in classes), in one pass over x's types when the classes are
-        named and without definitions (an assemblage asking for N sub-assemblage kinds)."""
-        if len(classes) > 2 and not self.terms.is_literal(x) and all(
-                type(k) is Named and not self._has_definitions(k) for k in classes):
-            ks = set(classes)
-            tb = self.tbox
+    def instance_of_any(self, classes):
+        """A test ``x -> any(is_instance(x, k) for k in classes)``; when the classes are named and
+        without definitions (an assemblage asking for N sub-assemblage kinds) it takes one pass
+        over x's types instead of N membership tests."""
+        classes = tuple(classes)
+        if len(classes) <= 2 or not all(type(k) is Named and not self._has_definitions(k) for k in classes):
+            return lambda x: any(self.is_instance(x, k) for k in classes)
+        ks = frozenset(classes)
+        tb = self.tbox
+
+        def test(x: int) -> bool:
+            if self.terms.is_literal(x):
+                return any(self.is_instance(x, k) for k in classes)
             if any(not ks.isdisjoint(tb.super_set(ty)) for ty in self.types(x)):
                 return True
             return any(not ks.isdisjoint(tb.range_supers(p)) for _s, p in self.store.incoming(x))
-        return any(self.is_instance(x, k) for k in classes)
+        return test
 
     def _has_definitions(self, cls) -> bool:
         r = self._defs.get(cls)
