@@ -331,3 +331,26 @@ def test_knowrob_tboxes_compile_cleanly(airplane_kb, toycar_kb, planning_kb):
     assert airplane_kb.tbox.profile["propertyChainAxiom"] == 5
     assert any("disjoint union" in u and "PermanentAssemblyConnection" in u for u in airplane_kb.tbox.unsupported)
     assert planning_kb.tbox.unsupported == []
+
+
+def test_most_specific_many_agrees_with_pairwise_definition(airplane_kb):
+    """Beyond 8 classes most_specific takes one pass over closures; it must give what the pairwise
+    definition gives (each e that no other listed class is a strict sub-class of), on random lists
+    of the KnowRob plane's named and anonymous classes, intersections and unions included."""
+    import random
+
+    tb = airplane_kb.tbox
+    pool = list(tb.named_classes)[:400]
+    pool += [x for c in pool[:200] for x in tb.supers(Named(c) if isinstance(c, int) else c)][:400]
+    pool = [x if not isinstance(x, int) else Named(x) for x in pool]
+    rng = random.Random(7)
+    for _ in range(60):
+        xs = rng.sample(pool, rng.randint(9, 40))
+        xs += [And(tuple(rng.sample(pool, 2))), Or(tuple(rng.sample(pool, 2))), tb.THING]
+        rng.shuffle(xs)
+        want = [e for e in dict.fromkeys(xs) if e != tb.THING and not any(
+            o != e and tb.is_subclass(o, e) and not tb.is_subclass(e, o) for o in dict.fromkeys(xs))]
+        if not want:
+            nonthing = [e for e in dict.fromkeys(xs) if e != tb.THING]
+            want = nonthing[:1] or [tb.THING]
+        assert tb.most_specific(xs) == want

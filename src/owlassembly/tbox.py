@@ -357,11 +357,44 @@ class TBox:
         owl:Thing only if nothing else qualifies."""
         xs = list(dict.fromkeys(exprs))
         out = []
-        for e in xs:
-            if e == self.THING:
-                continue
-            if not any(o != e and self.is_subclass(o, e) and not self.is_subclass(e, o) for o in xs):
-                out.append(e)
+        if len(xs) > 8:
+            # o ⊑ e for e not a union exactly when e is in o's closure (its supers, and for an
+            # intersection its members' closures): the dominated ones come from one pass over the
+            # closures (N classes: not N² subsumption tests); unions are tested directly
+            closures: dict = {}
+
+            def closure(x) -> frozenset:
+                c = closures.get(x)
+                if c is None:
+                    c = self.super_set(x)
+                    if type(x) is And:
+                        c = c.union(*(closure(m) for m in x.members))
+                    closures[x] = c
+                return c
+
+            def sub(a, b) -> bool:
+                return b in closure(a) or (type(b) is Or and self.is_subclass(a, b))
+
+            present = set(xs)
+            unions = [e for e in xs if type(e) is Or]
+            dominated: set = set()
+            for o in xs:
+                if o == self.THING:
+                    continue  # every class is ⊑ owl:Thing: it dominates none
+                cl = closure(o)
+                for e in present.intersection(cl):
+                    if e != o and not sub(e, o):
+                        dominated.add(e)
+                for e in unions:
+                    if e != o and e not in cl and self.is_subclass(o, e) and not sub(e, o):
+                        dominated.add(e)
+            out = [e for e in xs if e != self.THING and e not in dominated]
+        else:
+            for e in xs:
+                if e == self.THING:
+                    continue
+                if not any(o != e and self.is_subclass(o, e) and not self.is_subclass(e, o) for o in xs):
+                    out.append(e)
         if not out:
             # equivalent classes all dominate each other: keep the first
             nonthing = [e for e in xs if e != self.THING]

@@ -83,6 +83,7 @@ class Reasoner:
         self._backward: dict = {}
         self._witness: dict = {}  # (individual, existential) -> index of the value that met it
         self._hv: set | None = None
+        self._ranges_all: frozenset | None = None
         #: individuals that agenda items are already about to build something around (set by the
         #: planner); a nested alternative prefers others
         self.reserved: dict | None = None
@@ -860,18 +861,26 @@ class Reasoner:
         return any(x in back for x in fwd)
 
     def _backward_ok(self, filler: Named, steps: list) -> bool:
-        key = (filler, tuple(steps))
+        if self._has_definitions(filler) or filler in self._range_typed():
+            return False
+        key = tuple(steps)
         r = self._backward.get(key)
         if r is None:
             tb = self.tbox
-            r = not self._has_definitions(filler) and not any(
-                filler in tb.range_supers(q) for q in tb.properties)
-            if r:
-                hv = self._has_value_props()
-                bases = {st if st >= 0 else inv(st) for st in steps}
-                r = not any(tb.is_subproperty(q, b) or tb.is_subproperty(q, inv(b)) for q in hv for b in bases)
-            self._backward[key] = r
+            hv = self._has_value_props()
+            bases = {st if st >= 0 else inv(st) for st in steps}
+            r = self._backward[key] = not any(
+                tb.is_subproperty(q, b) or tb.is_subproperty(q, inv(b)) for q in hv for b in bases)
         return r
+
+    def _range_typed(self) -> frozenset:
+        """Classes an individual can be in through the range of a property it is a value of."""
+        if self._ranges_all is None:
+            out: set = set()
+            for q in self.tbox.properties:
+                out.update(self.tbox.range_supers(q))
+            self._ranges_all = frozenset(out)
+        return self._ranges_all
 
     def _has_value_props(self) -> set:
         if self._hv is None:
