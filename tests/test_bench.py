@@ -135,3 +135,27 @@ def test_growth_bench_plans_generated_products(capsys):
     rows = [line for line in out.splitlines() if line.startswith(("| wide", "| deep", "| mixed"))]
     assert len(rows) == 3 and all(line.rstrip().endswith("| yes |") for line in rows), out
     assert main(["bench", "growth", "--shape", "tall", "--sizes", "3", "--quiet"]) == 2
+
+
+def test_out_of_memory_is_a_clear_error(tmp_path):
+    """A product too large for the memory the process may use: exit 1 and a message, no traceback."""
+    import resource
+    import subprocess
+    import sys
+
+    from owlassembly.models import ontology_path
+    from owlassembly.models.generate import compile_spec, wide
+
+    path = tmp_path / "wide.ttl"
+    path.write_text(compile_spec(wide(1500)), encoding="utf-8")
+    target = wide(1)["product"]["namespace"].replace("Wide1", "Wide1500") + "PanelWithScrew1500"
+
+    def limit() -> None:  # 400 MiB of address space: enough to start, not to plan 1,500 screws
+        resource.setrlimit(resource.RLIMIT_AS, (400 * 2**20, 400 * 2**20))
+
+    res = subprocess.run([sys.executable, "-m", "owlassembly", "plan", str(path), ontology_path("agenda"),
+                          "--target", target],
+                         capture_output=True, text=True, timeout=600, preexec_fn=limit)
+    assert res.returncode == 1, res.stderr[-2000:]
+    assert "out of memory" in res.stderr
+    assert "Traceback" not in res.stderr

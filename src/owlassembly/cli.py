@@ -214,3 +214,8 @@ def main(argv: list[str] | None = None) -> int:
     except OwlAssemblyError as e:
         print(f"error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except MemoryError:
+        print("error: out of memory: the knowledge base or the plan does not fit in the memory this "
+              "process may use; plan a smaller product (or one sub-assemblage at a time), or raise "
+              "the memory limit", file=sys.stderr)
+        return EXIT_BAD_INPUT

@@ -16,9 +16,12 @@ from typing import TypeVar
 
 from .errors import PlanningError
 
-#: stack of the worker thread; virtual memory, only touched pages are used
+#: stack of the worker thread; virtual memory, only touched pages are used. Where the address
+#: space is limited (ulimit -v) a smaller stack is tried, then a smaller one.
 STACK_BYTES = 1024 * 1024 * 1024
-#: Python frames allowed in the worker (a frame of the reasoner takes well under 1 KiB of C stack)
+STACK_FALLBACKS = (256 * 1024 * 1024, 64 * 1024 * 1024)
+#: Python frames allowed in the worker with the full stack (about 2.6 KiB of C stack per frame of
+#: the reasoner); a smaller stack allows proportionally fewer
 RECURSION_LIMIT = 400_000
 
 T = TypeVar("T")
@@ -37,30 +40,48 @@ def deep(fn: Callable[..., T]) -> Callable[..., T]:
             return fn(*args, **kwargs)
         out: dict = {}
 
+        limit = [RECURSION_LIMIT]
+
         def run() -> None:
             _local.deep = True
             try:
                 out["value"] = fn(*args, **kwargs)
             except RecursionError:
                 out["error"] = PlanningError(
-                    f"the product is nested more than {RECURSION_LIMIT:,} levels deep (restrictions, "
+                    f"the product is nested more than {limit[0]:,} levels deep (restrictions, "
                     "sub-assemblages or linked assemblages); split it into smaller products")
             except BaseException as e:  # re-raised in the caller's thread
                 out["error"] = e
 
         global _active, _saved_limit
+        worker = None
         with _lock:  # stack size and recursion limit are process-wide
-            if _active == 0:
-                _saved_limit = sys.getrecursionlimit()
-                sys.setrecursionlimit(max(_saved_limit, RECURSION_LIMIT))
-            _active += 1
             old = threading.stack_size()
-            threading.stack_size(STACK_BYTES)
             try:
-                worker = threading.Thread(target=run, name=f"owlassembly-{fn.__name__}", daemon=True)
-                worker.start()
+                if _active == 0:
+                    _saved_limit = sys.getrecursionlimit()
+                for size in (STACK_BYTES, *STACK_FALLBACKS):
+                    threading.stack_size(size)
+                    w = threading.Thread(target=run, name=f"owlassembly-{fn.__name__}", daemon=True)
+                    limit[0] = RECURSION_LIMIT * size // STACK_BYTES
+                    # raised before the start (the worker may recurse at once), never lowered under
+                    # a worker already running
+                    floor = sys.getrecursionlimit() if _active else _saved_limit
+                    sys.setrecursionlimit(max(floor, limit[0]))
+                    try:
+                        w.start()
+                    except (RuntimeError, MemoryError):  # no room for this stack
+                        if _active == 0:
+                            sys.setrecursionlimit(_saved_limit)
+                        continue
+                    worker = w
+                    _active += 1
+                    break
             finally:
                 threading.stack_size(old)
+        if worker is None:
+            raise PlanningError("out of memory: no room for the reasoning worker's stack (64 MiB); "
+                                "raise the memory limit (ulimit -v) or plan a smaller product")
         try:
             worker.join()
         finally:
