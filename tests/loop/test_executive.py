@@ -136,16 +136,54 @@ def test_bad_reports_are_rejected_and_change_nothing():
         t.report(req.id, True)
 
 
-def test_repeated_failures_avoid_the_part():
+def _slip_part(t, part, until):
+    """Run the task: every action on ``part`` slips, every other action succeeds, until ``until(t)``
+    or no action is left. Returns (slips, last answer)."""
+    slips = 0
+    while not until(t):
+        req = t.next_action()
+        if isinstance(req, NoAction):
+            return slips, req
+        if req.action.mobile == part:
+            t.report(req.id, False, {"reason": "grasp-slip"})
+            slips += 1
+        else:
+            t.report(req.id, True)
+    return slips, None
+
+
+def test_repeated_slips_without_alternative_keep_trying_then_stop_honestly():
+    """Transient failures on the only usable part: never avoided, retried up to --max-retries
+    (backing off behind other ready actions), then an account that says so (never 'missing')."""
     t = _task()
+    t.max_retries = 4
     req = t.next_action()
     part = req.action.mobile
-    for _ in range(t.max_retries + 1):
-        r = t.report(req.id, False, {"reason": "grasp-slip"})
-        req = t.next_action()
-        if r.replanned:
-            break
-    assert part in t.avoided
+    name = t.kb.name(part)
+    t.report(req.id, False, {"reason": "grasp-slip"})
+    slips, last = _slip_part(t, part, lambda t: False)
+    assert slips + 1 == t.max_retries + 1
+    assert part not in t.avoided
+    assert isinstance(last, NoAction) and not last.done
+    acc = t.account()
+    assert acc.startswith(f"not finished: {name}: 5 grasp slips, no other ") and "retry budget" in acc
+    assert "missing" not in acc and "no free" not in acc
+
+
+def test_repeated_slips_with_a_spare_avoid_the_part():
+    """A suspect part (failed with every grasp) is exchanged when an equivalent part exists."""
+    t = _task("car")
+    req = t.next_action()
+    part = req.action.mobile
+    kb = t.kb
+    spare = f"Spare{kb.name(part)}"
+    t.perceive({"kind": "part-appeared", "part": spare, "type": kb.text(req.action.mobile_type)})
+    slips, _ = _slip_part(t, part, lambda t: part in t.avoided)
+    assert part in t.avoided and slips == t.suspect_after
+    ok, lines = simulate(t, None)
+    assert ok, "\n".join(lines)
+    used = {kb.name(p) for a in t.scope for p in t.model.parts(a)}
+    assert spare in used and kb.name(part) not in used
 
 
 def test_strategy_switch_mid_task():

@@ -16,9 +16,12 @@ from ..assembly.actions import ActionPlanner, AssembleAction, plan_actions
 from ..classexpr import Card, Named, Some, inv
 from ..errors import BeliefConflictError, OwlAssemblyError, UnknownTermError
 from ..planning import Plan, find_strategy, plan
+from .failures import (BACK_OFF_AFTER, FAILURE_REASONS, MAX_RETRIES, RETRY_BUDGET, SUSPECT_AFTER, DetachAction,
+                       gave_up_text, plural, reason_words)
 
-#: how often the same action may fail before the part is avoided
-MAX_RETRIES = 2
+
+class _NoAlternative(Exception):
+    """Raised inside a store transaction to take back a tentative replanning."""
 
 
 @dataclass(frozen=True)
@@ -26,7 +29,7 @@ class ActionRequest:
     """What the plan executive needs to instantiate the next action."""
 
     id: str
-    action: AssembleAction
+    action: AssembleAction | DetachAction
     attempt: int
 
     def to_json(self, kb) -> dict:
@@ -62,22 +65,46 @@ class Event:
     data: dict = field(default_factory=dict)
 
 
-FAILURE_REASONS = ("grasp-slip", "part-missing", "wrong-variant", "blocked", "other")
-
-
 class AssemblyTask:
-    """One assembly task for a target class (or an existing partial assemblage) under a strategy."""
+    """One assembly task for a target class (or an existing partial assemblage) under a strategy.
+
+    Failures follow the model of :mod:`owlassembly.loop.failures`: ``max_retries`` retries of one
+    action and ``retry_budget`` failed attempts over the task for transient failures; a part is
+    avoided only when it is suspect (``suspect_after`` failures with every grasp) and an equivalent
+    part can take its place."""
 
     def __init__(self, kb, target: str, *, strategy: str | None = None, root: str | None = None,
-                 max_retries: int = MAX_RETRIES) -> None:
+                 max_retries: int = MAX_RETRIES, retry_budget: int = RETRY_BUDGET,
+                 suspect_after: int = SUSPECT_AFTER) -> None:
         self.kb = kb
         self.target = target
         self.strategy = find_strategy(kb, strategy)
         self.max_retries = max_retries
+        self.retry_budget = retry_budget
+        self.suspect_after = suspect_after
+        #: failed attempts per (assemblage, part): the per-action budget counts these
         self.failures: Counter = Counter()
+        #: failed attempts per (part, grasping affordance) and per (part, reason)
+        self.grasp_failures: Counter = Counter()
+        self.part_failures: Counter = Counter()
+        #: failed attempts per reason over the task (the per-task budget counts all of them)
+        self.failure_kinds: Counter = Counter()
+        #: parts not to plan with: suspect (repeated failures, an alternative exists) or defective
         self.avoided: set[int] = set()
+        self.defective: dict[int, str] = {}
+        #: parts for which replanning without them found no complete plan (until the world changes)
+        self.no_alternative: set[int] = set()
+        #: parts that left the beliefs, by name: (type, why) — for the final account
+        self.lost: dict[str, tuple[int | None, str]] = {}
+        #: established assemblages whose connection must be taken apart (a defective part is in it)
+        self.to_detach: list[tuple[int, int]] = []     # (assemblage, part)
+        self.established_order: list[int] = []
+        #: every assemblage this task established, in order (also those a fault took apart again)
+        self.built: list[int] = []
+        self.gave_up: str | None = None
+        self.replans = 0
         self.timeline: list[Event] = []
-        self.issued: dict[str, AssembleAction] = {}
+        self.issued: dict[str, AssembleAction | DetachAction] = {}
         self.reported: set[str] = set()
         self._next_id = 0
         self.plan: Plan = plan(kb, target, root=root, strategy=self.strategy)
@@ -107,13 +134,50 @@ class AssemblyTask:
         self._log("plan", f"{what}: {len(self.plan.steps)} steps, "
                           f"{'complete' if self.plan.complete else 'incomplete'}")
 
-    def replan(self, why: str) -> None:
+    def _exclusions(self) -> set[int]:
         exclude = set(self.avoided)
         for p in self.avoided:
             exclude.update(self.model.r.values(p, self.model.hasAffordance))
-        self.plan = plan(self.kb, self.target, root=self.root, strategy=self.strategy, exclude=exclude)
+        return exclude
+
+    def _repair(self) -> None:
+        """Plan each assemblage that was built and lost a part (kept by
+        :meth:`_take_back_unexecuted`) as a root of its own, so its connection is completed with a
+        spare; planning from the task's root does not descend below established assemblages."""
+        m = self.model
+        built = {a: i for i, a in enumerate(self.built)}
+        # children before parents: in the order they were built (a parent links its children by parts)
+        for a in sorted(self.scope, key=lambda a: built.get(a, -1)):
+            if a == self.root and a not in built or not m.is_assemblage(a) or m.established(a) or m.specified(a):
+                continue
+            t = self.plan.target if a == self.root else self._type_id(a)
+            if t is None:
+                continue
+            p = plan(self.kb, self.kb.text(t), root=a, strategy=self.strategy, exclude=self._exclusions())
+            self.created.update(dict.fromkeys(p.created))
+            for x in p.created:
+                if p.model.is_assemblage(x):
+                    self.scope[x] = None
+            self._log("repair", f"{self.kb.name(a)}: {p.verdict().splitlines()[0]}")
+
+    def replan(self, why: str) -> None:
+        self._repair()
+        self.plan = plan(self.kb, self.target, root=self.root, strategy=self.strategy, exclude=self._exclusions())
+        self.replans += 1
         self._log("replan", why)
         self._refresh()
+        suspects = [p for p in self.avoided if p not in self.defective]
+        if not self.plan.complete and suspects:
+            # a part avoided on suspicion is better than none: with its alternative gone, use it again
+            for p in suspects:
+                self.avoided.discard(p)
+                self.no_alternative.add(p)
+            self.plan = plan(self.kb, self.target, root=self.root, strategy=self.strategy,
+                             exclude=self._exclusions())
+            self.replans += 1
+            self._log("replan", "no longer avoided (no alternative left): "
+                      + ", ".join(self.kb.name(p) for p in suspects))
+            self._refresh()
 
     def switch_strategy(self, iri: str) -> None:
         """Strategies can be switched mid-task (paper §5.2); the next replanning uses it."""
@@ -127,7 +191,7 @@ class AssemblyTask:
     # ------------------------------------------------------------------ actions
     def done(self) -> bool:
         m = self.model
-        return m.specified(self.root) and not self.pending()
+        return m.specified(self.root) and not self.pending() and not self.to_detach
 
     def pending(self) -> list[int]:
         m = self.model
@@ -135,11 +199,17 @@ class AssemblyTask:
 
     def next_action(self) -> ActionRequest | NoAction:
         m = self.model
+        if self.gave_up:
+            return NoAction(False, self.gave_up)
         if self.done():
             return NoAction(True, f"{self.kb.name(self.root)} is assembled "
                                   f"({len(self.scope)} assemblages established)")
+        if self.to_detach:
+            return self._issue(self._detach_action(*self.to_detach[0]))
         order = [a for a in self.order if a in self.scope] + [a for a in self.scope if a not in self.order]
         waiting = []
+        ready: list[tuple[int, int, AssembleAction]] = []   # (failures so far, position, action)
+        ap = ActionPlanner(m)
         for a in order:
             if m.established(a) or not m.is_assemblage(a):
                 continue
@@ -149,26 +219,47 @@ class AssemblyTask:
             subs = m.subassemblages(a)
             if any(not m.established(b) for b in subs):
                 continue
-            ap = ActionPlanner(m)
             try:
                 act = ap.action_for(a, len(self.issued) + 1)
             except OwlAssemblyError as e:
                 waiting.append(a)
                 self._log("blocked", str(e))
                 continue
-            attempt = self.failures[(a, act.mobile)] + 1
-            if attempt > 1:
+            n = self.failures[(a, act.mobile)]
+            ready.append((n, len(ready), act))
+            if n < BACK_OFF_AFTER:
+                break   # the first ready action that need not back off: no need to look further
+        if ready:
+            # back off: an action that failed repeatedly waits behind any ready action that has not
+            n, _i, act = min(ready, key=lambda x: (x[0] >= BACK_OFF_AFTER, x[1]))
+            if n:
                 grasps = ap.possible_grasps(act.mobile, act.connection)
-                if len(grasps) > 1:  # try an alternative grasp after a slip
-                    act = AssembleAction(**{**act.__dict__, "grasp": grasps[(attempt - 1) % len(grasps)]})
-            self._next_id += 1
-            rid = f"A{self._next_id}"
-            self.issued[rid] = act
-            self._log("action", f"{rid}: {act.summary(self.kb)}", id=rid)
-            return ActionRequest(rid, act, attempt)
+                if len(grasps) > 1:  # the grasp that failed least often (in grasp order on ties)
+                    g = min(grasps, key=lambda g: self.grasp_failures[(act.mobile, g.affordance)])
+                    act = AssembleAction(**{**act.__dict__, "grasp": g})
+            return self._issue(act, n + 1)
         if not self.plan.complete:
             return NoAction(False, self.plan.verdict())
         return NoAction(False, self.why_waiting(waiting))
+
+    def _issue(self, act, attempt: int | None = None) -> ActionRequest:
+        if attempt is None:
+            attempt = self.failures[(act.assemblage, act.mobile)] + 1
+        self._next_id += 1
+        rid = f"A{self._next_id}"
+        self.issued[rid] = act
+        self._log("action", f"{rid}: {act.summary(self.kb)}", id=rid)
+        return ActionRequest(rid, act, attempt)
+
+    def _detach_action(self, a: int, part: int) -> DetachAction:
+        m, kb = self.model, self.kb
+        c = m.connection(a)
+        ms = [t for t in m.r.most_specific_types(c) if type(t) is Named]
+        pt = [t for t in m.r.most_specific_types(part) if type(t) is Named]
+        others = tuple(p for p in m.connection_parts(c) if p != part)
+        why = f"{kb.name(part)} is defective ({self.defective.get(part, 'reported')})"
+        return DetachAction(len(self.issued) + 1, a, c, ms[0].id if ms else kb.tbox.THING_ID, part,
+                            pt[0].id if pt else kb.tbox.THING_ID, others, why)
 
     def why_waiting(self, waiting: list[int]) -> str:
         """Why the remaining assemblages cannot be built: each open restriction with its reason."""
@@ -193,13 +284,16 @@ class AssemblyTask:
 
     def report(self, action_id: str, success: bool, details: dict | None = None) -> ReportResult:
         """Update the beliefs after an action: connection established, or record the failure and
-        plan around it (no blind retries: an alternative grasp, then the part is avoided)."""
+        handle it by the failure model (:mod:`owlassembly.loop.failures`): transient failures are
+        retried within the budgets, persistent ones change the beliefs."""
         details = dict(details or {})
         act = self.issued.get(action_id)
         if act is None:
             raise BeliefConflictError(f"unknown action id {action_id!r}; ids issued: {', '.join(self.issued) or 'none'}")
         if action_id in self.reported:
             raise BeliefConflictError(f"action {action_id} was already reported")
+        if isinstance(act, DetachAction):
+            return self._report_detach(action_id, act, success, details)
         m, kb = self.model, self.kb
         if success:
             if m.established(act.assemblage):
@@ -212,6 +306,9 @@ class AssemblyTask:
                     self._destroy_connection(c)
                 kb.store.add(act.assemblage, est, lit)
             self.reported.add(action_id)
+            self.established_order.append(act.assemblage)
+            if act.assemblage not in self.built:
+                self.built.append(act.assemblage)
             evs = self._apply_frames(act)
             self._log("success", f"{action_id}: {kb.name(act.assemblage)} established"
                       + (f" ({len(evs)} pose event(s))" if evs else ""))
@@ -229,21 +326,149 @@ class AssemblyTask:
             self._class(details["actual_type"])
         self.reported.add(action_id)
         self.failures[(act.assemblage, part)] += 1
+        self.failure_kinds[reason] += 1
+        self.part_failures[(part, reason)] += 1
+        if act.grasp is not None and part == act.mobile:
+            self.grasp_failures[(part, act.grasp.affordance)] += 1
         n = self.failures[(act.assemblage, part)]
         self._log("failure", f"{action_id}: {reason} on {kb.name(part)} (failure {n})", reason=reason)
         if reason == "part-missing":
             self.perceive({"kind": "part-vanished", "part": kb.text(part)})
             return ReportResult(True, True, f"{kb.name(part)} is gone; replanned")
         if reason == "wrong-variant":
-            actual = details.get("actual_type")
-            if not actual:
-                raise BeliefConflictError("a wrong-variant failure needs 'actual_type'")
+            actual = details["actual_type"]
             self.perceive({"kind": "retyped", "part": kb.text(part), "type": actual})
             return ReportResult(True, True, f"{kb.name(part)} is a {actual}; replanned")
+        if reason == "part-defective":
+            res = self.perceive({"kind": "part-defective", "part": kb.text(part),
+                                 "reason": details.get("note") or f"reported by action {action_id}"})
+            return ReportResult(True, res.replanned, res.message)
+        return self._transient(act, part, reason, n)
+
+    def _transient(self, act: AssembleAction, part: int, reason: str, n: int) -> ReportResult:
+        """A transient failure: retry (another grasp, after other ready actions), exchange a suspect
+        part for an equivalent one, or stop when a budget is spent."""
+        kb = self.kb
+        total = sum(self.failure_kinds.values())
+        if total > self.retry_budget:
+            self.gave_up = (f"{kb.name(part)}: {reason_words(reason, n)} in its last action; the task's retry "
+                            f"budget is spent ({total} failed attempts, --retry-budget {self.retry_budget})")
+            self._log("gave-up", self.gave_up)
+            return ReportResult(True, False, self.gave_up)
+        if n >= min(self.suspect_after, self.max_retries + 1) and self._suspect(act, part):
+            if self._exchange(part, f"{reason_words(reason, n)} with every grasp"):
+                return ReportResult(True, True, f"{kb.name(part)} avoided after {plural(n, 'failure')}; "
+                                                f"replanned with another {self._type_name(part)}")
         if n > self.max_retries:
-            self.avoid(part, f"{reason} {n} times")
-            return ReportResult(True, True, f"{kb.name(part)} avoided after {n} failures; replanned")
-        return ReportResult(True, False, f"will retry ({n}/{self.max_retries}) with another grasp if one exists")
+            kinds = {r: self.part_failures[(part, r)] for r in FAILURE_REASONS if self.part_failures[(part, r)]}
+            self.gave_up = gave_up_text(kb.name(part), self._type_name(part), kinds,
+                                        f"--max-retries {self.max_retries} retries of one action")
+            self._log("gave-up", self.gave_up)
+            return ReportResult(True, False, self.gave_up)
+        return ReportResult(True, False, f"will retry ({n}/{self.max_retries}), with another grasp if one exists, "
+                                         "after any other ready action")
+
+    def _suspect(self, act: AssembleAction, part: int) -> bool:
+        """Is the evidence that the part (not the grasp, not chance) is bad? Every grasp it offers
+        has failed."""
+        if part != act.mobile:
+            return True
+        grasps = ActionPlanner(self.model).possible_grasps(act.mobile, act.connection)
+        return all(self.grasp_failures[(part, g.affordance)] for g in grasps)
+
+    def _type_id(self, part: int) -> int | None:
+        ts = [t for t in self.model.r.most_specific_types(part) if type(t) is Named]
+        return ts[0].id if ts else None
+
+    def _type_name(self, part: int) -> str:
+        t = self._type_id(part)
+        return self.kb.name(t) if t is not None else "part"
+
+    def _equivalents(self, part: int) -> list[int]:
+        """Other parts, not avoided, of every most specific type of ``part``."""
+        m = self.model
+        ts = [t for t in m.r.most_specific_types(part) if type(t) is Named]
+        if not ts:
+            return []
+        cands = m.r.instances_of(ts[0])
+        return [x for x in cands if x != part and x not in self.avoided and all(m.r.is_instance(x, t) for t in ts)]
+
+    def _exchange(self, part: int, why: str) -> bool:
+        """Avoid the part if a complete plan exists without it; otherwise change nothing."""
+        if part in self.no_alternative:
+            return False
+        if not self._equivalents(part):
+            self.no_alternative.add(part)
+            return False
+        saved = (self.plan, dict(self.scope), list(self.order), dict(self.created), len(self.timeline), self.replans)
+        self.avoided.add(part)
+        try:
+            with self.kb.store.transaction():
+                self._free_part_decisions(part)
+                self._take_back_unexecuted()
+                self.plan = plan(self.kb, self.target, root=self.root, strategy=self.strategy,
+                                 exclude=self._exclusions())
+                if not self.plan.complete:
+                    raise _NoAlternative
+        except _NoAlternative:
+            self.avoided.discard(part)
+            self.no_alternative.add(part)
+            self.plan, self.scope, self.order, self.created, n, self.replans = saved
+            del self.timeline[n:]
+            self._log("retry", f"{self.kb.name(part)} is suspect ({why}), but no plan without it is complete; "
+                               "keep trying it")
+            return False
+        self.replans += 1
+        self._log("replan", f"avoid {self.kb.name(part)}: {why}")
+        self._refresh()
+        return True
+
+    def _report_detach(self, action_id: str, act: DetachAction, success: bool, details: dict) -> ReportResult:
+        kb = self.kb
+        if not success:
+            reason = details.get("reason", "other")
+            if reason not in FAILURE_REASONS:
+                raise BeliefConflictError(f"unknown failure reason {reason!r}; one of {', '.join(FAILURE_REASONS)}")
+            self.reported.add(action_id)
+            self.failures[(act.assemblage, act.part)] += 1
+            self.failure_kinds[reason] += 1
+            self.part_failures[(act.part, reason)] += 1
+            n = self.failures[(act.assemblage, act.part)]
+            self._log("failure", f"{action_id}: detach failed ({reason}, failure {n})", reason=reason)
+            total = sum(self.failure_kinds.values())
+            if n > self.max_retries or total > self.retry_budget:
+                self.gave_up = (f"{kb.name(act.part)} could not be taken out of {kb.name(act.connection)}: "
+                                f"{reason_words(reason, n)}; gave up after the retry budget")
+                self._log("gave-up", self.gave_up)
+                return ReportResult(True, False, self.gave_up)
+            return ReportResult(True, False, f"will retry the detach ({n}/{self.max_retries})")
+        with kb.store.transaction() as ch:
+            self._take_out(act.assemblage, act.part)
+        self.reported.add(action_id)
+        self.to_detach = [x for x in self.to_detach if x[0] != act.assemblage]
+        self._log("detached", f"{action_id}: {kb.name(act.part)} taken out of {kb.name(act.connection)}")
+        msg = f"{kb.name(act.part)} taken out of {kb.name(act.connection)}"
+        if not any(p == act.part for _a, p in self.to_detach):
+            with kb.store.transaction():
+                taken = self._take_back_unexecuted()
+            self.replan(f"{kb.name(act.part)} is out; replan with another {self._type_name(act.part)}"
+                        + (f" ({len(taken)} planned assemblage(s) taken back)" if taken else ""))
+            return ReportResult(True, True, msg + "; replanned", tuple(ch))
+        return ReportResult(True, False, msg, tuple(ch))
+
+    def _take_out(self, a: int, part: int) -> None:
+        """The connection of ``a`` no longer holds ``part``: ``a`` is not established, and the
+        connection keeps what it needs of the other parts (so a spare can take the part's place)."""
+        m, st, kb = self.model, self.kb.store, self.kb
+        est = kb.terms.iri(m.v.assemblageEstablished)
+        c = m.connection(a)
+        for b in m.assemblages_using(c):
+            for lit in list(st.objects(b, est)):
+                st.remove(b, est, lit)
+        for aff in m.r.values(part, m.hasAffordance):
+            self._unneed(c, aff)
+        if a in self.established_order:
+            self.established_order.remove(a)
 
     def _apply_frames(self, act: AssembleAction) -> list:
         """Re-parent the frames as the executed action did: fixtures released, the mobile part
@@ -274,12 +499,15 @@ class AssemblyTask:
         kind = event.get("kind")
         kb = self.kb
         handlers = {"part-appeared": self._appeared, "part-vanished": self._vanished, "retyped": self._retyped,
-                    "pose-changed": self._pose, "connected": self._connected, "detached": self._detached}
+                    "pose-changed": self._pose, "connected": self._connected, "detached": self._detached,
+                    "part-defective": self._defective}
         h = handlers.get(kind)
         if h is None:
             raise BeliefConflictError(f"unknown perception kind {kind!r}; one of {', '.join(handlers)}")
         with kb.store.transaction() as ch:
             msg, replan = h(event)
+        if kind != "pose-changed":
+            self.no_alternative.clear()   # the parts changed: a part without alternative may have one now
         self._log("perceive", msg, event=kind)
         if replan:
             self.replan(msg)
@@ -364,16 +592,23 @@ class AssemblyTask:
                 n += st.remove(c, q, o)
         return n
 
-    def _take_back_unexecuted(self) -> list[int]:
+    def _take_back_unexecuted(self, keep=()) -> list[int]:
         """Take back every decision not yet executed: the planned (not established) assemblages of
         this task and their connections. A perception that removes or retypes a part can make any
         of them wrong — a sub-assemblage built around the vanished hub part would keep its bolts
         and compete with the assemblages planned anew — so the plan continues from what is
-        established, not from a patched plan. Returns the assemblages taken back."""
+        established, not from a patched plan. Kept are the assemblages in ``keep`` and those an
+        established assemblage still links as its sub-assemblage (they were built and lost a part:
+        their identity and what their connection holds of the remaining parts are facts the
+        established parent depends on). Returns the assemblages taken back."""
         m, st = self.model, self.kb.store
+        keep = set(keep)
+        for a in self.scope:
+            if m.is_assemblage(a) and m.established(a):
+                keep.update(b for b in m.subassemblages(a) if not m.established(b))
         taken = []
         for a in list(self.scope):
-            if not m.is_assemblage(a) or m.established(a):
+            if not m.is_assemblage(a) or m.established(a) or a in keep:
                 continue
             for c in list(m.r.asserted_values(a, m.uses)):
                 if any(m.established(b) for b in m.assemblages_using(c)):
@@ -388,7 +623,8 @@ class AssemblyTask:
             if a != self.root and a in self.created:
                 self._erase(a)
             taken.append(a)
-        self.scope = {a: None for a in self.scope if a == self.root or (m.is_assemblage(a) and m.established(a))}
+        self.scope = {a: None for a in self.scope
+                      if a == self.root or a in keep or (m.is_assemblage(a) and m.established(a))}
         return taken
 
     def _erase(self, x: int) -> None:
@@ -400,6 +636,14 @@ class AssemblyTask:
         kb, m, st = self.kb, self.model, self.kb.store
         part = self._individual(ev.get("part", ""))
         affs = list(m.r.values(part, m.hasAffordance))
+        self.lost[kb.name(part)] = (self._type_id(part), "vanished")
+        types = self._part_types(part)
+        slots = self._slots(part)
+        # connections of fixtures (not of this task) that held the part are gone with it
+        gone = [c for aff in affs for c in m.r.values(aff, inv(m.consumes))
+                if not any(a in self.scope for a in m.assemblages_using(c))]
+        for c in gone:
+            self._erase(c)
         est = kb.terms.iri(m.v.assemblageEstablished)
         broken = []
         for x in [part] + affs:
@@ -414,19 +658,80 @@ class AssemblyTask:
                                 broken.append(a)
                 st.remove(s, p, o)
         self.avoided.discard(part)
+        self.defective.pop(part, None)
+        self.to_detach = [x for x in self.to_detach if x[1] != part]
+        self.established_order = [a for a in self.established_order if a not in broken]
         msg = f"{kb.name(part)} vanished"
         if broken:
             msg += "; no longer established: " + ", ".join(kb.name(a) for a in dict.fromkeys(broken))
-        taken = self._take_back_unexecuted()
+        taken = self._take_back_unexecuted(keep=[a for a in broken if a in self.scope])
         if taken:
             msg += f"; {len(taken)} planned assemblage(s) taken back"
+        spare = self._substitute(part, types, slots)
+        if spare is not None:
+            msg += f"; {kb.name(spare)} takes its place"
         return msg, True
+
+    def _part_types(self, part: int) -> list:
+        return [t for t in self.model.r.most_specific_types(part) if type(t) is Named]
+
+    def _slots(self, part: int, only=None) -> list[tuple[int, int, frozenset]]:
+        """Where the part is built into (or planned for) a connection of this task: ``(connection,
+        property, types of the affordance)`` — what a spare must offer to take its place."""
+        m, st, kb = self.model, self.kb.store, self.kb
+        props = {q for q in kb.tbox.subprops(m.needs) if q >= 0}
+        out = []
+        for aff in m.r.values(part, m.hasAffordance):
+            ts = self._aff_types(aff)
+            for c, p, _o in list(st.match(None, None, aff)):
+                if p in props and (only is None or c in only) and \
+                        any(a in self.scope for a in m.assemblages_using(c)):
+                    out.append((c, p, ts))
+        return out
+
+    def _aff_types(self, aff: int) -> frozenset:
+        return frozenset(t.id for t in self.model.r.most_specific_types(aff) if type(t) is Named)
+
+    def _substitute(self, old: int, types: list, slots: list) -> int | None:
+        """A spare of the old part's types, with a free affordance of the same type for each slot,
+        takes the old part's place in those connections (the connections and their assemblages stay,
+        so no sub-assemblage is planned twice). None if no spare fits: the planner then decides."""
+        m, st, kb = self.model, self.kb.store, self.kb
+        slots = [x for x in slots if any(a in self.scope for a in m.assemblages_using(x[0]))]
+        if not slots or not types:
+            return None
+        props = {q for q in kb.tbox.subprops(m.needs) if q >= 0}
+        cands = [x for x in m.r.instances_of(types[0]) if x != old and x not in self.avoided
+                 and all(m.r.is_instance(x, t) for t in types[1:])]
+        for x in cands:
+            free = [aff for aff in m.r.values(x, m.hasAffordance)
+                    if not any(p in props for _s, p, _o in st.match(None, None, aff))]
+            pick: dict[int, int] = {}
+            for i, (_c, _p, ts) in enumerate(slots):
+                aff = next((a for a in free if a not in pick.values()
+                            and self._aff_types(a) == ts), None)
+                if aff is None:
+                    break
+                pick[i] = aff
+            else:
+                for i, (c, p, _ts) in enumerate(slots):
+                    st.add(c, p, pick[i])
+                self._log("substitute", f"{kb.name(x)} takes the place of {kb.name(old)} in "
+                          + ", ".join(dict.fromkeys(kb.name(c) for c, _p, _t in slots)))
+                return x
+        return None
 
     def _retyped(self, ev: dict):
         kb, m, st = self.kb, self.model, self.kb.store
         part = self._individual(ev.get("part", ""))
         cls = self._class(ev.get("type", ""))
+        self.lost[kb.name(part)] = (self._type_id(part), f"turned out to be a {kb.name(cls)}")
         self._free_part_decisions(part)
+        # a connection built with the part's old affordances is contradicted (as for a vanished part)
+        broken = [a for aff in m.r.values(part, m.hasAffordance) for c in m.r.values(aff, inv(m.consumes))
+                  for a in m.assemblages_using(c) if m.established(a)]
+        for a in broken:
+            self._take_out(a, part)
         for aff in list(m.r.values(part, m.hasAffordance)):
             for s, p, o in list(st.match(aff, None, None)) + list(st.match(None, None, aff)):
                 st.remove(s, p, o)
@@ -435,8 +740,12 @@ class AssemblyTask:
                 st.remove(part, kb.RDF_TYPE, t)
         st.add(part, kb.RDF_TYPE, cls)
         self.infer_affordances(part, cls)
-        taken = self._take_back_unexecuted()
+        self.avoided.discard(part)
+        self.defective.pop(part, None)
+        self.to_detach = [x for x in self.to_detach if x[1] != part]
+        taken = self._take_back_unexecuted(keep=[a for a in broken if a in self.scope])
         return f"{kb.name(part)} is a {kb.name(cls)}" + (
+            f"; no longer established: {', '.join(kb.name(a) for a in dict.fromkeys(broken))}" if broken else "") + (
             f"; {len(taken)} planned assemblage(s) taken back" if taken else ""), True
 
     def _pose(self, ev: dict):
@@ -482,9 +791,44 @@ class AssemblyTask:
         return msg, True
 
     def _detached(self, ev: dict):
+        """Someone else took a connection apart. A connection of this task keeps what it consumes:
+        the same parts can be joined again, and an established parent still links its assemblage;
+        a connection of a fixture is gone."""
+        m = self.model
         c = self._individual(ev.get("connection", ""))
-        self._destroy_connection(c)
+        users = m.assemblages_using(c)
+        if any(a in self.scope for a in users):
+            est = self.kb.terms.iri(m.v.assemblageEstablished)
+            for a in users:
+                for lit in list(self.kb.store.objects(a, est)):
+                    self.kb.store.remove(a, est, lit)
+            self.established_order = [a for a in self.established_order if a not in users]
+        else:
+            self._destroy_connection(c)
         return f"{self.kb.name(c)} was detached", True
+
+    def _defective(self, ev: dict):
+        """A part is bad (perceived, or reported by a failed action): it is not planned with again;
+        where it is built in, the connections that join it are taken apart first (detach actions,
+        last established first), and then the task replans with a spare."""
+        kb, m = self.kb, self.model
+        part = self._individual(ev.get("part", ""))
+        why = str(ev.get("reason") or "perceived")
+        self.defective[part] = why
+        self.avoided.add(part)
+        self._free_part_decisions(part)
+        joined = [a for a in self.scope if m.is_assemblage(a) and m.established(a)
+                  and m.connection(a) is not None and part in m.connection_parts(m.connection(a))]
+        rank = {a: i for i, a in enumerate(self.established_order)}
+        joined.sort(key=lambda a: -rank.get(a, -1))
+        self.to_detach = [x for x in self.to_detach if x[1] != part] + [(a, part) for a in joined]
+        msg = f"{kb.name(part)} is defective ({why})"
+        if not self._equivalents(part):
+            msg += f"; no other {self._type_name(part)} is present"
+        if joined:
+            return msg + "; to take apart first: " + ", ".join(kb.name(m.connection(a)) for a in joined), False
+        taken = self._take_back_unexecuted()
+        return msg + (f"; {len(taken)} planned assemblage(s) taken back" if taken else ""), True
 
     def _destroy_connection(self, c: int) -> None:
         m, st, kb = self.model, self.kb.store, self.kb
@@ -496,15 +840,60 @@ class AssemblyTask:
 
     # ------------------------------------------------------------------ reporting
     def account(self) -> str:
-        """The finished product, or a clear account of what is missing."""
+        """The finished product, or an honest account of why not: the budget that was spent, the
+        part type that is missing (and what became of each part of that type), the open restrictions."""
         kb = self.kb
         if self.done():
             return f"finished: {kb.name(self.root)} ({kb.name(self.plan.target)}) is assembled"
+        if self.gave_up:
+            return "not finished: " + self.gave_up
         if not self.plan.complete:
-            return self.plan.verdict()
+            short = self.shortages()
+            return ("".join(f"not finished: {x}\n" for x in short)) + self.plan.verdict()
         pend = self.pending()
         m = self.model
         waiting = [a for a in pend if not m.specified(a)]
         if waiting:
             return "not finished: " + self.why_waiting(waiting)
         return "not finished: still to execute: " + ", ".join(kb.name(a) for a in pend)
+
+    def shortages(self) -> list[str]:
+        """One line per part type the incomplete plan lacks: ``no Bolt is left: Bolt_2 vanished;
+        the other Bolts (Bolt_1, ...) are used elsewhere``."""
+        kb, m = self.kb, self.model
+        tb = kb.tbox
+        classes: dict[int, list[int]] = {}
+        for u in self.plan.unsatisfied:
+            res = u.restriction
+            if type(res) in (Card, Some) and type(res.filler) is Named and res.prop >= 0 \
+                    and tb.is_subproperty(res.prop, m.hasPart):
+                classes.setdefault(res.filler.id, []).append(u.individual)
+        out = []
+        for cls, needers in classes.items():
+            name = kb.name(cls)
+            why = []
+            for pname, (t, what) in self.lost.items():
+                if t is not None and tb.is_subclass(Named(t), Named(cls)):
+                    why.append(f"{pname} {what}")
+            present = m.r.instances_of(Named(cls))
+            for p in present:
+                if p in self.defective:
+                    why.append(f"{kb.name(p)} is defective ({self.defective[p]})")
+            used = [p for p in present if p not in self.defective and self._in_use(p)]
+            free = [p for p in present if p not in self.defective and p not in used]
+            if used:
+                why.append(f"{'the other ' if why else ''}{plural(len(used), name)} "
+                           f"({', '.join(kb.name(p) for p in used)}) {'is' if len(used) == 1 else 'are'} used elsewhere")
+            if free:
+                why.append(f"{', '.join(kb.name(p) for p in free)} cannot be used here")
+            if not why:
+                why.append(f"no {name} is present")
+            out.append(f"no {name} is left for {', '.join(dict.fromkeys(kb.name(x) for x in needers))}: "
+                       + "; ".join(why))
+        return out
+
+    def _in_use(self, part: int) -> bool:
+        m = self.model
+        return any(m.r.values(aff, inv(m.consumes)) and any(
+            m.assemblages_using(c) for c in m.r.values(aff, inv(m.consumes)))
+            for aff in m.r.values(part, m.hasAffordance))
