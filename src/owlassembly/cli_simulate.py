@@ -7,8 +7,20 @@ import json
 import sys
 
 from .cli import register
+from .loop.failures import MAX_RETRIES, RETRY_BUDGET
+from .loop.simulation import FAULT_HELP
 
 EXIT_UNFINISHED = 3
+
+
+def _natural(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, not {text!r}")
+    return n
 
 
 def _setup(parser: argparse.ArgumentParser) -> None:
@@ -17,12 +29,17 @@ def _setup(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--product", choices=("plane", "car"), default=None, help="bundled product (default plane)")
     parser.add_argument("--target", metavar="CLASS", help="target class (required with FILEs)")
     parser.add_argument("--strategy", metavar="IRI")
-    parser.add_argument("--faults", metavar="SPEC", default=None,
-                        help="comma-separated: slip=P, missing=PART[+PART], variant=PART:CLASS, "
-                             "appear=PART:CLASS@N, vanish=PART@N, delay=N")
+    parser.add_argument("--faults", metavar="SPEC", default=None, help=FAULT_HELP)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--max-actions", type=int, default=200)
-    parser.add_argument("--format", choices=("text", "json"), default="text")
+    parser.add_argument("--max-retries", type=_natural, default=MAX_RETRIES, metavar="N",
+                        help=f"retries of one action after transient failures (grasp slips) before giving up on it "
+                             f"when no equivalent part can take over (default {MAX_RETRIES})")
+    parser.add_argument("--retry-budget", type=_natural, default=RETRY_BUDGET, metavar="N",
+                        help=f"failed attempts over the whole task before the executive stops (default {RETRY_BUDGET})")
+    parser.add_argument("--format", choices=("text", "json"), default="text",
+                        help="json: the timeline (action id, designator, outcome, retries, replans) and a summary "
+                             "(finished, actions, failures by kind)")
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -47,10 +64,18 @@ def _run(args: argparse.Namespace) -> int:
         kb, target, strategy = bundled_product(args.product or "plane")
         target = args.target or target
         strategy = args.strategy or strategy
-    task = AssemblyTask(kb, target, strategy=strategy)
-    ok, lines = simulate(task, spec, seed=args.seed, max_actions=args.max_actions)
+    task = AssemblyTask(kb, target, strategy=strategy, max_retries=args.max_retries, retry_budget=args.retry_budget)
+    try:
+        spec.check(task)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    cells: list = []
+    ok, lines = simulate(task, spec, seed=args.seed, max_actions=args.max_actions, cell_out=cells)
     if args.format == "json":
-        json.dump({"finished": ok, "account": task.account(), "timeline": lines,
+        cell = cells[0]
+        json.dump({"finished": ok, "account": task.account(), "summary": cell.summary(ok),
+                   "timeline": cell.records, "lines": lines,
                    "events": [{"kind": e.kind, "text": e.text} for e in task.timeline]}, sys.stdout, indent=2)
         sys.stdout.write("\n")
     else:
