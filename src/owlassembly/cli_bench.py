@@ -5,6 +5,7 @@
     owlassembly bench pddl --sizes 0,100,1000 --json p.json
     owlassembly bench plot d.json g.json p.json --out figure7.png
     owlassembly bench growth --shape wide,deep,mixed --sizes 10,100,1000 --json growth.json --plot growth.png
+    owlassembly bench faults --product plane,car --slip 0.1,0.3,0.5 --seeds 100 --replace --json faults.json
 
 Progress goes to stderr, tables to stdout; ``--json`` writes one record per run.
 """
@@ -27,6 +28,16 @@ def _sizes(text: str) -> list[int]:
         raise argparse.ArgumentTypeError(f"--sizes wants comma-separated integers, not {text!r}") from None
     if any(n < 0 for n in out):
         raise argparse.ArgumentTypeError("--sizes must not be negative")
+    return out
+
+
+def _probabilities(text: str) -> list[float]:
+    try:
+        out = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--slip wants comma-separated probabilities, not {text!r}") from None
+    if not out or any(not 0 <= p <= 1 for p in out):
+        raise argparse.ArgumentTypeError("--slip probabilities must be from 0 to 1")
     return out
 
 
@@ -86,6 +97,21 @@ def _setup(parser: argparse.ArgumentParser) -> None:
     gr.add_argument("--json", metavar="FILE", help="write one JSON record per run to FILE")
     gr.add_argument("--plot", metavar="FILE.png", help="log-log plot of plan time against N (needs matplotlib)")
     gr.add_argument("--quiet", action="store_true", help="no progress output")
+    fa = sub.add_parser("faults", help="the executive under faults: finish rate, actions and replans per slip "
+                                       "probability; --replace: every part replaced at three points")
+    fa.add_argument("--product", default="plane,car", metavar="plane|car,...",
+                    help="bundled products (comma-separated; default plane,car)")
+    fa.add_argument("--slip", type=_probabilities, default=_probabilities("0.1,0.3,0.5"), metavar="P,P,...",
+                    help="grasp-slip probabilities (default 0.1,0.3,0.5)")
+    fa.add_argument("--seeds", type=int, default=100, help="runs (seeds) per setting (default 100)")
+    fa.add_argument("--seed", type=int, default=0, help="seed of run 0 (run r uses seed + r)")
+    fa.add_argument("--max-retries", type=int, default=None, metavar="N", help="executive's per-action retry budget")
+    fa.add_argument("--retry-budget", type=int, default=None, metavar="N", help="executive's per-task retry budget")
+    fa.add_argument("--replace", action="store_true",
+                    help="also replace every part (vanish, defective) at the start, middle and end of the run, "
+                         "with one spare present")
+    fa.add_argument("--json", metavar="FILE", help="write one JSON record per run to FILE")
+    fa.add_argument("--quiet", action="store_true", help="no progress output")
     pl = sub.add_parser("plot", help="draw Figure 7 from JSON records")
     pl.add_argument("files", nargs="+", metavar="FILE.json")
     pl.add_argument("--out", required=True, metavar="FILE.png")
@@ -128,7 +154,7 @@ def _run(args: argparse.Namespace) -> int:
     from .bench import harness as H
     cmd = args.bench_command
     if cmd is None:
-        print("usage: owlassembly bench {distractors,goals,pddl,growth,plot} ... (see --help)", file=sys.stderr)
+        print("usage: owlassembly bench {distractors,goals,pddl,growth,faults,plot} ... (see --help)", file=sys.stderr)
         return 2
     if cmd == "plot":
         from .bench.plot import plot_figure7
@@ -161,6 +187,28 @@ def _run(args: argparse.Namespace) -> int:
         if args.plot:
             growth.plot(rows, args.plot)
             print(f"plot written to {args.plot}", file=sys.stderr)
+        return EXIT_OK
+    if cmd == "faults":
+        from .bench import faults
+        products = [x for x in args.product.split(",") if x]
+        bad = [x for x in products if x not in faults.PRODUCTS]
+        if bad:
+            print(f"error: unknown product {bad[0]!r}; one of {', '.join(faults.PRODUCTS)}", file=sys.stderr)
+            return 2
+        if args.seeds < 1:
+            print("error: --seeds must be at least 1", file=sys.stderr)
+            return 2
+        kw = {k: v for k, v in (("max_retries", args.max_retries), ("retry_budget", args.retry_budget))
+              if v is not None}
+        recs = faults.slip_suite(products, args.slip, args.seeds, args.seed, progress=not args.quiet, **kw)
+        print(faults.slip_table(faults.summarize_slips(recs)))
+        if args.replace:
+            reps = faults.replace_suite(products, progress=not args.quiet)
+            print()
+            print(faults.replace_table(faults.summarize_replacements(reps)))
+            recs = recs + reps
+        if args.json:
+            _write_json(args.json, recs, _meta(args))
         return EXIT_OK
     if cmd == "pddl":
         from .bench import pddl

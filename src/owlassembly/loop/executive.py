@@ -394,11 +394,10 @@ class AssemblyTask:
         return [x for x in cands if x != part and x not in self.avoided and all(m.r.is_instance(x, t) for t in ts)]
 
     def _exchange(self, part: int, why: str) -> bool:
-        """Avoid the part if a complete plan exists without it; otherwise change nothing."""
+        """Avoid the part if a complete plan exists without it (another part can take its role,
+        e.g. the car's other body); otherwise change nothing and remember that until the parts
+        change."""
         if part in self.no_alternative:
-            return False
-        if not self._equivalents(part):
-            self.no_alternative.add(part)
             return False
         saved = (self.plan, dict(self.scope), list(self.order), dict(self.created), len(self.timeline), self.replans)
         self.avoided.add(part)
@@ -831,11 +830,18 @@ class AssemblyTask:
         return msg + (f"; {len(taken)} planned assemblage(s) taken back" if taken else ""), True
 
     def _destroy_connection(self, c: int) -> None:
+        """The connection is physically undone. One that no assemblage of this task uses (a part
+        on its fixture) is gone: erased, with the fixture assemblage's link to it, so no assemblage
+        is left using a connection that joins nothing."""
         m, st, kb = self.model, self.kb.store, self.kb
         est = kb.terms.iri(m.v.assemblageEstablished)
-        for a in m.assemblages_using(c):
+        users = m.assemblages_using(c)
+        for a in users:
             for lit in list(st.objects(a, est)):
                 st.remove(a, est, lit)
+        if users and not any(a in self.scope for a in users):
+            self._erase(c)
+            return
         self._unneed(c)
 
     # ------------------------------------------------------------------ reporting
