@@ -141,7 +141,7 @@ def summarize_replacements(records: list[dict]) -> list[dict]:
 
 
 def replace_table(rows: list[dict]) -> str:
-    lines = ["| product | replacement | point | parts | finished, valid, old part out | mean actions | mean detach actions |",
+    lines = ["| product | replacement | point | parts | replaced | mean actions | mean detach actions |",
              "|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['product']} | {r['kind']} | {r['point']} | {r['runs']} | {r['replaced']}/{r['runs']} "

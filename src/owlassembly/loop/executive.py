@@ -888,8 +888,9 @@ class AssemblyTask:
             used = [p for p in present if p not in self.defective and self._in_use(p)]
             free = [p for p in present if p not in self.defective and p not in used]
             if used:
+                verb = "is" if len(used) == 1 else "are"
                 why.append(f"{'the other ' if why else ''}{plural(len(used), name)} "
-                           f"({', '.join(kb.name(p) for p in used)}) {'is' if len(used) == 1 else 'are'} used elsewhere")
+                           f"({', '.join(kb.name(p) for p in used)}) {verb} used elsewhere")
             if free:
                 why.append(f"{', '.join(kb.name(p) for p in free)} cannot be used here")
             if not why:

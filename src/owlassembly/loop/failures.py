@@ -5,10 +5,10 @@ handling or the retry/fallback nodes of behaviour trees:
 
 * **transient** (``grasp-slip``, ``blocked``, ``other``): nothing in the world is known to have
   changed. The action is retried at once, with the grasp that has failed least often first; after
-  ``BACK_OFF_AFTER`` failures it *backs off*: any other action that is ready goes first. Only when the evidence says the part itself is
-  bad (``suspect_after`` failures of that part with every grasp it offers) *and* an equivalent part
-  can take its place (a replanning without the part is complete) is the part avoided. Without an
-  alternative the executive keeps trying within two budgets — ``max_retries`` retries of one action
+  ``BACK_OFF_AFTER`` failures it *backs off*: any other action that is ready goes first. Only when
+  the evidence says the part itself is bad (``suspect_after`` failures of that part with every
+  grasp it offers) *and* another part can take its place (a replanning without the part is
+  complete) is the part avoided. Without an alternative the executive keeps trying within two budgets — ``max_retries`` retries of one action
   and ``retry_budget`` failed attempts over the whole task — and then stops with an account that
   says exactly that (:func:`gave_up_text`).
 * **persistent** (``part-missing``, ``wrong-variant``, ``part-defective``): the world is not as
