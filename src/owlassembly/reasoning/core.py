@@ -876,9 +876,12 @@ class Reasoner:
     def _range_typed(self) -> frozenset:
         """Classes an individual can be in through the range of a property it is a value of."""
         if self._ranges_all is None:
+            # the union of every property's range_supers: the supers of every declared range
+            tb = self.tbox
             out: set = set()
-            for q in self.tbox.properties:
-                out.update(self.tbox.range_supers(q))
+            for rs in tb._ranges.values():
+                for r in rs:
+                    out.update(tb.supers(r))
             self._ranges_all = frozenset(out)
         return self._ranges_all
 
