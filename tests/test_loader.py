@@ -140,7 +140,7 @@ def test_failure_while_adding_rolls_back_store_and_terms(base_kb, tmp_path, monk
         (BNode("x"), IRI(EX + "p"), IRI(EX + "A")),
         (IRI(EX + "fresh3"), Literal("not a predicate"), IRI(EX + "fresh4")),
     ], [], [], "test")
-    monkeypatch.setattr(loader_mod, "parse_document", lambda p, doc_tag="d0": doc)
+    monkeypatch.setattr(loader_mod, "parse_document", lambda p, doc_tag="d0", **kw: doc)
     err = assert_fails_cleanly(base_kb, [path], names=path)
     assert "not an IRI" in str(err)
     assert base_kb.terms.find_iri(EX + "fresh1") is None

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 from . import vocab as V
 from .errors import LoadError, UnknownTermError
-from .ontology.loader import Loader, LoadReport, Resolver
+from .ontology.loader import CLI_POLICY, FilePolicy, Loader, LoadReport, Resolver
 from .store import TripleStore
 from .tbox import TBox
 from .terms import BNode, IRI, Literal, TermTable
@@ -41,18 +41,21 @@ class KnowledgeBase:
     # ------------------------------------------------------------------ loading
     @classmethod
     def from_files(cls, files: Iterable[str | os.PathLike], package_paths: Iterable[str] = (), *,
-                   catalog: dict[str, str] | None = None, strict: bool = False) -> "KnowledgeBase":
+                   catalog: dict[str, str] | None = None, strict: bool = False,
+                   policy: FilePolicy = CLI_POLICY) -> "KnowledgeBase":
         kb = cls()
-        kb.load(files, package_paths, catalog=catalog, strict=strict)
+        kb.load(files, package_paths, catalog=catalog, strict=strict, policy=policy)
         return kb
 
     def load(self, files: Iterable[str | os.PathLike], package_paths: Iterable[str] = (), *,
-             catalog: dict[str, str] | None = None, strict: bool = False) -> LoadReport:
-        """Load files and their import closure. On any error nothing is added (all-or-nothing)."""
+             catalog: dict[str, str] | None = None, strict: bool = False,
+             policy: FilePolicy = CLI_POLICY) -> LoadReport:
+        """Load files and their import closure. On any error nothing is added (all-or-nothing).
+        ``policy`` bounds what may be read (see :class:`~owlassembly.ontology.loader.FilePolicy`)."""
         files = [os.fspath(f) for f in files]
         if not files:
             raise LoadError("no ontology file given")
-        loader = Loader(Resolver(package_paths, catalog), strict=strict)
+        loader = Loader(Resolver(package_paths, catalog, policy), strict=strict, policy=policy)
         docs, report = loader.load_closure(files, self.ontologies,
                                            tag_start=sum(len(r.files) for r in self.reports))
         terms, store = self.terms, self.store

@@ -9,17 +9,26 @@ plain term tuples first, and only a fully successful load touches the knowledge 
 from __future__ import annotations
 
 import os
+import re
+import stat
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlparse
 
 import pyoxigraph as ox
 
+from .. import limits
 from ..errors import ImportResolutionError, LoadError
 from ..terms import BNode, IRI, Literal, Term
 from ..vocab import OWL_IMPORTS, OWL_ONTOLOGY, RDF_TYPE
 
 RawTriple = tuple[Term, Term, Term]
+
+
+class _LiteralTooLong(Exception):
+    def __init__(self, n: int) -> None:
+        self.n = n
 
 _FORMATS = {
     ".owl": "xml", ".rdf": "xml", ".xml": "xml", ".rdfxml": "xml",
@@ -45,6 +54,159 @@ class LoadReport:
     unresolved_imports: list[tuple[str, str]] = field(default_factory=list)  # (IRI, importer)
     triples_added: int = 0
 
+# ---------------------------------------------------------------------------------- reading files
+@dataclass(frozen=True)
+class FilePolicy:
+    """What a load may read. The command line reads what its user names (``roots=None``); the
+    service only regular files inside its data roots, within a time limit, and never quotes a
+    file's content in an error (``quote_content=False``)."""
+
+    roots: tuple[str, ...] | None = None      # real paths; a file must be inside one of them
+    max_bytes: int = limits.MAX_ONTOLOGY_BYTES
+    regular_only: bool = False
+    timeout: float | None = None
+    quote_content: bool = True
+
+    @classmethod
+    def inside(cls, roots, **kw) -> "FilePolicy":
+        return cls(tuple(os.path.realpath(os.fspath(r)) for r in roots), regular_only=True,
+                   quote_content=False, **kw)
+
+    def allows(self, path: str) -> bool:
+        """Is ``path`` (after resolving symbolic links and '..') inside a root?"""
+        if self.roots is None:
+            return True
+        real = os.path.realpath(path)
+        return any(real == r or real.startswith(r.rstrip(os.sep) + os.sep) for r in self.roots)
+
+    def check(self, path: str, what: str = "file") -> None:
+        if not self.allows(path):
+            raise LoadError(f"this {what} is outside the data roots the service reads", file=path,
+                            hint="put it under a --data-root directory of `owlassembly serve`")
+
+
+CLI_POLICY = FilePolicy()
+
+
+def read_bounded(path: str, policy: FilePolicy = CLI_POLICY, *, what: str = "file",
+                 max_bytes: int | None = None) -> bytes:
+    """The bytes of a file, refusing (LoadError) what the policy does not allow: a path outside the
+    roots, a file that is not a regular file (service), more than ``max_bytes``, a read slower than
+    the timeout. Devices and FIFOs never block a service thread (opened non-blocking, then refused)."""
+    policy.check(path, what)
+    limit = policy.max_bytes if max_bytes is None else max_bytes
+    flags = os.O_RDONLY | getattr(os, "O_CLOEXEC", 0)
+    if policy.regular_only:
+        flags |= getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(path, flags)
+    except FileNotFoundError:
+        raise LoadError(f"no such {what}", file=path, hint="check the path or the --package-path roots") from None
+    except IsADirectoryError:
+        raise LoadError(f"is a directory, not an ontology {what}", file=path) from None
+    except OSError as e:
+        raise LoadError(f"cannot read {what}: {e.strerror}", file=path) from None
+    try:
+        st = os.fstat(fd)
+        if stat.S_ISDIR(st.st_mode):
+            raise LoadError(f"is a directory, not an ontology {what}", file=path)
+        if policy.regular_only and not stat.S_ISREG(st.st_mode):
+            raise LoadError(f"not a regular {what} (devices, pipes and sockets are not read)", file=path)
+        if stat.S_ISREG(st.st_mode) and st.st_size > limit:
+            raise _too_big(path, what, limit)
+        deadline = time.monotonic() + policy.timeout if policy.timeout else None
+        chunks, n = [], 0
+        while True:
+            try:
+                b = os.read(fd, min(1 << 20, limit + 1 - n))
+            except BlockingIOError:  # pragma: no cover - regular files do not block
+                raise LoadError(f"not a regular {what}", file=path) from None
+            except OSError as e:
+                raise LoadError(f"cannot read {what}: {e.strerror}", file=path) from None
+            if not b:
+                break
+            chunks.append(b)
+            n += len(b)
+            if n > limit:
+                raise _too_big(path, what, limit)
+            if deadline is not None and time.monotonic() > deadline:
+                raise LoadError(f"reading the {what} took longer than {policy.timeout:g} s", file=path)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
+
+
+def _too_big(path: str, what: str, limit: int) -> LoadError:
+    return LoadError(f"the {what} is larger than {limit // limits.MiB} MiB, the limit for one {what}",
+                     file=path, hint="split it into several files")
+
+
+# ---------------------------------------------------------------------------------- RDF/XML pre-scan
+_ENTITY_REF = re.compile(r"&([^\s&;#]+);")
+
+
+class _Refused(Exception):
+    pass
+
+
+def check_xml(data: bytes, path: str) -> None:
+    """Refuse an XML document before any RDF parser sees it: malformed XML (expat's message and
+    position), external entities, and DTD entity expansion beyond the bounds of
+    :mod:`owlassembly.limits` (billion laughs, quadratic blowup). One bounded pass of expat:
+    each declared entity's expanded length is computed from the lengths of the entities it uses
+    (without expanding anything), and the text the document expands to is counted as expat
+    produces it, stopping at the bound."""
+    import xml.parsers.expat as expat
+
+    lengths: dict[str, int] = {}
+    budget = len(data) + limits.MAX_ENTITY_EXPANSION
+    total = [0]
+
+    def expanded(value: str) -> int:
+        n = len(value)
+        for m in _ENTITY_REF.finditer(value):
+            n += lengths.get(m.group(1), 1) - len(m.group(0))
+        return n
+
+    def decl(name, is_param, value, _base, system_id, public_id, _notation):
+        if system_id is not None or public_id is not None:
+            raise _Refused(f"external entity {name!r} is not read (only internal DTD entities are supported)")
+        if value is None:
+            return
+        n = expanded(value)
+        if n > limits.MAX_ENTITY_CHARS:
+            raise _Refused(f"DTD entity {name!r} expands to {n:,} characters, more than the limit of "
+                           f"{limits.MAX_ENTITY_CHARS:,} (an entity-expansion bomb?)")
+        if not is_param:
+            lengths[name] = n
+
+    def count(n: int) -> None:
+        total[0] += n
+        if total[0] > budget:
+            raise _Refused(f"DTD entities expand the document by more than {limits.MAX_ENTITY_EXPANSION:,} "
+                           "characters (an entity-expansion bomb?)")
+
+    p = expat.ParserCreate()
+    p.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
+    p.EntityDeclHandler = decl
+    p.CharacterDataHandler = lambda text: count(len(text))
+    p.StartElementHandler = lambda _name, attrs: count(sum(len(k) + len(v) for k, v in attrs.items()))
+    p.ExternalEntityRefHandler = lambda *a: 1   # never fetched
+    try:
+        p.Parse(data, True)
+    except _Refused as e:
+        raise LoadError(f"refused: {e}", file=path, line=p.CurrentLineNumber,
+                        hint="remove the DTD entities or declare them with short values") from None
+    except expat.ExpatError as e:
+        msg = expat.ErrorString(e.code)
+        if "amplification" in msg:
+            raise LoadError(f"refused: DTD entities expand too much ({msg})", file=path, line=e.lineno,
+                            hint="remove the DTD entities or declare them with short values") from None
+        raise LoadError(f"malformed RDF/XML: {msg}", file=path, line=e.lineno, column=e.offset,
+                        hint="fix the XML, e.g. open and save it in Protégé") from None
+    except RecursionError:  # pragma: no cover - expat is not recursive
+        raise LoadError("refused: the XML nests too deeply", file=path) from None
+
 
 def _format_of(path: str) -> str:
     ext = os.path.splitext(path)[1].lower()
@@ -57,7 +219,10 @@ def _convert_ox(term, doc_tag: str) -> Term:
     if isinstance(term, ox.BlankNode):
         return BNode(f"{doc_tag}.{term.value}")
     if isinstance(term, ox.Literal):
-        return Literal(term.value, term.datatype.value, term.language)
+        v = term.value
+        if len(v) > limits.MAX_LITERAL_CHARS:
+            raise _LiteralTooLong(len(v))
+        return Literal(v, term.datatype.value, term.language)
     raise LoadError(f"unsupported RDF term {term!r}")
 
 
@@ -72,11 +237,15 @@ def _convert_rdflib(term, doc_tag: str) -> Term:
         dt = str(term.datatype) if term.datatype else "http://www.w3.org/2001/XMLSchema#string"
         if term.language:
             dt = "http://www.w3.org/1999/02/22-rdf-syntax-ns#langString"
-        return Literal(str(term), dt, term.language)
+        v = str(term)
+        if len(v) > limits.MAX_LITERAL_CHARS:
+            raise _LiteralTooLong(len(v))
+        return Literal(v, dt, term.language)
     raise LoadError(f"unsupported RDF term {term!r}")
 
 
-def _parse_rdflib(path: str, fmt: str, doc_tag: str, base: str) -> list[RawTriple]:
+def _parse_rdflib(data: bytes, path: str, fmt: str, doc_tag: str, base: str,
+                  policy: FilePolicy = CLI_POLICY) -> list[RawTriple]:
     import xml.sax
 
     import rdflib
@@ -95,62 +264,63 @@ def _parse_rdflib(path: str, fmt: str, doc_tag: str, base: str) -> list[RawTripl
 
     g = _DocumentOrderGraph()
     try:
-        g.parse(path, format=fmt, publicID=base)
+        g.parse(data=data, format=fmt, publicID=base)
     except xml.sax.SAXParseException as e:
         raise LoadError(f"malformed RDF/XML: {e.getMessage()}", file=path, line=e.getLineNumber(),
                         column=e.getColumnNumber(), hint="fix the XML, e.g. open and save it in Protégé") from None
+    except RecursionError:
+        raise LoadError(f"refused: the {fmt} document nests too deeply", file=path) from None
     except Exception as e:  # rdflib raises a variety of parser errors
         line = getattr(e, "lineno", None) or getattr(e, "line", None)
-        raise LoadError(f"malformed {fmt}: {e}", file=path, line=line if isinstance(line, int) else None) from None
+        what = str(e) if policy.quote_content else f"{type(e).__name__} (the service does not quote file content)"
+        raise LoadError(f"malformed {fmt}: {what}", file=path, line=line if isinstance(line, int) else None) from None
     triples = g.in_order if len(g.in_order) == len(g) else dict.fromkeys(g)
     return [(_convert_rdflib(s, doc_tag), _convert_rdflib(p, doc_tag), _convert_rdflib(o, doc_tag))
             for s, p, o in triples]
 
 
-def _well_formed_xml(data: bytes) -> bool:
-    import xml.parsers.expat
+def parse_document(path: str | os.PathLike, doc_tag: str = "d0", policy: FilePolicy = CLI_POLICY) -> Document:
+    """Parse one file into term triples. Raises :class:`LoadError` naming file, line and column.
 
-    try:
-        xml.parsers.expat.ParserCreate().Parse(data, True)
-    except xml.parsers.expat.ExpatError:
-        return False
-    return True
-
-
-def parse_document(path: str | os.PathLike, doc_tag: str = "d0") -> Document:
-    """Parse one file into term triples. Raises :class:`LoadError` naming file, line and column."""
+    The file is read within the bounds of ``policy`` (size, roots, regular files, time), and an
+    RDF/XML document is pre-scanned (:func:`check_xml`) before any parser runs."""
     path = os.fspath(path)
-    if not os.path.exists(path):
-        raise LoadError("no such file", file=path, hint="check the path or the --package-path roots")
-    if os.path.isdir(path):
-        raise LoadError("is a directory, not an ontology file", file=path)
+    data = read_bounded(path, policy)
     fmt = _format_of(path)
     base = Path(path).resolve().as_uri()
     parser = "pyoxigraph"
-    try:
-        with open(path, "rb") as fh:
-            data = fh.read()
-    except OSError as e:
-        raise LoadError(f"cannot read file: {e.strerror}", file=path) from None
+    if fmt == "xml":
+        check_xml(data, path)
     oxfmt = {"xml": ox.RdfFormat.RDF_XML, "turtle": ox.RdfFormat.TURTLE, "nt": ox.RdfFormat.N_TRIPLES}[fmt]
     try:
-        triples = [(_convert_ox(q.subject, doc_tag), _convert_ox(q.predicate, doc_tag), _convert_ox(q.object, doc_tag))
-                   for q in ox.parse(data, format=oxfmt, base_iri=base)]
-        if fmt == "xml" and not _well_formed_xml(data):
-            # pyoxigraph streams and accepts a truncated document (unclosed elements at EOF)
-            raise SyntaxError("not well-formed XML")
-    except SyntaxError as e:
-        if fmt != "xml":
-            line, col = None, None
-            if isinstance(e.args[-1], tuple) and len(e.args[-1]) >= 3:
-                line, col = e.args[-1][1], e.args[-1][2]
-            msg = str(e.args[0]) if e.args else str(e)
-            raise LoadError(f"malformed {fmt}: {msg}", file=path, line=line, column=col) from None
-        # pyoxigraph gives no position for RDF/XML and rejects some valid DTDs: let rdflib try.
-        parser = "rdflib"
-        triples = _parse_rdflib(path, "xml", doc_tag, base)
-    except ValueError as e:
-        raise LoadError(f"invalid content: {e}", file=path) from None
+        try:
+            triples = [(_convert_ox(q.subject, doc_tag), _convert_ox(q.predicate, doc_tag),
+                        _convert_ox(q.object, doc_tag))
+                       for q in ox.parse(data, format=oxfmt, base_iri=base)]
+        except SyntaxError as e:
+            if fmt != "xml":
+                line, col = None, None
+                if isinstance(e.args[-1], tuple) and len(e.args[-1]) >= 3:
+                    line, col = e.args[-1][1], e.args[-1][2]
+                msg = str(e.args[0]) if e.args else str(e)
+                if not policy.quote_content:
+                    msg = "syntax error (the service does not quote file content)"
+                raise LoadError(f"malformed {fmt}: {msg}", file=path, line=line, column=col) from None
+            # pyoxigraph gives no position for RDF/XML and rejects some valid DTDs: let rdflib try.
+            parser = "rdflib"
+            triples = _parse_rdflib(data, path, "xml", doc_tag, base, policy)
+        except ValueError as e:
+            msg = str(e) if policy.quote_content else f"{type(e).__name__} (the service does not quote file content)"
+            raise LoadError(f"invalid content: {msg}", file=path) from None
+        except RecursionError:
+            raise LoadError("refused: the document nests too deeply to parse", file=path) from None
+        except MemoryError as e:  # pyoxigraph: a token beyond its 16 MiB buffer
+            raise LoadError(f"refused: a token (e.g. a literal) is too large to parse ({e})", file=path,
+                            hint="keep large data out of the ontology and refer to it by IRI") from None
+    except _LiteralTooLong as e:
+        raise LoadError(f"refused: a literal of {e.n:,} characters, more than the limit of "
+                        f"{limits.MAX_LITERAL_CHARS:,}", file=path,
+                        hint="keep large data out of the ontology and refer to it by IRI") from None
     onts: list[str] = []
     imports: list[str] = []
     for s, p, o in triples:
@@ -166,9 +336,11 @@ class Resolver:
     """Maps import IRIs to files: ``package://PKG/PATH`` against package roots (searched in order,
     like ROS_PACKAGE_PATH), other IRIs through a catalog (IRI -> file) or ontologies already seen."""
 
-    def __init__(self, package_paths=(), catalog: dict[str, str] | None = None) -> None:
+    def __init__(self, package_paths=(), catalog: dict[str, str] | None = None,
+                 policy: FilePolicy = CLI_POLICY) -> None:
         self.package_paths = [os.fspath(p) for p in package_paths]
         self.catalog = dict(catalog or {})
+        self.policy = policy
 
     def resolve(self, iri: str) -> str | None:
         if iri in self.catalog:
@@ -182,6 +354,8 @@ class Resolver:
                     return cand
             return None
         if u.scheme == "file":
+            if not self.policy.allows(u.path):
+                return u.path  # refused when read, whether it exists or not (no file-system oracle)
             return u.path if os.path.isfile(u.path) else None
         return None
 
@@ -189,9 +363,10 @@ class Resolver:
 class Loader:
     """Collects documents and their import closure before anything is added to a knowledge base."""
 
-    def __init__(self, resolver: Resolver, *, strict: bool = False) -> None:
+    def __init__(self, resolver: Resolver, *, strict: bool = False, policy: FilePolicy = CLI_POLICY) -> None:
         self.resolver = resolver
         self.strict = strict
+        self.policy = policy
 
     def load_closure(self, files, known_ontologies: dict[str, str] | None = None, *,
                      tag_start: int | None = None) -> tuple[list[Document], LoadReport]:
@@ -211,7 +386,7 @@ class Loader:
             if real in seen_paths:
                 return
             counter[0] += 1
-            doc = parse_document(path, doc_tag=f"d{counter[0]}")
+            doc = parse_document(path, doc_tag=f"d{counter[0]}", policy=self.policy)
             seen_paths[real] = doc
             docs.append(doc)  # pre-order: a document's own triples come before its imports'
             for ont in doc.ontology_iris:
