@@ -107,6 +107,12 @@ def test_cli_graph(tmp_path, capsys, knowrob_dir):
     assert out.read_bytes().startswith(PNG_MAGIC)
     assert "wrote" in capsys.readouterr().out
     svg = tmp_path / "sub" / "body.svg"
+    # the directory is not created (issue 11): exit 1 naming it, nothing written
+    assert main(["graph", "--product", "car", "-o", str(svg)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "does not exist" in err and str(svg.parent) in err
+    assert not svg.parent.exists()
+    svg.parent.mkdir()
     assert main(["graph", str(knowrob_dir / AIRPLANE), "--package-path", str(knowrob_dir),
                  "--target", "bt:BattatPlaneBody", "-o", str(svg), "--format", "json"]) == 0
     d = json.loads(capsys.readouterr().out)

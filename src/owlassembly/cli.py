@@ -67,16 +67,18 @@ def add_common_load_args(parser: argparse.ArgumentParser, files_required: bool =
     parser.add_argument("--format", choices=("text", "json"), default="text", help="output format")
 
 
-def read_catalog(path: str | os.PathLike) -> dict[str, str]:
+def read_catalog(path: str | os.PathLike, policy=None) -> dict[str, str]:
     """Parse a catalog file: one ``IRI <whitespace> PATH`` per line; blank lines and # comments skipped."""
+    from .limits import MAX_CATALOG_BYTES
+    from .ontology.loader import CLI_POLICY, read_bounded
+
     path = os.fspath(path)
+    data = read_bounded(path, policy or CLI_POLICY, what="catalog file", max_bytes=MAX_CATALOG_BYTES)
     try:
-        with open(path, encoding="utf-8") as fh:
-            lines = fh.read().splitlines()
-    except FileNotFoundError:
-        raise LoadError("no such catalog file", file=path) from None
-    except OSError as e:
-        raise LoadError(f"cannot read catalog: {e.strerror}", file=path) from None
+        lines = data.decode("utf-8").splitlines()
+    except UnicodeDecodeError as e:
+        raise LoadError(f"not UTF-8 text (byte {data[e.start]:#04x})", file=path,
+                        line=data[:e.start].count(b"\n") + 1, hint="save the catalog as UTF-8") from None
     base = os.path.dirname(os.path.abspath(path))
     out: dict[str, str] = {}
     for lineno, raw in enumerate(lines, 1):
@@ -213,4 +215,11 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     except OwlAssemblyError as e:
         print(f"error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except RecursionError:  # a safety net: the readers bound nesting before this can happen
+        print("error: the input nests too deeply to be read", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except MemoryError:  # a safety net: the readers bound sizes before this can happen
+        print("error: out of memory reading the input (is it far larger than an ontology should be?)",
+              file=sys.stderr)
         return EXIT_BAD_INPUT

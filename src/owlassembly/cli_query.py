@@ -238,12 +238,13 @@ def _run_graph(args: argparse.Namespace) -> int:
     """Draw the planned sub-assemblage hierarchy and action order to an SVG/PNG file."""
     import os
 
-    from .graph import FORMATS, draw_plan
+    from .graph import FORMATS, check_output_dir, draw_plan
 
     ext = os.path.splitext(args.output)[1].lstrip(".").lower()
     if ext not in FORMATS:
         print(f"error: the output file must end in one of: {', '.join('.' + f for f in FORMATS)}", file=sys.stderr)
         return EXIT_USAGE
+    check_output_dir(args.output)  # before planning: the directory is not created
     st = prepare(args, do_plan=True)
     if isinstance(st, int):
         return st

@@ -140,6 +140,13 @@ def _colour(d: dict) -> str:
     return "#cfe2f3"              # made by an action
 
 
+def check_output_dir(path: str | os.PathLike) -> None:
+    """The directory a picture is written to must exist (it is not created)."""
+    d = os.path.dirname(os.path.abspath(os.fspath(path)))
+    if not os.path.isdir(d):
+        raise GraphError(f"cannot write {os.fspath(path)}: the directory {d} does not exist (create it first)")
+
+
 def draw(g: nx.DiGraph, path: str | os.PathLike, *, title: str | None = None, fmt: str | None = None,
          actions_text: list[str] | None = None) -> str:
     """Render the hierarchy to ``path`` (format from ``fmt`` or the file suffix)."""
@@ -200,13 +207,16 @@ def draw(g: nx.DiGraph, path: str | os.PathLike, *, title: str | None = None, fm
         wrapped.extend(textwrap.wrap(line, 52, subsequent_indent="     ") or [""])
     fig.text(px, 1.0 - 0.9 / height, "Action order\n\n" + "\n".join(wrapped),
              ha="left", va="top", fontsize=7, family="DejaVu Sans Mono")
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    check_output_dir(path)
     meta = {"Date": None} if fmt == "svg" else ({"CreationDate": None} if fmt == "pdf" else None)
     import matplotlib
 
     # SVG text stays text (searchable, small); PNG/PDF are unaffected
     with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "owlassembly"}):
-        fig.savefig(path, format=fmt, metadata=meta)
+        try:
+            fig.savefig(path, format=fmt, metadata=meta)
+        except OSError as e:
+            raise GraphError(f"cannot write {path}: {e.strerror or e}") from None
     return path
 
 
@@ -230,4 +240,4 @@ def draw_plan(plan, path: str | os.PathLike, actions: Iterable | None = None, *,
     return draw(g, path, title=title, fmt=fmt, actions_text=action_lines(kb, acts))
 
 
-__all__ = ["FORMATS", "GraphError", "action_lines", "draw", "draw_plan", "hierarchy", "layered_layout", "levels"]
+__all__ = ["FORMATS", "GraphError", "action_lines", "check_output_dir", "draw", "draw_plan", "hierarchy", "layered_layout", "levels"]

@@ -1323,16 +1323,27 @@ def validate_final(kb, plan_json: dict) -> Report:
 
 
 def read_plan_file(path: str | os.PathLike) -> dict:
+    from .limits import MAX_PLAN_BYTES, MiB, reject_constant
+
     path = os.fspath(path)
     try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh)
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_PLAN_BYTES + 1)
     except FileNotFoundError:
         raise PlanInputError(f"{path}: no such plan file") from None
     except OSError as e:
         raise PlanInputError(f"{path}: cannot read plan: {e.strerror}") from None
+    if len(raw) > MAX_PLAN_BYTES:
+        raise PlanInputError(f"{path}: the plan file is larger than {MAX_PLAN_BYTES // MiB} MiB, the limit for one plan")
+    try:
+        data = json.loads(raw.decode("utf-8"), parse_constant=reject_constant)
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise PlanInputError(f"{path}: not valid JSON: {e}") from None
+    except ValueError as e:
+        raise PlanInputError(f"{path}: not valid JSON: {e}") from None
+    except RecursionError:
+        raise PlanInputError(f"{path}: not a plan: the JSON nests too deeply "
+                             "(`owlassembly plan --format json` writes a few levels)") from None
     if not isinstance(data, dict):
         raise PlanInputError(f"{path}: malformed plan: expected a JSON object")
     return data

@@ -85,7 +85,7 @@ def test_cli_writes_and_checks(product_file, tmp_path, capsys):
     assert main([str(src)]) == 0
     assert capsys.readouterr().out == compile_model(src)
     bad = product_file(MINI.replace("target: BlockWithPegs", "target: Nope"), "bad.yaml")
-    assert main([str(bad), "-o", str(tmp_path / "bad.ttl")]) == 2
+    assert main([str(bad), "-o", str(tmp_path / "bad.ttl")]) == 1
     assert "bad.yaml:" in capsys.readouterr().err
     assert not (tmp_path / "bad.ttl").exists()
 

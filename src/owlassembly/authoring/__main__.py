@@ -1,4 +1,7 @@
-"""``python -m owlassembly.authoring PRODUCT.yaml [-o OUT.ttl]``: compile a product file to Turtle."""
+"""``python -m owlassembly.authoring PRODUCT.yaml [-o OUT.ttl]``: compile a product file to Turtle.
+
+Exit codes: 0 written (or, with ``--check``, up to date), 1 bad input (the message names the file,
+the line and the field) or an out-of-date output, 2 usage error."""
 
 from __future__ import annotations
 
@@ -36,9 +39,12 @@ def main(argv: list[str] | None = None) -> int:
             compile_model_file(args.source, args.output, include_scene=not args.no_scene)
         else:
             sys.stdout.write(compile_model(args.source, include_scene=not args.no_scene))
-    except LoadError as e:
+    except LoadError as e:  # bad input: the message names the file, the line and the field
         print(f"error: {e}", file=sys.stderr)
-        return 2
+        return 1
+    except OSError as e:  # the output cannot be written
+        print(f"error: {getattr(e, 'filename', None) or args.output}: {e.strerror or e}", file=sys.stderr)
+        return 1
     return 0
 
 

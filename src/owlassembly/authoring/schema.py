@@ -46,6 +46,7 @@ from dataclasses import dataclass
 
 import yaml
 
+from .. import limits
 from ..errors import LoadError
 
 # ---------------------------------------------------------------------------------- vocabulary
@@ -252,13 +253,50 @@ class Model:
 # ---------------------------------------------------------------------------------- YAML nodes
 _CONSTRUCTOR = yaml.constructor.SafeConstructor()
 
+#: the tags a product file may use (all implicit: YAML resolves plain scalars to them)
+_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "map", "seq", "merge",
+                                              "timestamp")}
+
+
+class _BoundedLoader(yaml.SafeLoader):
+    """SafeLoader that refuses, with the line, what a product file never needs and what could
+    exhaust the stack or the memory: nesting deeper than :data:`limits.MAX_YAML_DEPTH`, aliases
+    (``*name``: a shared node could be walked exponentially often) and tags other than the plain
+    YAML ones (``!!python/name:...``, ``!!binary``, ``!custom``)."""
+
+    def __init__(self, stream) -> None:
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent):
+            raise yaml.composer.ComposerError(None, None, f"YAML aliases (*{event.anchor}) are not supported; "
+                                              "write the value out", event.start_mark)
+        self._depth += 1
+        try:
+            if self._depth > limits.MAX_YAML_DEPTH:
+                raise yaml.composer.ComposerError(None, None, f"nested deeper than {limits.MAX_YAML_DEPTH} "
+                                                  "levels", event.start_mark)
+            node = super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+        if node.tag not in _TAGS:
+            tag = node.tag.replace("tag:yaml.org,2002:", "!!")
+            raise yaml.composer.ComposerError(None, None, f"the YAML tag {tag} is not supported in a product "
+                                              "file; remove it (plain values, lists and mappings only)",
+                                              node.start_mark)
+        return node
+
 
 class Y:
     """A composed YAML node with its field path, for typed access with precise errors."""
 
-    def __init__(self, node: yaml.Node, path: str, file: str) -> None:
+    def __init__(self, node: yaml.Node, path: str, file: str, budget: list | None = None) -> None:
         self.node, self.path, self.file = node, path, file
         self.keyline: int | None = None   # line of the mapping key this value belongs to
+        #: the counts read so far in this file (shared by every node of it)
+        self.budget = budget if budget is not None else [0]
 
     @property
     def line(self) -> int:
@@ -286,7 +324,10 @@ class Y:
     def value(self):
         if not isinstance(self.node, yaml.ScalarNode):
             raise self.error(f"expected a single value, got {self._kind()}")
-        return _CONSTRUCTOR.construct_object(self.node)
+        try:
+            return _CONSTRUCTOR.construct_object(self.node)
+        except (yaml.YAMLError, ValueError, OverflowError) as e:
+            raise self.error(f"cannot read the value {self.node.value[:40]!r}: {getattr(e, 'problem', None) or e}")
 
     def is_map(self) -> bool:
         return isinstance(self.node, yaml.MappingNode)
@@ -313,13 +354,16 @@ class Y:
                 raise LoadError(f"{self.child('<<')}: YAML merge keys are not supported", file=self.file, line=kline)
             if not isinstance(knode, yaml.ScalarNode):
                 raise LoadError(f"{self.path or 'document'}: keys must be plain names", file=self.file, line=kline)
-            key = _CONSTRUCTOR.construct_object(knode)
+            key = Y(knode, self.path, self.file).value()
             if not isinstance(key, str):
-                key = str(key)
+                shown = knode.value
+                raise LoadError(f"{self.child(shown)}: the key {shown!r} is read by YAML as "
+                                f"{type(key).__name__} {key!r}, not as a name; quote it ('{shown}')",
+                                file=self.file, line=kline)
             if key in out:
                 raise LoadError(f"{self.child(key)}: duplicate key {key!r} (first given on line {out[key].keyline})",
                                 file=self.file, line=kline)
-            y = Y(vnode, self.child(key), self.file)
+            y = Y(vnode, self.child(key), self.file, self.budget)
             y.keyline = kline
             out[key] = y
         return out
@@ -329,7 +373,7 @@ class Y:
             return []
         if not self.is_seq():
             raise self.error(f"expected {what}, got {self._kind()}")
-        return [Y(n, f"{self.path}[{i}]", self.file) for i, n in enumerate(self.node.value)]
+        return [Y(n, f"{self.path}[{i}]", self.file, self.budget) for i, n in enumerate(self.node.value)]
 
     def seq_or_one(self) -> list["Y"]:
         """A list, or a single value treated as a one-element list."""
@@ -345,6 +389,9 @@ class Y:
 
     def name(self, what: str = "name") -> str:
         v = self.value()
+        if not isinstance(v, str) and isinstance(self.node, yaml.ScalarNode) and self.node.style is None:
+            raise self.error(f"{what} {self.node.value!r} is read by YAML as {type(v).__name__} {v!r}, not as "
+                             f"a name; quote it ('{self.node.value}')")
         if not isinstance(v, str) or not _NAME.match(v):
             raise self.error(f"{what} {v!r} is not a valid name (letters, digits, '_' and '-', not starting "
                              "with a digit)")
@@ -370,6 +417,12 @@ class Y:
         v = self.value()
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
             raise self.error(f"expected a whole number of at least 1, got {self._kind()}")
+        if v > limits.MAX_COUNT:
+            raise self.error(f"count {v} is more than the limit of {limits.MAX_COUNT}")
+        self.budget[0] += v
+        if self.budget[0] > limits.MAX_TOTAL_COUNT:
+            raise self.error(f"the counts of this file add up to more than {limits.MAX_TOTAL_COUNT:,}, the limit "
+                             "for one product")
         return v
 
     def vector(self, n: int, what: str) -> tuple[float, ...]:
@@ -431,22 +484,25 @@ def unknown(y: "Y | Where", what: str, name: str, known) -> LoadError:
 # ---------------------------------------------------------------------------------- reading
 def read_model(path: str | os.PathLike) -> Model:
     """Read and validate a product file. Raises LoadError naming file, line and field."""
+    from ..ontology.loader import read_bounded
+
     path = os.fspath(path)
+    data = read_bounded(path, what="product file", max_bytes=limits.MAX_PRODUCT_BYTES)
     try:
-        with open(path, encoding="utf-8") as fh:
-            text = fh.read()
-    except FileNotFoundError:
-        raise LoadError("no such file", file=path) from None
-    except IsADirectoryError:
-        raise LoadError("is a directory, not a product file", file=path) from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise LoadError(f"cannot read file: {e}", file=path) from None
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data[:e.start].count(b"\n") + 1
+        raise LoadError(f"not UTF-8 text (byte {data[e.start]:#04x})", file=path, line=line,
+                        hint="save the file as UTF-8") from None
     return parse_model(text, path)
 
 
 def parse_model(text: str, file: str = "<input>") -> Model:
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        if len(text) > limits.MAX_PRODUCT_BYTES:
+            raise LoadError(f"the product file is larger than {limits.MAX_PRODUCT_BYTES // limits.MiB} MiB, "
+                            "the limit for one product file", file=file)
+        root = yaml.compose(text, Loader=_BoundedLoader)
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         raise LoadError(f"malformed YAML: {e.problem or e}", file=file,
@@ -454,6 +510,8 @@ def parse_model(text: str, file: str = "<input>") -> Model:
                         column=mark.column + 1 if mark else None) from None
     except yaml.YAMLError as e:
         raise LoadError(f"malformed YAML: {e}", file=file) from None
+    except RecursionError:  # pragma: no cover - the loader bounds the depth first
+        raise LoadError(f"malformed YAML: nested deeper than {limits.MAX_YAML_DEPTH} levels", file=file) from None
     if root is None:
         raise LoadError("empty product file", file=file)
     return _Reader(Y(root, "", file)).read()

@@ -79,7 +79,7 @@ class FilePolicy:
         real = os.path.realpath(path)
         return any(real == r or real.startswith(r.rstrip(os.sep) + os.sep) for r in self.roots)
 
-    def check(self, path: str, what: str = "file") -> None:
+    def check(self, path: str, what: str = "ontology file") -> None:
         if not self.allows(path):
             raise LoadError(f"this {what} is outside the data roots the service reads", file=path,
                             hint="put it under a --data-root directory of `owlassembly serve`")
@@ -88,7 +88,7 @@ class FilePolicy:
 CLI_POLICY = FilePolicy()
 
 
-def read_bounded(path: str, policy: FilePolicy = CLI_POLICY, *, what: str = "file",
+def read_bounded(path: str, policy: FilePolicy = CLI_POLICY, *, what: str = "ontology file",
                  max_bytes: int | None = None) -> bytes:
     """The bytes of a file, refusing (LoadError) what the policy does not allow: a path outside the
     roots, a file that is not a regular file (service), more than ``max_bytes``, a read slower than
@@ -101,15 +101,16 @@ def read_bounded(path: str, policy: FilePolicy = CLI_POLICY, *, what: str = "fil
     try:
         fd = os.open(path, flags)
     except FileNotFoundError:
-        raise LoadError(f"no such {what}", file=path, hint="check the path or the --package-path roots") from None
+        raise LoadError("no such file", file=path,
+                        hint="check the path or the --package-path roots" if what == "ontology file" else None) from None
     except IsADirectoryError:
-        raise LoadError(f"is a directory, not an ontology {what}", file=path) from None
+        raise LoadError(f"is a directory, not a file ({what} expected)", file=path) from None
     except OSError as e:
         raise LoadError(f"cannot read {what}: {e.strerror}", file=path) from None
     try:
         st = os.fstat(fd)
         if stat.S_ISDIR(st.st_mode):
-            raise LoadError(f"is a directory, not an ontology {what}", file=path)
+            raise LoadError(f"is a directory, not a file ({what} expected)", file=path)
         if policy.regular_only and not stat.S_ISREG(st.st_mode):
             raise LoadError(f"not a regular {what} (devices, pipes and sockets are not read)", file=path)
         if stat.S_ISREG(st.st_mode) and st.st_size > limit:
@@ -138,7 +139,7 @@ def read_bounded(path: str, policy: FilePolicy = CLI_POLICY, *, what: str = "fil
 
 def _too_big(path: str, what: str, limit: int) -> LoadError:
     return LoadError(f"the {what} is larger than {limit // limits.MiB} MiB, the limit for one {what}",
-                     file=path, hint="split it into several files")
+                     file=path, hint="split it into several files" if what == "ontology file" else None)
 
 
 # ---------------------------------------------------------------------------------- RDF/XML pre-scan
