@@ -331,3 +331,21 @@ def test_knowrob_tboxes_compile_cleanly(airplane_kb, toycar_kb, planning_kb):
     assert airplane_kb.tbox.profile["propertyChainAxiom"] == 5
     assert any("disjoint union" in u and "PermanentAssemblyConnection" in u for u in airplane_kb.tbox.unsupported)
     assert planning_kb.tbox.unsupported == []
+
+
+def test_caches_are_per_instance_and_freed_with_the_tbox(small_kb):
+    """Issue 11: ``@lru_cache`` on the methods kept every TBox (and its store) alive for the
+    process; the caches now belong to the instance and go with it."""
+    import gc
+    import weakref
+
+    kb = small_kb("ex:A a owl:Class . ex:B a owl:Class ; rdfs:subClassOf ex:A .\n")
+    tb = kb.tbox
+    a, b = (Named(kb.iri(x)) for x in ("ex:A", "ex:B"))
+    assert tb.is_subclass(b, a) and not tb.is_subclass(a, b) and a in tb.supers(b)
+    other = small_kb("ex:C a owl:Class .\n", name="other.ttl").tbox
+    assert tb.supers.cache_info().currsize >= 1 and other.supers.cache_info().currsize == 0
+    refs = [weakref.ref(tb), weakref.ref(kb)]
+    del tb, kb
+    gc.collect()
+    assert [r() for r in refs] == [None, None]

@@ -16,6 +16,17 @@ from .classexpr import (And, Card, INF, Named, Not, OneOf, Only, Or, Some, Value
 from .store import TripleStore
 from .terms import TermTable
 
+_CACHED: list[str] = []
+
+
+def _cached(fn):
+    """Memoise a method per TBox instance: ``__init__`` replaces it on the instance with an
+    ``lru_cache`` of the bound method. (``@lru_cache`` on the method itself would be one cache
+    for the class, keyed on ``self``, keeping every TBox and its store alive for the process.)"""
+    _CACHED.append(fn.__name__)
+    return fn
+
+
 # constructs that appear in OWL files but that the planner cannot evaluate
 _UNSUPPORTED_PREDICATES = {
     V.OWL + "hasSelf": "hasSelf restriction", V.OWL + "disjointUnionOf": "disjoint union",
@@ -30,6 +41,8 @@ class TBox:
     planning (run-time expressions are plain values and need no node)."""
 
     def __init__(self, terms: TermTable, store: TripleStore) -> None:
+        for name in _CACHED:  # per-instance caches (freed with the TBox)
+            setattr(self, name, lru_cache(maxsize=None)(getattr(self, name)))
         self.terms = terms
         self.store = store
         t = terms.iri
@@ -284,7 +297,7 @@ class TBox:
                     stack.append(m)
         return list(out)
 
-    @lru_cache(maxsize=None)
+    @_cached
     def supers(self, e) -> tuple:
         """Every class expression e is (told) a sub-class of, e itself first; owl:Thing excluded."""
         nodes = self._nodes_of.get(e)
@@ -301,18 +314,18 @@ class TBox:
                     out[x] = None
         return tuple(out)
 
-    @lru_cache(maxsize=None)
+    @_cached
     def super_set(self, e) -> frozenset:
         """:meth:`supers` as a set, for membership tests in the hot paths."""
         return frozenset(self.supers(e))
 
-    @lru_cache(maxsize=None)
+    @_cached
     def definitions(self, e) -> tuple:
         """The anonymous super-classes of e that are also sub-classes of e (its owl:equivalentClass
         definitions; the closure holds those edges in both directions), in :meth:`supers` order."""
         return tuple(x for x in self.supers(e)[1:] if type(x) is not Named and e in self.super_set(x))
 
-    @lru_cache(maxsize=None)
+    @_cached
     def range_supers(self, p: int) -> frozenset:
         """Every class a value of p is in through the declared ranges of p (union of their supers)."""
         out: set = set()
@@ -320,7 +333,7 @@ class TBox:
             out.update(self.supers(r))
         return frozenset(out)
 
-    @lru_cache(maxsize=None)
+    @_cached
     def restrictions(self, e) -> tuple:
         """Restrictions among e's super-classes (e itself included when it is one)."""
         return tuple(x for x in self.supers(e) if is_restriction(x))
@@ -329,7 +342,7 @@ class TBox:
         """Named classes X with X ⊑ cid (cid included)."""
         return self._named_subs.get(cid, [cid])
 
-    @lru_cache(maxsize=None)
+    @_cached
     def leaves(self, cid: int) -> tuple[int, ...]:
         """Terminal named sub-classes of a named class (the class itself when it has none)."""
         subs = self.named_subclasses(cid)
@@ -337,7 +350,7 @@ class TBox:
                all(y == x for y in self.named_subclasses(x))]
         return tuple(out) if out else (cid,)
 
-    @lru_cache(maxsize=None)
+    @_cached
     def is_subclass(self, a, b) -> bool:
         """owl_subclass_of: told sub-class, or a is an intersection with a member ⊑ b, or b is a
         union with a member that a is ⊑ of."""
@@ -377,7 +390,7 @@ class TBox:
         return []
 
     # ------------------------------------------------------------------ properties
-    @lru_cache(maxsize=None)
+    @_cached
     def superprops(self, p: int) -> tuple[int, ...]:
         if p < 0:
             return tuple(inv(q) for q in self.superprops(inv(p)))
@@ -391,7 +404,7 @@ class TBox:
                     stack.append(m)
         return tuple(out)
 
-    @lru_cache(maxsize=None)
+    @_cached
     def subprops(self, p: int) -> tuple[int, ...]:
         if p < 0:
             return tuple(inv(q) for q in self.subprops(inv(p)))
@@ -400,7 +413,7 @@ class TBox:
     def named_inverses(self, p: int) -> list[int]:
         return self._inverses.get(p, [])
 
-    @lru_cache(maxsize=None)
+    @_cached
     def equivalent_forms(self, p: int) -> tuple[int, ...]:
         """p and the references equivalent to it through named owl:inverseOf declarations."""
         out = [p]
@@ -409,7 +422,7 @@ class TBox:
             out.append(q if p < 0 else inv(q))
         return tuple(dict.fromkeys(out))
 
-    @lru_cache(maxsize=None)
+    @_cached
     def is_subproperty(self, p1: int, p2: int) -> bool:
         """p1 ⊑ p2, counting inverse-of-sub-property and named inverses."""
         if p1 == p2:
@@ -445,7 +458,7 @@ class TBox:
         """p or one of its super-properties is inverse-functional."""
         return any(self.is_inverse_functional(q) for q in self.superprops(p))
 
-    @lru_cache(maxsize=None)
+    @_cached
     def declared_ranges(self, p: int) -> tuple:
         """rdfs:range of p and its super-properties (for an inverse: of its named inverses)."""
         out: dict[object, None] = {}
