@@ -117,6 +117,8 @@ class AssemblyTask:
 
     def switch_strategy(self, iri: str) -> None:
         """Strategies can be switched mid-task (paper §5.2); the next replanning uses it."""
+        from .events import check_strategy  # the IRI must name a strategy individual (issue 11)
+        check_strategy(self.kb, iri)
         self.strategy = load_strategy(self.kb, iri)
         self._log("strategy", f"switched to {self.strategy.name}")
         self.replan(f"strategy switched to {self.strategy.name}")
@@ -271,6 +273,8 @@ class AssemblyTask:
     def perceive(self, event: dict) -> ReportResult:
         """Beliefs change: parts appear or vanish, are retyped, poses change, someone else connects
         or detaches parts. Planning continues from the new beliefs."""
+        from .events import check_event  # terms of the right kind, consistent with the TBox (issue 11)
+        check_event(self, event)
         kind = event.get("kind")
         kb = self.kb
         handlers = {"part-appeared": self._appeared, "part-vanished": self._vanished, "retyped": self._retyped,

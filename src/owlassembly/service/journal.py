@@ -10,7 +10,11 @@ changes nothing and is not written.
 
 Schema (version 1)::
 
-    meta(key TEXT PRIMARY KEY, value TEXT)              -- schema_version, created_by
+    meta(key TEXT PRIMARY KEY, value TEXT)              -- schema_version, task_count (the number
+                                                       --   of task rows, kept with every create
+                                                       --   and delete: a journal whose rows were
+                                                       --   removed behind the service's back is
+                                                       --   refused)
     tasks(id TEXT PRIMARY KEY,
           created_at TEXT,                             -- UTC, ISO 8601
           spec TEXT,                                   -- JSON: product | files + package_paths
@@ -84,6 +88,22 @@ class JournalError(OwlAssemblyError, RuntimeError):
     someone else)."""
 
 
+class CorruptRecord(JournalError):
+    """One task's rows in the journal cannot be read (a JSON column that is not valid JSON, a spec
+    of the wrong shape): that task is quarantined, the others still serve."""
+
+    def __init__(self, task_id: str, message: str) -> None:
+        self.task_id = task_id
+        super().__init__(message)
+
+
+def _loads(text, task_id: str, what: str):
+    try:
+        return json.loads(text)
+    except (TypeError, ValueError, RecursionError) as e:
+        raise CorruptRecord(task_id, f"task {task_id}: the journal's {what} is not valid JSON ({type(e).__name__})") from None
+
+
 @dataclass(frozen=True)
 class TaskRecord:
     id: str
@@ -95,11 +115,16 @@ class TaskRecord:
     operations: int          # number of operation rows (create included)
     last_digest: str | None
     last_at: str | None
+    problem: str | None = None   # why the row cannot be used (then spec is None)
 
     def to_json(self) -> dict:
-        return {"id": self.id, "created_at": self.created_at, "spec": self.spec,
-                "operations": self.operations, "digest": self.last_digest, "updated_at": self.last_at,
-                "engine_version": self.engine_version}
+        d = {"id": self.id, "created_at": self.created_at, "spec": self.spec,
+             "operations": self.operations, "digest": self.last_digest, "updated_at": self.last_at,
+             "engine_version": self.engine_version}
+        if self.problem:
+            d["quarantined"] = True
+            d["error"] = self.problem
+        return d
 
 
 @dataclass(frozen=True)
@@ -130,9 +155,17 @@ class Journal:
     ``synchronous=FULL``: a committed operation survives a crash of the process or the machine.
     """
 
-    def __init__(self, path: str | os.PathLike) -> None:
+    def __init__(self, path: str | os.PathLike, *, init: bool = False) -> None:
+        """Open the journal at ``path``: a new file is created. An existing file must be a journal
+        of this schema whose tasks are all there; a zero-byte file, a database without the journal's
+        tables, or a journal whose task rows were removed outside the service is refused (it would
+        start an empty service silently) unless ``init`` is given, which (re)initialises it."""
         self.path = os.fspath(path)
         self._lock = threading.RLock()
+        existing = self.path != ":memory:" and os.path.exists(self.path)
+        if existing and not init and os.path.isfile(self.path) and os.path.getsize(self.path) == 0:
+            raise JournalError(f"{self.path}: the journal file is empty (zero bytes); refusing to start an "
+                               "empty service on it. Pass --init to start a new journal there, or --db a new file")
         try:
             self._db = sqlite3.connect(self.path, check_same_thread=False, isolation_level=None, timeout=10.0)
             mode = self._db.execute("PRAGMA journal_mode=WAL").fetchone()[0]
@@ -141,16 +174,37 @@ class Journal:
             self._db.execute("PRAGMA synchronous=FULL")
             self._db.execute("PRAGMA foreign_keys=ON")
             with self._tx():
+                tables = {r[0] for r in self._db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+                if existing and not init and "meta" not in tables:
+                    what = "an empty database" if not tables else f"a database without the journal's tables ({', '.join(sorted(tables))})"
+                    raise JournalError(f"{self.path}: not an owlassembly journal ({what}); refusing to start an "
+                                       "empty service on it. Pass --init to initialise it, or --db a new file")
                 for stmt in _SCHEMA.split(";"):
                     if stmt.strip():
                         self._db.execute(stmt)
                 row = self._db.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
                 if row is None:
-                    self._db.execute("INSERT INTO meta(key, value) VALUES ('schema_version', ?)",
+                    if existing and not init and "tasks" in tables:
+                        raise JournalError(f"{self.path}: the journal has no schema_version; refusing to start "
+                                           "(pass --init to initialise it)")
+                    self._db.execute("INSERT OR REPLACE INTO meta(key, value) VALUES ('schema_version', ?)",
                                      (str(SCHEMA_VERSION),))
-                elif int(row[0]) != SCHEMA_VERSION:
-                    raise JournalError(f"{self.path}: journal schema version {row[0]}, "
-                                       f"this owlassembly reads version {SCHEMA_VERSION}")
+                else:
+                    try:
+                        version = int(row[0])
+                    except (TypeError, ValueError):
+                        raise JournalError(f"{self.path}: the journal's schema_version {str(row[0])[:40]!r} is not a "
+                                           f"number; this owlassembly reads version {SCHEMA_VERSION}") from None
+                    if version != SCHEMA_VERSION:
+                        raise JournalError(f"{self.path}: journal schema version {version}, "
+                                           f"this owlassembly reads version {SCHEMA_VERSION}")
+                n = self._db.execute("SELECT COUNT(*) FROM tasks").fetchone()[0]
+                row = self._db.execute("SELECT value FROM meta WHERE key='task_count'").fetchone()
+                if row is not None and not init and str(row[0]) != str(n):
+                    raise JournalError(f"{self.path}: the journal records {str(row[0])[:20]} task(s) but holds {n}: "
+                                       "its rows were removed or edited outside the service; refusing to start. "
+                                       "Restore the file, or pass --init to accept it as it is")
+                self._db.execute("INSERT OR REPLACE INTO meta(key, value) VALUES ('task_count', ?)", (str(n),))
         except sqlite3.Error as e:
             raise JournalError(f"{self.path}: cannot open the journal: {e}") from e
 
@@ -184,8 +238,25 @@ class Journal:
                            "VALUES (?, ?, ?, ?, ?, ?)",
                            (task_id, first.at, _dumps(spec), sources_digest, base_size, engine_version))
                 self._insert(db, first)
+                self._count(db)
         except sqlite3.Error as e:
             raise JournalError(f"{self.path}: cannot record task {task_id}: {e}") from e
+
+    @staticmethod
+    def _count(db: sqlite3.Connection) -> None:
+        db.execute("INSERT OR REPLACE INTO meta(key, value) VALUES ('task_count', "
+                   "(SELECT CAST(COUNT(*) AS TEXT) FROM tasks))")
+
+    def delete_task(self, task_id: str) -> bool:
+        """Remove a task and its operations (one transaction); False if there was no such task."""
+        try:
+            with self._tx() as db:
+                db.execute("DELETE FROM operations WHERE task_id=?", (task_id,))
+                n = db.execute("DELETE FROM tasks WHERE id=?", (task_id,)).rowcount
+                self._count(db)
+        except sqlite3.Error as e:
+            raise JournalError(f"{self.path}: cannot delete task {task_id}: {e}") from e
+        return n > 0
 
     def append(self, op: Operation) -> None:
         """Append one operation; its seq must be the next one (a second writer on the same task
@@ -218,7 +289,16 @@ class Journal:
 
     @staticmethod
     def _record(row) -> TaskRecord:
-        return TaskRecord(row[0], row[1], json.loads(row[2]), row[3], row[4], row[5], row[6], row[7], row[8])
+        """A task row; a spec that cannot be read gives ``spec=None`` and ``problem`` (the task is
+        quarantined by the task manager; listing the others still works)."""
+        problem = None
+        try:
+            spec = _loads(row[2], row[0], "spec")
+            if not isinstance(spec, dict):
+                raise CorruptRecord(row[0], f"task {row[0]}: the journal's spec is not a JSON object")
+        except CorruptRecord as e:
+            spec, problem = None, str(e)
+        return TaskRecord(row[0], row[1], spec, row[3], row[4], row[5], row[6], row[7], row[8], problem)
 
     def tasks(self) -> list[TaskRecord]:
         with self._lock:
@@ -246,5 +326,10 @@ class Journal:
                     "FROM operations WHERE task_id=? ORDER BY seq", (task_id,)).fetchall()
             except sqlite3.Error as e:
                 raise JournalError(f"{self.path}: cannot read the operations of task {task_id}: {e}") from e
-        return [Operation(r[0], r[1], r[2], json.loads(r[3]), json.loads(r[4]), json.loads(r[5]), r[6], r[7], r[8], r[9])
-                for r in rows]
+        out = []
+        for r in rows:
+            where = f"operation #{r[1]}"
+            out.append(Operation(r[0], r[1], r[2], _loads(r[3], task_id, f"{where} args"),
+                                 _loads(r[4], task_id, f"{where} result"), _loads(r[5], task_id, f"{where} changes"),
+                                 r[6], r[7], r[8], r[9]))
+        return out
