@@ -8,6 +8,7 @@ import os
 import secrets
 import sys
 
+from . import limits
 from .cli import register
 
 DEFAULT_HOST = "127.0.0.1"
@@ -16,9 +17,17 @@ DEFAULT_DB = "owlassembly-tasks.sqlite3"
 TOKEN_ENV = "OWLASSEMBLY_TOKEN"
 
 
+def bind_host(host: str) -> str:
+    """The address to bind: ``[::1]`` (the URL form of an IPv6 literal) is ``::1``."""
+    h = host.strip()
+    if h.startswith("[") and h.endswith("]"):
+        h = h[1:-1]
+    return h
+
+
 def is_loopback(host: str) -> bool:
-    """``localhost`` or a loopback address literal (``127.0.0.0/8``, ``::1``)."""
-    h = host.strip().strip("[]")
+    """``localhost`` or a loopback address literal (``127.0.0.0/8``, ``::1``, ``[::1]``)."""
+    h = bind_host(host)
     if h.lower() == "localhost":
         return True
     try:
@@ -32,7 +41,22 @@ def _setup(parser: argparse.ArgumentParser) -> None:
                         help=f"address to bind (default {DEFAULT_HOST}; a non-loopback address needs --allow-remote)")
     parser.add_argument("--port", type=int, default=DEFAULT_PORT, help=f"port (default {DEFAULT_PORT})")
     parser.add_argument("--db", default=DEFAULT_DB, metavar="PATH",
-                        help=f"the SQLite journal of tasks (default ./{DEFAULT_DB}); created if missing")
+                        help=f"the SQLite journal of tasks (default ./{DEFAULT_DB}); created if missing. An "
+                             "existing file must be a journal with all its tasks (see --init)")
+    parser.add_argument("--init", action="store_true",
+                        help="accept an empty (zero-byte) or emptied journal file and (re)initialise it; "
+                             "without it such a file is refused rather than serving an empty task list")
+    parser.add_argument("--data-root", action="append", dest="data_roots", metavar="DIR", default=None,
+                        help="a directory task files (files, package_paths, catalog) may come from "
+                             "(repeatable; default: the package roots, see `owlassembly load --help`). "
+                             "Nothing outside them is read")
+    parser.add_argument("--max-body", type=int, default=limits.MAX_BODY_BYTES, metavar="BYTES",
+                        help=f"the largest request body (default {limits.MAX_BODY_BYTES}: 1 MiB)")
+    parser.add_argument("--read-timeout", type=float, default=limits.READ_TIMEOUT_S, metavar="SECONDS",
+                        help=f"the longest time reading one task file may take (default {limits.READ_TIMEOUT_S:g})")
+    parser.add_argument("--max-live-tasks", type=int, default=limits.MAX_LIVE_TASKS, metavar="N",
+                        help=f"tasks kept in memory (default {limits.MAX_LIVE_TASKS}); the least recently used "
+                             "beyond it is evicted and resumed from the journal when next used")
     parser.add_argument("--token", default=None,
                         help=f"the bearer token clients must send (default ${TOKEN_ENV}; "
                              "if neither is set one is generated and printed once)")
@@ -51,6 +75,18 @@ def _run(args: argparse.Namespace) -> int:
     if not 0 <= args.port <= 65535:
         print(f"error: --port {args.port} is out of range", file=sys.stderr)
         return 2
+    for flag, value, low in (("--max-body", args.max_body, 1), ("--max-live-tasks", args.max_live_tasks, 1)):
+        if value < low:
+            print(f"error: {flag} must be at least {low}", file=sys.stderr)
+            return 2
+    if not args.read_timeout > 0:
+        print("error: --read-timeout must be a positive number of seconds", file=sys.stderr)
+        return 2
+    for d in args.data_roots or ():
+        if not os.path.isdir(d):
+            print(f"error: --data-root {d}: no such directory", file=sys.stderr)
+            return 2
+    host = bind_host(args.host)
     token = args.token if args.token is not None else os.environ.get(TOKEN_ENV)
     if token is not None and not token.strip():
         print("error: the token is empty", file=sys.stderr)
@@ -65,12 +101,15 @@ def _run(args: argparse.Namespace) -> int:
     except ImportError as e:  # pragma: no cover - dependencies are declared
         print(f"error: the service needs fastapi and uvicorn ({e})", file=sys.stderr)
         return 1
-    app = create_app(args.db, token)
-    where = f"http://{'[' + args.host + ']' if ':' in args.host else args.host}:{args.port}"
-    print(f"owlassembly service on {where} (journal {os.path.abspath(args.db)})", file=sys.stderr, flush=True)
+    app = create_app(args.db, token, data_roots=args.data_roots, max_body=args.max_body,
+                     read_timeout=args.read_timeout, max_live_tasks=args.max_live_tasks, init=args.init)
+    where = f"http://{'[' + host + ']' if ':' in host else host}:{args.port}"
+    roots = ", ".join(app.state.policy.roots)
+    print(f"owlassembly service on {where} (journal {os.path.abspath(args.db)}; reads files under {roots})",
+          file=sys.stderr, flush=True)
     if generated:
         print(f"token: {token}", flush=True)
-    config = uvicorn.Config(app, host=args.host, port=args.port, log_level=args.log_level,
+    config = uvicorn.Config(app, host=host, port=args.port, log_level=args.log_level,
                             timeout_graceful_shutdown=5)
     uvicorn.Server(config).run()
     return 0

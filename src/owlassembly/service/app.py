@@ -2,21 +2,24 @@
 strategy switches, the plan, belief-state queries and a Server-Sent-Events stream of the timeline.
 
 Every endpoint except ``GET /health`` needs ``Authorization: Bearer <token>`` (401 otherwise),
-``/openapi.json`` included. Errors are ``{"error": message}``: 400 bad input
-(:class:`~owlassembly.errors.OwlAssemblyError`), 404 unknown task, 409 a report or perception that
-conflicts with the beliefs (:class:`~owlassembly.errors.BeliefConflictError`) or a task that cannot
-be resumed, 422 a request body or parameter of the wrong shape, 503 the journal cannot be written.
-A rejected request changes nothing.
+``/openapi.json`` included; the token is checked before the request body is read. Errors are
+``{"error": message}``: 400 bad input (:class:`~owlassembly.errors.OwlAssemblyError`, e.g. a file
+outside the data roots), 404 unknown task, 409 a report or perception that conflicts with the
+beliefs or names a term of the wrong kind (:class:`~owlassembly.errors.BeliefConflictError`) or a
+task that cannot be resumed or is quarantined, 413 a body over the size limit, 422 a request body or
+parameter of the wrong shape (unknown fields, NaN, nesting too deep), 500 an unexpected error (the
+server stays up), 503 the journal cannot be written. A rejected request changes nothing.
 """
 
 from __future__ import annotations
 
 import asyncio
 import json
+import logging
 import os
 import secrets
 from contextlib import asynccontextmanager
-from typing import Literal
+from typing import Annotated, Literal
 
 from fastapi import APIRouter, Depends, FastAPI, Header, HTTPException, Query, Request
 from fastapi.concurrency import run_in_threadpool
@@ -26,11 +29,20 @@ from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, model_validator
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from .. import limits
 from ..errors import BeliefConflictError, OwlAssemblyError
 from ..loop.executive import MAX_RETRIES
 from ..models import PRODUCTS
-from .journal import Journal, JournalError
-from .tasks import ResumeError, TaskManager, TaskNotFound, engine_version
+from .journal import CorruptRecord, Journal, JournalError
+from .tasks import ResumeError, TaskManager, TaskNotFound, engine_version, service_policy
+
+log = logging.getLogger("owlassembly.service")
+
+#: bounds on the fields of a request (a body is at most ``max_body`` bytes in any case)
+MAX_TEXT = 4096          # an IRI, a path, an action id
+MAX_ITEMS = 256          # files, package paths, affordances
+Text = Annotated[str, Field(min_length=1, max_length=MAX_TEXT)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
 
 try:  # the belief-state queries (optional: exposed when the module is there)
     from ..assembly import queries as _queries
@@ -45,12 +57,14 @@ class CreateTask(BaseModel):
     model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"product": "car"}]})
 
     product: Literal[tuple(PRODUCTS)] | None = Field(None, description="a bundled product")  # type: ignore[valid-type]
-    files: list[str] | None = Field(None, min_length=1, description="ontology files on the server")
-    package_paths: list[str] | None = Field(None, description="roots for package:// imports")
-    catalog: str | None = Field(None, description="a catalog file of 'IRI PATH' lines")
-    target: str | None = Field(None, min_length=1, description="the target class (default: the product's)")
-    strategy: str | None = Field(None, min_length=1, description="the strategy IRI")
-    root: str | None = Field(None, min_length=1, description="an existing partial assemblage to complete")
+    files: list[Text] | None = Field(None, min_length=1, max_length=MAX_ITEMS,
+                                     description="ontology files on the server, inside its data roots")
+    package_paths: list[Text] | None = Field(None, max_length=MAX_ITEMS,
+                                             description="roots for package:// imports (inside the data roots)")
+    catalog: Text | None = Field(None, description="a catalog file of 'IRI PATH' lines (inside the data roots)")
+    target: Text | None = Field(None, description="the target class (default: the product's)")
+    strategy: Text | None = Field(None, description="the strategy IRI")
+    root: Text | None = Field(None, description="an existing partial assemblage to complete")
     max_retries: int = Field(MAX_RETRIES, ge=0, le=100)
 
     @model_validator(mode="after")
@@ -63,40 +77,40 @@ class CreateTask(BaseModel):
 
 
 class FailureDetails(BaseModel):
-    model_config = ConfigDict(extra="allow")
+    model_config = ConfigDict(extra="forbid")
 
-    reason: str | None = Field(None, description="grasp-slip, part-missing, wrong-variant, blocked, other")
-    part: str | None = Field(None, description="the part that failed (default: the mobile part)")
-    actual_type: str | None = Field(None, description="for wrong-variant: the class the part really has")
+    reason: Text | None = Field(None, description="grasp-slip, part-missing, wrong-variant, blocked, other")
+    part: Text | None = Field(None, description="the part that failed (default: the mobile part)")
+    actual_type: Text | None = Field(None, description="for wrong-variant: the class the part really has")
 
 
 class Report(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    action_id: str = Field(..., min_length=1)
+    action_id: Text
     success: StrictBool
     details: FailureDetails | None = None
 
 
 class PoseIn(BaseModel):
-    model_config = ConfigDict(extra="allow")
+    model_config = ConfigDict(extra="forbid")
 
-    translation: list[float] = Field(..., min_length=3, max_length=3)
-    quaternion: list[float] | None = Field(None, min_length=4, max_length=4, description="x y z w")
+    translation: list[Finite] = Field(..., min_length=3, max_length=3)
+    quaternion: list[Finite] | None = Field(None, min_length=4, max_length=4, description="x y z w")
 
 
 class PerceptionEvent(BaseModel):
     """``kind``: part-appeared {part, type}, part-vanished {part}, retyped {part, type},
     pose-changed {part, pose}, connected {type, affordances, connection?}, detached {connection}."""
 
-    model_config = ConfigDict(extra="allow")
+    model_config = ConfigDict(extra="forbid")
 
-    kind: str = Field(..., min_length=1)
-    part: str | None = None
-    type: str | None = None
+    kind: Text
+    part: Text | None = None
+    type: Text | None = None
     pose: PoseIn | None = None
-    affordances: list[str] | None = None
-    connection: str | None = None
+    affordances: list[Text] | None = Field(None, max_length=MAX_ITEMS)
+    connection: Text | None = None
 
 
 class Perceive(BaseModel):
@@ -108,21 +122,119 @@ class Perceive(BaseModel):
 class StrategySwitch(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    iri: str = Field(..., min_length=1)
+    iri: Text
 
 
 #: the belief state a query runs against
 State = Literal["beliefs", "planned"]
 
 
+# ====================================================================================== the guard
+class RequestGuard:
+    """ASGI middleware in front of the routes: the bearer token is checked before any byte of the
+    body is read (401), the body is read up to ``max_body`` bytes (413 beyond), and a JSON body
+    with NaN/Infinity or nested too deeply for the parser is refused (422) before FastAPI parses it."""
+
+    OPEN = {("GET", "/health"), ("HEAD", "/health")}
+
+    def __init__(self, app, *, token: bytes, max_body: int) -> None:
+        self.app, self.token, self.max_body = app, token, max_body
+
+    def _authorised(self, headers: dict) -> bool:
+        value = headers.get(b"authorization", b"")
+        scheme, _, cred = value.partition(b" ")
+        return scheme.lower() == b"bearer" and secrets.compare_digest(cred.strip(), self.token)
+
+    @staticmethod
+    async def _answer(send, status: int, message: str, headers=()) -> None:
+        body = json.dumps({"error": message}).encode()
+        await send({"type": "http.response.start", "status": status,
+                    "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode()),
+                                *headers]})
+        await send({"type": "http.response.body", "body": body})
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        headers = {k.lower(): v for k, v in scope.get("headers", [])}
+        if (scope["method"], scope["path"]) not in self.OPEN and not self._authorised(headers):
+            return await self._answer(send, 401, "missing or wrong bearer token",
+                                      [(b"www-authenticate", b"Bearer"), (b"connection", b"close")])
+        too_big = f"the request body is larger than {self.max_body:,} bytes (the service's --max-body)"
+        length = headers.get(b"content-length")
+        if length is not None:
+            try:
+                n = int(length)
+            except ValueError:
+                return await self._answer(send, 400, "malformed Content-Length header")
+            if n > self.max_body:
+                return await self._answer(send, 413, too_big, [(b"connection", b"close")])
+        if scope["method"] in ("GET", "HEAD"):
+            return await self.app(scope, receive, send)
+        chunks, n = [], 0
+        while True:
+            msg = await receive()
+            if msg["type"] == "http.disconnect":
+                return
+            b = msg.get("body", b"")
+            n += len(b)
+            if n > self.max_body:
+                return await self._answer(send, 413, too_big, [(b"connection", b"close")])
+            chunks.append(b)
+            if not msg.get("more_body"):
+                break
+        body = b"".join(chunks)
+        if body.strip():
+            try:
+                json.loads(body, parse_constant=limits.reject_constant)
+            except RecursionError:
+                return await self._answer(send, 422, "invalid request: the JSON body nests too deeply")
+            except UnicodeDecodeError:
+                return await self._answer(send, 422, "invalid request: the body is not UTF-8 JSON")
+            except json.JSONDecodeError:
+                pass  # FastAPI answers 422 with the position
+            except ValueError as e:  # NaN, Infinity
+                return await self._answer(send, 422, f"invalid request: {e}")
+        sent = False
+
+        async def replay():
+            nonlocal sent
+            if not sent:
+                sent = True
+                return {"type": "http.request", "body": body, "more_body": False}
+            return await receive()
+
+        return await self.app(scope, replay, send)
+
+
+def _clean_errors(errors) -> list[dict]:
+    """Validation errors without the offending input (it may be huge, NaN or someone's secret)."""
+    out = []
+    for e in errors[:20]:
+        loc = [x if isinstance(x, int) else str(x)[:100] for x in e.get("loc", ())]
+        out.append({"type": str(e.get("type", ""))[:100], "loc": loc, "msg": str(e.get("msg", ""))[:300]})
+    return out
+
+
 # ====================================================================================== the app
 def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float = 0.05,
-               heartbeat: float = 15.0, verify_each: bool = True) -> FastAPI:
-    """The service over the journal at ``db_path``; requests must carry ``Bearer token``."""
+               heartbeat: float = 15.0, verify_each: bool = True, data_roots=None,
+               max_body: int = limits.MAX_BODY_BYTES, read_timeout: float | None = limits.READ_TIMEOUT_S,
+               max_file_bytes: int = limits.MAX_ONTOLOGY_BYTES, max_live_tasks: int = limits.MAX_LIVE_TASKS,
+               init: bool = False) -> FastAPI:
+    """The service over the journal at ``db_path``; requests must carry ``Bearer token``.
+
+    ``data_roots``: the directories task files may come from (default: the package roots);
+    ``max_body``: the largest request body in bytes; ``read_timeout``: seconds to read one file;
+    ``max_live_tasks``: tasks kept in memory (the least recently used beyond it is evicted and
+    resumed from the journal when used again); ``init``: accept an empty or emptied journal file."""
     if not token:
         raise ValueError("the service needs a non-empty token")
-    journal = Journal(db_path)
-    manager = TaskManager(journal, verify_each=verify_each)
+    if max_body < 1:
+        raise ValueError("max_body must be at least 1 byte")
+    journal = Journal(db_path, init=init)
+    policy = service_policy(data_roots, read_timeout=read_timeout, max_bytes=max_file_bytes)
+    manager = TaskManager(journal, verify_each=verify_each, policy=policy, max_live=max_live_tasks)
     expected = token.encode("utf-8")
 
     @asynccontextmanager
@@ -136,6 +248,8 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
                   description=(__doc__ or "").strip(), openapi_url=None, docs_url=None, redoc_url=None)
     app.state.manager = manager
     app.state.journal = journal
+    app.state.policy = policy
+    app.add_middleware(RequestGuard, token=expected, max_body=max_body)
 
     bearer = HTTPBearer(auto_error=False, description="the service token (`owlassembly serve` prints it)")
 
@@ -153,8 +267,8 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
 
     @app.exception_handler(RequestValidationError)
     async def _validation(_req, exc: RequestValidationError):
-        errs = json.loads(json.dumps(exc.errors(), default=str))
-        first = "; ".join(f"{'.'.join(str(x) for x in e.get('loc', ()))}: {e.get('msg')}" for e in errs[:3])
+        errs = _clean_errors(exc.errors())
+        first = "; ".join(f"{'.'.join(str(x) for x in e['loc'])}: {e['msg']}" for e in errs[:3])
         return JSONResponse({"error": f"invalid request: {first}", "detail": errs}, status_code=422)
 
     @app.exception_handler(TaskNotFound)
@@ -172,6 +286,16 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
     @app.exception_handler(JournalError)
     async def _journal(_req, exc):
         return _error(503, f"journal: {exc}")
+
+    @app.exception_handler(CorruptRecord)
+    async def _corrupt(_req, exc):
+        return _error(409, f"cannot resume: task {exc.task_id} is quarantined: "
+                           f"{str(exc).removeprefix(f'task {exc.task_id}: ')}")
+
+    @app.exception_handler(Exception)
+    async def _unexpected(req, exc):  # the server stays up; the client gets JSON, not a traceback
+        log.exception("unexpected error in %s %s", req.method, req.url.path)
+        return _error(500, f"internal error ({type(exc).__name__}); nothing was changed, the server log has the details")
 
     @app.exception_handler(OwlAssemblyError)
     async def _bad(_req, exc):
@@ -199,6 +323,11 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
     @api.get("/tasks", tags=["tasks"], summary="the journalled tasks")
     def list_tasks() -> dict:
         return {"tasks": manager.list()}
+
+    @api.delete("/tasks/{task_id}", tags=["tasks"], summary="delete a task and its journal rows")
+    def delete_task(task_id: str) -> dict:
+        manager.delete(task_id)
+        return {"deleted": task_id}
 
     @api.get("/tasks/{task_id}", tags=["tasks"], summary="task state: done, account, pending, timeline")
     def get_task(task_id: str) -> dict:
@@ -247,7 +376,7 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
     async def events(task_id: str, request: Request,
                      since: int = Query(0, ge=0, description="first timeline index to send"),
                      limit: int | None = Query(None, ge=1, description="stop after this many events"),
-                     timeout: float | None = Query(None, gt=0, description="stop after this many seconds"),
+                     timeout: float | None = Query(None, gt=0, le=86400, description="stop after this many seconds"),
                      kinds: str | None = Query(None, description="comma-separated kinds to send"),
                      last_event_id: str | None = Header(None)):
         live = await run_in_threadpool(manager.get, task_id)

@@ -25,14 +25,16 @@ import json
 import os
 import threading
 import uuid
-from collections import Counter
+from collections import Counter, OrderedDict
 from dataclasses import dataclass, field
 
-from ..errors import BeliefConflictError, OwlAssemblyError
+from .. import limits
+from ..errors import BeliefConflictError, LoadError, OwlAssemblyError
 from ..loop.executive import MAX_RETRIES, ActionRequest, AssemblyTask, NoAction
+from ..ontology.loader import FilePolicy, read_bounded
 from ..store import Op
 from ..terms import IRI, BNode, Literal
-from .journal import Journal, JournalError, Operation, now
+from .journal import CorruptRecord, Journal, JournalError, Operation, now
 
 
 class TaskNotFound(OwlAssemblyError, KeyError):
@@ -50,6 +52,25 @@ class ResumeError(OwlAssemblyError, RuntimeError):
 
 class OperationError(OwlAssemblyError, ValueError):
     """An operation failed on input the engine did not expect; nothing was changed."""
+
+
+class TaskQuarantined(ResumeError):
+    """The task's journal rows cannot be read; the task is set aside (listed with its error, every
+    request for it answered 409) and the other tasks still serve. ``DELETE /tasks/{id}`` removes it."""
+
+
+def service_policy(roots=None, *, read_timeout: float | None = limits.READ_TIMEOUT_S,
+                   max_bytes: int = limits.MAX_ONTOLOGY_BYTES) -> FilePolicy:
+    """What the service may read: regular files inside ``roots`` (default: the package roots,
+    :func:`owlassembly.cli.default_package_paths`) and the bundled models, each at most
+    ``max_bytes``, read within ``read_timeout`` seconds; errors never quote file content."""
+    from .. import models
+
+    if not roots:
+        from ..cli import default_package_paths
+        roots = default_package_paths()
+    bundled = os.path.dirname(os.path.abspath(models.__file__))
+    return FilePolicy.inside([*roots, bundled], timeout=read_timeout, max_bytes=max_bytes)
 
 
 def engine_version() -> str:
@@ -96,16 +117,15 @@ def belief_digest(kb, base: frozenset) -> str:
     return h.hexdigest()
 
 
-def sources_digest(kb) -> tuple[str, list[str]]:
+def sources_digest(kb, policy: FilePolicy | None = None) -> tuple[str, list[str]]:
     """sha256 over the bytes of every file the knowledge base was loaded from, in load order."""
     files = [f for r in kb.reports for f in r.files]
     h = hashlib.sha256()
     for f in files:
         try:
-            with open(f, "rb") as fh:
-                data = fh.read()
-        except OSError as e:
-            raise ResumeError(f"cannot read {f}: {e.strerror}") from None
+            data = read_bounded(f, policy) if policy is not None else read_bounded(f)
+        except LoadError as e:
+            raise ResumeError(f"cannot read {e}") from None
         h.update(len(data).to_bytes(8, "big"))
         h.update(data)
     return h.hexdigest(), files
@@ -126,8 +146,9 @@ class TaskSpec:
     max_retries: int = MAX_RETRIES
 
     @classmethod
-    def from_request(cls, data: dict) -> "TaskSpec":
-        """Normalise a creation request: absolute file paths, default package paths made explicit."""
+    def from_request(cls, data: dict, policy: FilePolicy | None = None) -> "TaskSpec":
+        """Normalise a creation request: absolute file paths, default package paths made explicit.
+        With a ``policy`` every file, package path and the catalog must lie inside its roots."""
         product = data.get("product")
         files = tuple(os.path.abspath(f) for f in data.get("files") or ())
         if bool(product) == bool(files):
@@ -139,23 +160,47 @@ class TaskSpec:
         if files and not data.get("target"):
             raise OperationError("'target' (a class IRI) is required with 'files'")
         catalog = data.get("catalog")
-        return cls(product or None, files, pkg, os.path.abspath(catalog) if catalog else None,
+        spec = cls(product or None, files, pkg, os.path.abspath(catalog) if catalog else None,
                    data.get("target"), data.get("strategy"), data.get("root"),
                    int(data.get("max_retries", MAX_RETRIES)))
+        if policy is not None:
+            spec.check_paths(policy)
+        return spec
+
+    def check_paths(self, policy: FilePolicy) -> None:
+        for f in self.files:
+            policy.check(f, "ontology file")
+        for p in self.package_paths:
+            policy.check(p, "package path")
+        if self.catalog:
+            policy.check(self.catalog, "catalog file")
 
     @classmethod
     def from_json(cls, d: dict) -> "TaskSpec":
-        return cls(d.get("product"), tuple(d.get("files") or ()), tuple(d.get("package_paths") or ()),
-                   d.get("catalog"), d.get("target"), d.get("strategy"), d.get("root"),
-                   int(d.get("max_retries", MAX_RETRIES)))
+        def texts(x) -> tuple[str, ...]:
+            if not isinstance(x, list) or not all(isinstance(v, str) for v in x):
+                raise TypeError("expected a list of texts")
+            return tuple(x)
+
+        def text(x):
+            if x is not None and not isinstance(x, str):
+                raise TypeError("expected a text")
+            return x
+
+        mr = d.get("max_retries", MAX_RETRIES)
+        if isinstance(mr, bool) or not isinstance(mr, int):
+            raise TypeError("max_retries is not a whole number")
+        return cls(text(d.get("product")), texts(d.get("files") or []), texts(d.get("package_paths") or []),
+                   text(d.get("catalog")), text(d.get("target")), text(d.get("strategy")), text(d.get("root")), mr)
 
     def to_json(self) -> dict:
         return {"product": self.product, "files": list(self.files), "package_paths": list(self.package_paths),
                 "catalog": self.catalog, "target": self.target, "strategy": self.strategy, "root": self.root,
                 "max_retries": self.max_retries}
 
-    def load(self):
-        """``(kb, target, strategy)``: the loaded knowledge base and the effective target/strategy."""
+    def load(self, policy: FilePolicy | None = None):
+        """``(kb, target, strategy)``: the loaded knowledge base and the effective target/strategy.
+        Files are read within ``policy`` (the service's: inside its data roots)."""
         if self.product:
             from ..authoring import bundled_product
             from ..models import PRODUCTS
@@ -165,8 +210,11 @@ class TaskSpec:
             return kb, self.target or target, self.strategy or strategy
         from ..cli import read_catalog
         from ..kb import KnowledgeBase
-        catalog = read_catalog(self.catalog) if self.catalog else None
-        kb = KnowledgeBase.from_files(list(self.files), list(self.package_paths), catalog=catalog)
+        if policy is not None:
+            self.check_paths(policy)
+        kw = {"policy": policy} if policy is not None else {}
+        catalog = read_catalog(self.catalog, policy) if self.catalog else None
+        kb = KnowledgeBase.from_files(list(self.files), list(self.package_paths), catalog=catalog, **kw)
         return kb, self.target, self.strategy
 
 
@@ -238,6 +286,9 @@ class LiveTask:
     events: list = field(default_factory=list)   # committed timeline entries (append-only)
     resumed: bool = False                # brought back from the journal by replay
     evicted: bool = False
+    #: the answer of the last next-action that issued an action, while that action is open and
+    #: nothing else happened: a repeated next-action returns it again (idempotent)
+    pending: dict | None = None
 
     @property
     def kb(self):
@@ -261,13 +312,23 @@ class LiveTask:
 
 
 class TaskManager:
-    """The tasks of one service: created, operated on, journalled, resumed by replay."""
+    """The tasks of one service: created, operated on, journalled, resumed by replay.
 
-    def __init__(self, journal: Journal, *, verify_each: bool = True) -> None:
+    ``policy``: what task files may be read (default :func:`service_policy`). ``max_live``: how
+    many tasks are held in memory; beyond it the least recently used idle task is evicted (it
+    resumes from the journal, by replay, when it is next used)."""
+
+    def __init__(self, journal: Journal, *, verify_each: bool = True, policy: FilePolicy | None = None,
+                 max_live: int = limits.MAX_LIVE_TASKS) -> None:
+        if max_live < 1:
+            raise ValueError("max_live must be at least 1")
         self.journal = journal
         self.verify_each = verify_each
+        self.policy = policy if policy is not None else service_policy()
+        self.max_live = max_live
         self._lock = threading.Lock()
-        self._live: dict[str, LiveTask] = {}
+        self._live: OrderedDict[str, LiveTask] = OrderedDict()   # least recently used first
+        self._quarantined: dict[str, str] = {}
 
     # ------------------------------------------------------------------ lookup
     def peek(self, task_id: str) -> LiveTask | None:
@@ -277,31 +338,52 @@ class TaskManager:
     def get(self, task_id: str) -> LiveTask:
         """The live task, resumed from the journal first if this process does not hold it."""
         with self._lock:
+            if task_id in self._quarantined:
+                raise TaskQuarantined(self._quarantined[task_id])
             live = self._live.get(task_id)
             if live is None:
                 if self.journal.task(task_id) is None:
                     raise TaskNotFound(task_id)
                 live = self._live[task_id] = LiveTask(task_id)
+            else:
+                self._live.move_to_end(task_id)
         with live.lock:
             if live.task is None:
                 try:
                     self._resume(live)
+                except CorruptRecord as e:
+                    self._quarantine(task_id, str(e))
+                    raise TaskQuarantined(self._quarantined[task_id]) from None
                 except BaseException:
                     with self._lock:
                         if self._live.get(task_id) is live:
                             del self._live[task_id]
                     raise
+        self._evict_idle(keep=task_id)
         return live
+
+    def _quarantine(self, task_id: str, why: str) -> None:
+        with self._lock:
+            why = why.removeprefix(f"task {task_id}: ")
+            self._quarantined[task_id] = f"task {task_id} is quarantined: {why}"
+            self._live.pop(task_id, None)
 
     def list(self) -> list[dict]:
         out = []
         for rec in self.journal.tasks():
             d = rec.to_json()
+            if rec.problem and rec.id not in self._quarantined:
+                self._quarantine(rec.id, rec.problem)
+            if rec.id in self._quarantined:
+                d.update(quarantined=True, error=self._quarantined[rec.id], loaded=False)
+                out.append(d)
+                continue
             live = self.peek(rec.id)
             d["loaded"] = live is not None
             if live is not None:
                 with live.lock:
-                    d["done"] = live.task.done()
+                    if live.task is not None:
+                        d["done"] = live.task.done()
             out.append(d)
         return out
 
@@ -311,12 +393,47 @@ class TaskManager:
             if self._live.get(live.id) is live:
                 del self._live[live.id]
 
+    def _evict_idle(self, keep: str | None = None) -> None:
+        """Drop the least recently used tasks beyond ``max_live`` (those not in use right now)."""
+        with self._lock:
+            if len(self._live) <= self.max_live:
+                return
+            victims = []
+            for tid, live in self._live.items():
+                if len(self._live) - len(victims) <= self.max_live:
+                    break
+                if tid == keep or live.task is None:
+                    continue
+                if live.lock.acquire(blocking=False):   # idle: nobody is operating on it
+                    try:
+                        live.evicted = True
+                    finally:
+                        live.lock.release()
+                    victims.append(tid)
+            for tid in victims:
+                del self._live[tid]
+
+    # ------------------------------------------------------------------ delete
+    def delete(self, task_id: str) -> None:
+        """Forget a task: its journal rows and its copy in memory (a quarantined task too)."""
+        with self._lock:
+            live = self._live.pop(task_id, None)
+            quarantined = self._quarantined.pop(task_id, None)
+        if live is not None:
+            with live.lock:  # wait for an operation in progress
+                live.evicted = True
+        if not self.journal.delete_task(task_id) and quarantined is None:
+            raise TaskNotFound(task_id)
+
     # ------------------------------------------------------------------ create
     def create(self, request: dict) -> LiveTask:
-        spec = TaskSpec.from_request(request)
+        spec = TaskSpec.from_request(request, self.policy)
         try:
-            kb, target, strategy = spec.load()
-            src, _files = sources_digest(kb)
+            kb, target, strategy = spec.load(self.policy)
+            if spec.strategy:
+                from ..loop.events import check_strategy
+                check_strategy(kb, spec.strategy)
+            src, _files = sources_digest(kb, self.policy)
             base = frozenset(kb.store.match())
             base_size = len(kb.store)
             args = _roundtrip(spec.to_json())
@@ -338,6 +455,7 @@ class TaskManager:
         live.events = [event_json(i, e) for i, e in enumerate(task.timeline)]
         with self._lock:
             self._live[tid] = live
+        self._evict_idle(keep=tid)
         return live
 
     @staticmethod
@@ -353,6 +471,8 @@ class TaskManager:
             if live.evicted or live.task is None:  # dropped meanwhile: resume afresh
                 return self.perform(task_id, op, args)
             task, kb = live.task, live.task.kb
+            if op == "next_action" and live.pending is not None and live.pending["id"] not in task.reported:
+                return dict(live.pending)  # the same open action again: nothing new is issued
             args = _roundtrip(args)
             snap = _snapshot(task)
             n_events = len(task.timeline)
@@ -383,6 +503,7 @@ class TaskManager:
                 raise JournalError(f"operation not recorded: {e}") from e
             live.seq, live.digest, live.size = rec.seq, digest, size
             live.events.extend(event_json(i, e) for i, e in enumerate(task.timeline[n_events:], n_events))
+            live.pending = {**answer, "operation": rec.seq} if op == "next_action" and "id" in result else None
             if op in ("report", "perceive"):
                 answer["changes"] = rec.changes
             answer["operation"] = rec.seq
@@ -399,6 +520,8 @@ class TaskManager:
         rec = self.journal.task(live.id)
         if rec is None:
             raise TaskNotFound(live.id)
+        if rec.problem:
+            raise CorruptRecord(live.id, rec.problem)
         ops = self.journal.operations(live.id)
         tid = live.id
         if not ops or ops[0].op != "create" or ops[0].seq != 0:
@@ -406,12 +529,18 @@ class TaskManager:
         for i, o in enumerate(ops):
             if o.seq != i:
                 raise ResumeError(f"task {tid}: operation #{i} is missing from the journal")
-        spec = TaskSpec.from_json(rec.spec)
         try:
-            kb, target, strategy = spec.load()
+            spec = TaskSpec.from_json(rec.spec)
+        except (TypeError, ValueError, AttributeError) as e:
+            raise CorruptRecord(tid, f"task {tid}: the journal's spec cannot be read ({e})") from None
+        for o in ops:
+            if not isinstance(o.args, dict) or not isinstance(o.result, dict):
+                raise CorruptRecord(tid, f"task {tid}: operation #{o.seq} in the journal is not a JSON object")
+        try:
+            kb, target, strategy = spec.load(self.policy)
         except OwlAssemblyError as e:
             raise ResumeError(f"task {tid}: cannot reload its knowledge base: {e}") from e
-        src, files = sources_digest(kb)
+        src, files = sources_digest(kb, self.policy)
         if src != rec.sources_digest:
             raise ResumeError(f"task {tid}: the ontology files changed since the task was created "
                               f"({', '.join(files)}); its beliefs cannot be restored")
@@ -427,13 +556,16 @@ class TaskManager:
         self._check(tid, kb, base, task, ops[0], {"root": kb.text(task.root), "target": kb.text(task.plan.target),
                                                   "complete": task.plan.complete, "steps": len(task.plan.steps)},
                     last=len(ops) == 1)
+        pending = None
         for o in ops[1:]:
             try:
                 with kb.store.transaction():
-                    _answer, result = apply_operation(task, o.op, o.args)
+                    answer, result = apply_operation(task, o.op, o.args)
             except Exception as e:
                 raise ResumeError(f"task {tid}: operation #{o.seq} ({o.op}) failed on replay: {e}") from e
             self._check(tid, kb, base, task, o, result, last=o is ops[-1])
+            pending = {**answer, "operation": o.seq} if o.op == "next_action" and "id" in result else None
+        live.pending = pending
         live.spec, live.created_at, live.task, live.base = spec, rec.created_at, task, base
         live.seq, live.digest, live.size = ops[-1].seq, ops[-1].digest, ops[-1].store_size
         live.events = [event_json(i, e) for i, e in enumerate(task.timeline)]
