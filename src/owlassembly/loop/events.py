@@ -167,7 +167,7 @@ def check_event(task, event) -> None:
     if kind in ("part-appeared", "retyped"):
         cls = T.resolve(kind, "type", event["type"])
         if not T.is_part_class(cls):
-            raise PerceptionError(f"{kind}: type {event['type']} is {T.what(cls)}, not a part class; 'type' must "
+            raise PerceptionError(f"{kind} {event['part']}: type {event['type']} is {T.what(cls)}, not a part class; 'type' must "
                                   "name a named class of parts (a sub-class of MechanicalPart, AtomicPart or FixedPart)")
         T.consistent(kind, str(event["part"]), cls, [])
     if kind == "part-appeared":

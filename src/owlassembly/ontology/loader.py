@@ -66,11 +66,15 @@ class FilePolicy:
     regular_only: bool = False
     timeout: float | None = None
     quote_content: bool = True
+    #: the package paths a load uses when it names none (the service: its data roots)
+    default_package_paths: tuple[str, ...] = ()
 
     @classmethod
-    def inside(cls, roots, **kw) -> "FilePolicy":
-        return cls(tuple(os.path.realpath(os.fspath(r)) for r in roots), regular_only=True,
-                   quote_content=False, **kw)
+    def inside(cls, roots, *, also=(), **kw) -> "FilePolicy":
+        """Regular files inside ``roots`` (the default package paths) and ``also``."""
+        real = tuple(os.path.realpath(os.fspath(r)) for r in roots)
+        return cls(real + tuple(os.path.realpath(os.fspath(r)) for r in also), regular_only=True,
+                   quote_content=False, default_package_paths=real, **kw)
 
     def allows(self, path: str) -> bool:
         """Is ``path`` (after resolving symbolic links and '..') inside a root?"""

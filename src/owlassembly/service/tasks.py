@@ -70,7 +70,7 @@ def service_policy(roots=None, *, read_timeout: float | None = limits.READ_TIMEO
         from ..cli import default_package_paths
         roots = default_package_paths()
     bundled = os.path.dirname(os.path.abspath(models.__file__))
-    return FilePolicy.inside([*roots, bundled], timeout=read_timeout, max_bytes=max_bytes)
+    return FilePolicy.inside(roots, also=[bundled], timeout=read_timeout, max_bytes=max_bytes)
 
 
 def engine_version() -> str:
@@ -154,9 +154,10 @@ class TaskSpec:
         if bool(product) == bool(files):
             raise OperationError("give either 'product' or 'files'")
         pkg = tuple(os.path.abspath(p) for p in data.get("package_paths") or ())
-        if files and not pkg:
+        if files and not pkg:  # the service's data roots, else the command line's package roots
             from ..cli import default_package_paths
-            pkg = tuple(os.path.abspath(p) for p in default_package_paths())
+            pkg = (policy.default_package_paths if policy is not None and policy.default_package_paths
+                   else tuple(os.path.abspath(p) for p in default_package_paths()))
         if files and not data.get("target"):
             raise OperationError("'target' (a class IRI) is required with 'files'")
         catalog = data.get("catalog")
