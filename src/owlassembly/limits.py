@@ -15,6 +15,10 @@ MiB = 1024 * 1024
 MAX_ONTOLOGY_BYTES = 64 * MiB
 #: one RDF literal is at most this many characters
 MAX_LITERAL_CHARS = 1 * MiB
+#: one IRI is at most this many characters
+MAX_IRI_CHARS = 64 * 1024
+#: RDF/XML elements, and Turtle's [ ] and ( ), nest at most this deep
+MAX_NESTING = 256
 #: the text an RDF/XML document's DTD entities expand to, over the whole document, may exceed
 #: the document's own size by at most this many characters (billion laughs, quadratic blowup)
 MAX_ENTITY_EXPANSION = 16 * MiB

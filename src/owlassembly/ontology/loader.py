@@ -26,9 +26,9 @@ from ..vocab import OWL_IMPORTS, OWL_ONTOLOGY, RDF_TYPE
 RawTriple = tuple[Term, Term, Term]
 
 
-class _LiteralTooLong(Exception):
-    def __init__(self, n: int) -> None:
-        self.n = n
+class _TermTooLong(Exception):
+    def __init__(self, n: int, what: str = "a literal", limit: int = limits.MAX_LITERAL_CHARS) -> None:
+        self.n, self.what, self.limit = n, what, limit
 
 _FORMATS = {
     ".owl": "xml", ".rdf": "xml", ".xml": "xml", ".rdfxml": "xml",
@@ -195,13 +195,25 @@ def check_xml(data: bytes, path: str) -> None:
     p.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
     p.EntityDeclHandler = decl
     p.CharacterDataHandler = lambda text: count(len(text))
-    p.StartElementHandler = lambda _name, attrs: count(sum(len(k) + len(v) for k, v in attrs.items()))
+    depth = [0]
+
+    def start(_name, attrs) -> None:
+        depth[0] += 1
+        if depth[0] > limits.MAX_NESTING:
+            raise _Refused(f"elements nest deeper than {limits.MAX_NESTING} levels")
+        count(sum(len(k) + len(v) for k, v in attrs.items()))
+
+    def end(_name) -> None:
+        depth[0] -= 1
+
+    p.StartElementHandler = start
+    p.EndElementHandler = end
     p.ExternalEntityRefHandler = lambda *a: 1   # never fetched
     try:
         p.Parse(data, True)
     except _Refused as e:
         raise LoadError(f"refused: {e}", file=path, line=p.CurrentLineNumber,
-                        hint="remove the DTD entities or declare them with short values") from None
+                        hint=None if "nest" in str(e) else "remove the DTD entities or declare them with short values") from None
     except expat.ExpatError as e:
         msg = expat.ErrorString(e.code)
         if "amplification" in msg:
@@ -220,13 +232,15 @@ def _format_of(path: str) -> str:
 
 def _convert_ox(term, doc_tag: str) -> Term:
     if isinstance(term, ox.NamedNode):
+        if len(term.value) > limits.MAX_IRI_CHARS:
+            raise _TermTooLong(len(term.value), "an IRI", limits.MAX_IRI_CHARS)
         return IRI(term.value)
     if isinstance(term, ox.BlankNode):
         return BNode(f"{doc_tag}.{term.value}")
     if isinstance(term, ox.Literal):
         v = term.value
         if len(v) > limits.MAX_LITERAL_CHARS:
-            raise _LiteralTooLong(len(v))
+            raise _TermTooLong(len(v))
         return Literal(v, term.datatype.value, term.language)
     raise LoadError(f"unsupported RDF term {term!r}")
 
@@ -235,6 +249,8 @@ def _convert_rdflib(term, doc_tag: str) -> Term:
     import rdflib
 
     if isinstance(term, rdflib.URIRef):
+        if len(term) > limits.MAX_IRI_CHARS:
+            raise _TermTooLong(len(term), "an IRI", limits.MAX_IRI_CHARS)
         return IRI(str(term))
     if isinstance(term, rdflib.BNode):
         return BNode(f"{doc_tag}.{term}")
@@ -244,7 +260,7 @@ def _convert_rdflib(term, doc_tag: str) -> Term:
             dt = "http://www.w3.org/1999/02/22-rdf-syntax-ns#langString"
         v = str(term)
         if len(v) > limits.MAX_LITERAL_CHARS:
-            raise _LiteralTooLong(len(v))
+            raise _TermTooLong(len(v))
         return Literal(v, dt, term.language)
     raise LoadError(f"unsupported RDF term {term!r}")
 
@@ -284,6 +300,28 @@ def _parse_rdflib(data: bytes, path: str, fmt: str, doc_tag: str, base: str,
             for s, p, o in triples]
 
 
+_TURTLE_TOKENS = re.compile(rb'"""(?:[^"\\]|\\.|"(?!""))*"""' + rb"|'''(?:[^'\\]|\\.|'(?!''))*'''"
+                            + rb'|"(?:[^"\\\n]|\\.)*"' + rb"|'(?:[^'\\\n]|\\.)*'" + rb'|<[^>\s]*>|#[^\n]*|[\[\]()]')
+
+
+def check_turtle_nesting(data: bytes, path: str) -> None:
+    """Refuse Turtle whose [ ] and ( ) nest deeper than :data:`limits.MAX_NESTING` (a linear scan
+    that skips strings, IRIs and comments), before the parser builds the nested structure."""
+    if data.count(b"[") + data.count(b"(") <= limits.MAX_NESTING:
+        return
+    depth = 0
+    for m in _TURTLE_TOKENS.finditer(data):
+        t = m.group()
+        if t in (b"[", b"("):
+            depth += 1
+            if depth > limits.MAX_NESTING:
+                line = data.count(b"\n", 0, m.start()) + 1
+                raise LoadError(f"refused: brackets nest deeper than {limits.MAX_NESTING} levels", file=path,
+                                line=line)
+        elif t in (b"]", b")"):
+            depth -= 1
+
+
 def parse_document(path: str | os.PathLike, doc_tag: str = "d0", policy: FilePolicy = CLI_POLICY) -> Document:
     """Parse one file into term triples. Raises :class:`LoadError` naming file, line and column.
 
@@ -296,6 +334,8 @@ def parse_document(path: str | os.PathLike, doc_tag: str = "d0", policy: FilePol
     parser = "pyoxigraph"
     if fmt == "xml":
         check_xml(data, path)
+    elif fmt == "turtle":
+        check_turtle_nesting(data, path)
     oxfmt = {"xml": ox.RdfFormat.RDF_XML, "turtle": ox.RdfFormat.TURTLE, "nt": ox.RdfFormat.N_TRIPLES}[fmt]
     try:
         try:
@@ -322,9 +362,9 @@ def parse_document(path: str | os.PathLike, doc_tag: str = "d0", policy: FilePol
         except MemoryError as e:  # pyoxigraph: a token beyond its 16 MiB buffer
             raise LoadError(f"refused: a token (e.g. a literal) is too large to parse ({e})", file=path,
                             hint="keep large data out of the ontology and refer to it by IRI") from None
-    except _LiteralTooLong as e:
-        raise LoadError(f"refused: a literal of {e.n:,} characters, more than the limit of "
-                        f"{limits.MAX_LITERAL_CHARS:,}", file=path,
+    except _TermTooLong as e:
+        raise LoadError(f"refused: {e.what} of {e.n:,} characters, more than the limit of "
+                        f"{e.limit:,}", file=path,
                         hint="keep large data out of the ontology and refer to it by IRI") from None
     onts: list[str] = []
     imports: list[str] = []
