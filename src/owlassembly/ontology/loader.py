@@ -84,6 +84,8 @@ class FilePolicy:
         return any(real == r or real.startswith(r.rstrip(os.sep) + os.sep) for r in self.roots)
 
     def check(self, path: str, what: str = "ontology file") -> None:
+        if "\x00" in path:
+            raise LoadError(f"the {what} path contains a NUL character", file=repr(path)[1:-1])
         if not self.allows(path):
             raise LoadError(f"this {what} is outside the data roots the service reads", file=path,
                             hint="put it under a --data-root directory of `owlassembly serve`")
