@@ -87,14 +87,14 @@ class _Terms:
             if self.is_part_class(x):
                 return "a part class"
             return "a class"
+        if self.m.is_assemblage(x):
+            return "an assemblage"
         if self.is_part(x):
             return "a part"
         if self.is_connection(x):
             return "a connection"
         if self.is_affordance(x):
             return "an affordance"
-        if self.m.is_assemblage(x):
-            return "an assemblage"
         kinds = [self.kb.name(c) for c in self.kb.store.objects(x, self.kb.RDF_TYPE) if self.kb.terms.is_iri(c)]
         return f"an individual of {', '.join(kinds)}" if kinds else "an untyped term"
 
@@ -102,7 +102,8 @@ class _Terms:
         return not self.is_class(x) and not self.is_property(x)
 
     def is_part(self, x: int) -> bool:
-        return self._individual(x) and any(self.m.r.is_instance(x, c) for c in self.part_classes)
+        return (self._individual(x) and any(self.m.r.is_instance(x, c) for c in self.part_classes)
+                and not self.m.is_assemblage(x))
 
     def is_connection(self, x: int) -> bool:
         return self._individual(x) and self.m.r.is_instance(x, self.m.CONNECTION)

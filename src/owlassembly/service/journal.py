@@ -168,45 +168,65 @@ class Journal:
                                "empty service on it. Pass --init to start a new journal there, or --db a new file")
         try:
             self._db = sqlite3.connect(self.path, check_same_thread=False, isolation_level=None, timeout=10.0)
+        except sqlite3.Error as e:
+            raise JournalError(f"{self.path}: cannot open the journal: {e}") from e
+        try:
+            if existing and not init:
+                self._check_existing()   # read-only: a refused file is left exactly as it was
             mode = self._db.execute("PRAGMA journal_mode=WAL").fetchone()[0]
             if mode.lower() != "wal" and self.path != ":memory:":
                 raise JournalError(f"{self.path}: cannot switch the journal to WAL mode (got {mode!r})")
             self._db.execute("PRAGMA synchronous=FULL")
             self._db.execute("PRAGMA foreign_keys=ON")
             with self._tx():
-                tables = {r[0] for r in self._db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-                if existing and not init and "meta" not in tables:
-                    what = "an empty database" if not tables else f"a database without the journal's tables ({', '.join(sorted(tables))})"
-                    raise JournalError(f"{self.path}: not an owlassembly journal ({what}); refusing to start an "
-                                       "empty service on it. Pass --init to initialise it, or --db a new file")
                 for stmt in _SCHEMA.split(";"):
                     if stmt.strip():
                         self._db.execute(stmt)
                 row = self._db.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
                 if row is None:
-                    if existing and not init and "tasks" in tables:
-                        raise JournalError(f"{self.path}: the journal has no schema_version; refusing to start "
-                                           "(pass --init to initialise it)")
                     self._db.execute("INSERT OR REPLACE INTO meta(key, value) VALUES ('schema_version', ?)",
                                      (str(SCHEMA_VERSION),))
                 else:
-                    try:
-                        version = int(row[0])
-                    except (TypeError, ValueError):
-                        raise JournalError(f"{self.path}: the journal's schema_version {str(row[0])[:40]!r} is not a "
-                                           f"number; this owlassembly reads version {SCHEMA_VERSION}") from None
-                    if version != SCHEMA_VERSION:
-                        raise JournalError(f"{self.path}: journal schema version {version}, "
-                                           f"this owlassembly reads version {SCHEMA_VERSION}")
-                n = self._db.execute("SELECT COUNT(*) FROM tasks").fetchone()[0]
-                row = self._db.execute("SELECT value FROM meta WHERE key='task_count'").fetchone()
-                if row is not None and not init and str(row[0]) != str(n):
-                    raise JournalError(f"{self.path}: the journal records {str(row[0])[:20]} task(s) but holds {n}: "
-                                       "its rows were removed or edited outside the service; refusing to start. "
-                                       "Restore the file, or pass --init to accept it as it is")
-                self._db.execute("INSERT OR REPLACE INTO meta(key, value) VALUES ('task_count', ?)", (str(n),))
+                    self._version(row[0])
+                self._count(self._db)
         except sqlite3.Error as e:
+            self._db.close()
             raise JournalError(f"{self.path}: cannot open the journal: {e}") from e
+        except BaseException:
+            self._db.close()
+            raise
+
+    def _version(self, value) -> int:
+        try:
+            version = int(value)
+        except (TypeError, ValueError):
+            raise JournalError(f"{self.path}: the journal's schema_version {str(value)[:40]!r} is not a "
+                               f"number; this owlassembly reads version {SCHEMA_VERSION}") from None
+        if version != SCHEMA_VERSION:
+            raise JournalError(f"{self.path}: journal schema version {version}, "
+                               f"this owlassembly reads version {SCHEMA_VERSION}")
+        return version
+
+    def _check_existing(self) -> None:
+        """Refuse (JournalError) an existing file that is not a complete journal of this schema."""
+        db = self._db
+        tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        if not {"meta", "tasks", "operations"} <= tables:
+            what = ("an empty database" if not tables else
+                    f"a database without the journal's tables (it has: {', '.join(sorted(tables))[:200]})")
+            raise JournalError(f"{self.path}: not an owlassembly journal ({what}); refusing to start an "
+                               "empty service on it. Pass --init to initialise it, or --db a new file")
+        row = db.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
+        if row is None:
+            raise JournalError(f"{self.path}: the journal has no schema_version; refusing to start "
+                               "(pass --init to initialise it)")
+        self._version(row[0])
+        n = db.execute("SELECT COUNT(*) FROM tasks").fetchone()[0]
+        row = db.execute("SELECT value FROM meta WHERE key='task_count'").fetchone()
+        if row is not None and str(row[0]) != str(n):
+            raise JournalError(f"{self.path}: the journal records {str(row[0])[:20]} task(s) but holds {n}: "
+                               "its rows were removed or edited outside the service; refusing to start. "
+                               "Restore the file, or pass --init to accept it as it is")
 
     # ------------------------------------------------------------------ plumbing
     @contextmanager
