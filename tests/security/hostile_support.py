@@ -31,32 +31,41 @@ class Run:
     seconds: float
 
 
-def run_limited(args: list[str], *, timeout: float = SECONDS, cwd=None, module: str = "owlassembly") -> Run:
-    """``python -m module ARGS`` in a child with RLIMIT_AS; its own peak RSS from wait4()."""
-    def limit():  # pragma: no cover - runs in the child
-        resource.setrlimit(resource.RLIMIT_AS, (AS_LIMIT, AS_LIMIT))
+#: runs ``python -m MODULE ARGS`` under RLIMIT_AS and writes the process's own peak RSS (VmHWM
+#: of its address space, which, unlike ru_maxrss, does not count the parent's pages inherited at
+#: fork) to a file at exit
+_LAUNCH = """
+import atexit, resource, runpy, sys
+limit, report, module = int(sys.argv[1]), sys.argv[2], sys.argv[3]
+resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+def _peak():
+    with open("/proc/self/status") as fh, open(report, "w") as out:
+        out.write(next((l.split()[1] for l in fh if l.startswith("VmHWM:")), "0"))
+atexit.register(_peak)
+sys.argv = [module] + sys.argv[4:]
+runpy.run_module(module, run_name="__main__", alter_sys=True)
+"""
 
+
+def run_limited(args: list[str], *, timeout: float = SECONDS, cwd=None, module: str = "owlassembly") -> Run:
+    """``python -m module ARGS`` in a child with RLIMIT_AS; its peak RSS (MB) and wall time."""
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+    with tempfile.TemporaryDirectory() as d:
+        report = os.path.join(d, "peak")
         t0 = time.monotonic()
-        proc = subprocess.Popen([sys.executable, "-m", module, *args], stdout=out, stderr=err,
-                                preexec_fn=limit, cwd=cwd, env=env)
-        deadline = t0 + timeout
-        while True:
-            pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
-            if pid:
-                break
-            if time.monotonic() > deadline:
-                proc.kill()
-                os.wait4(proc.pid, 0)
-                pytest.fail(f"{args} ran longer than {timeout} s")
-            time.sleep(0.02)
-        proc.returncode = os.waitstatus_to_exitcode(status)
+        try:
+            proc = subprocess.run([sys.executable, "-c", _LAUNCH, str(AS_LIMIT), report, module, *args],
+                                  capture_output=True, timeout=timeout, cwd=cwd, env=env)
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"{args} ran longer than {timeout} s")
         seconds = time.monotonic() - t0
-        out.seek(0)
-        err.seek(0)
-        return Run(proc.returncode, out.read().decode("utf-8", "replace"), err.read().decode("utf-8", "replace"),
-                   usage.ru_maxrss / 1024, seconds)
+        try:
+            with open(report) as fh:
+                peak_kb = int(fh.read() or 0)
+        except FileNotFoundError:
+            pytest.fail(f"{args}: the child did not report its peak memory (killed?): {proc.stderr[-2000:]!r}")
+        return Run(proc.returncode, proc.stdout.decode("utf-8", "replace"), proc.stderr.decode("utf-8", "replace"),
+                   peak_kb / 1024, seconds)
 
 
 def assert_refused(code: int, err: str, *, expected_code: int = 1, names: str | None = None,
