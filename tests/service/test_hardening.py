@@ -400,3 +400,32 @@ def test_host_in_brackets_binds_the_ipv6_loopback(tmp_path):
         except subprocess.TimeoutExpired:  # pragma: no cover
             proc.kill()
             proc.wait(5)
+
+
+def test_event_stream_follows_an_evicted_task_and_ends_when_it_is_deleted(start_server, tmp_path):
+    s = start_server(tmp_path / "j.sqlite3", max_live_tasks=1)
+    with s.client() as c:
+        tid = _create(c)
+        n = len(c.get(f"/tasks/{tid}").json()["timeline"])
+        got: list = []
+
+        def listen():
+            with c.stream("GET", f"/tasks/{tid}/events", params={"since": n, "timeout": 20}) as resp:
+                for line in resp.iter_lines():
+                    got.append(line)
+                    if line.startswith("data:") and len(got) > 1 and got[-2].startswith("event: end"):
+                        break
+
+        th = threading.Thread(target=listen)
+        th.start()
+        time.sleep(0.3)
+        _create(c)                       # evicts tid (one live task at most)
+        a = c.post(f"/tasks/{tid}/next-action").json()
+        deadline = time.monotonic() + 10
+        while not any(a["id"] in line for line in got) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert any(a["id"] in line for line in got), got
+        c.delete(f"/tasks/{tid}").raise_for_status()
+        th.join(15)
+        assert not th.is_alive()
+        assert any('"reason": "gone"' in line for line in got), got[-6:]

@@ -393,7 +393,14 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
             beat = loop.time()
             yield "retry: 1000\n\n"
             while True:
-                live = manager.peek(task_id) or live
+                current = manager.peek(task_id)
+                if current is None and live.evicted:  # evicted (resume it) or deleted (end the stream)
+                    try:
+                        current = await run_in_threadpool(manager.get, task_id)
+                    except OwlAssemblyError as e:
+                        yield f"event: end\ndata: {json.dumps({'reason': 'gone', 'sent': sent, 'error': str(e)})}\n\n"
+                        return
+                live = current or live
                 evs = live.events
                 while cursor < len(evs):
                     e = evs[cursor]
