@@ -31,9 +31,11 @@ MAX_PRODUCT_BYTES = 4 * MiB
 #: YAML mappings and lists nest at most this deep
 MAX_YAML_DEPTH = 64
 #: a ``count:`` in a product file is at most this
-MAX_COUNT = 1000
+MAX_COUNT = 10_000
 #: the counts of a product file (affordances, consumed affordances, parts) add up to at most this
 MAX_TOTAL_COUNT = 100_000
+#: the parts of a product's scene have at most this many affordances in all (each one an individual)
+MAX_SCENE_AFFORDANCES = 100_000
 #: a plan (JSON) file is at most this many bytes
 MAX_PLAN_BYTES = 64 * MiB
 # the service (``owlassembly serve``; each one an option)

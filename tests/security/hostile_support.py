@@ -85,3 +85,19 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
+# the service fixtures (a uvicorn thread on 127.0.0.1) are the ones tests/service uses
+def _service_fixtures():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "service" / "conftest.py"
+    spec = importlib.util.spec_from_file_location("_owlassembly_service_conftest", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+_svc = _service_fixtures()
+start_server = _svc.start_server
+TOKEN = _svc.TOKEN
+

@@ -10,8 +10,7 @@ import sqlite3
 from pathlib import Path
 
 import pytest
-from conftest import TOKEN, _svc
-from hostile_support import PEAK_MB, peak_rss_mb
+from hostile_support import PEAK_MB, TOKEN, _svc, peak_rss_mb
 
 SECRET = "SECRET-CONTENT-0815"
 

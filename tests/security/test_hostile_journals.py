@@ -11,7 +11,7 @@ import shutil
 import sqlite3
 
 import pytest
-from conftest import _svc
+from hostile_support import _svc
 
 from owlassembly.cli import main
 from owlassembly.service.journal import Journal, JournalError

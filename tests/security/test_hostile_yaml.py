@@ -28,6 +28,7 @@ def alias_bomb(levels: int = 12) -> str:
     return "\n".join(lines) + "\n" + CAR
 
 
+SCENE_AFFORDANCES = "\n".join(f"      - {{name: Extra{i}, type: SnapInAffordanceF, count: 9000}}" for i in range(3))
 MANY_AFFORDANCES = "\n".join(f"      - {{name: Extra{i}, type: SnapInAffordanceF, count: 1000}}" for i in range(101))
 
 #: name -> (YAML text or bytes, what the message says, the line it names or None)
@@ -46,7 +47,7 @@ BAD_YAML = {
     "deep-block-maps": ("".join(" " * i + f"k{i}:\n" for i in range(200)) + " " * 200 + "v: 1\n",
                         "nested deeper than 64", None),
     "count-100000000": (car(WHEEL_AFF, "      - {name: WheelSnapInF, type: SnapInAffordanceF, count: 100000000}"),
-                        "more than the limit of 1000", 52),
+                        "more than the limit of 10000", 52),
     "count-huge-int": (car(WHEEL_AFF, "      - {name: WheelSnapInF, type: SnapInAffordanceF, count: " + "9" * 5000 + "}"),
                        "count", 52),
     "count-zero": (car(WHEEL_AFF, "      - {name: WheelSnapInF, type: SnapInAffordanceF, count: 0}"), "at least 1", 52),
@@ -58,6 +59,7 @@ BAD_YAML = {
                    "whole number", 52),
     "count-bool": (car(WHEEL_AFF, "      - {name: WheelSnapInF, type: SnapInAffordanceF, count: yes}"),
                    "whole number", 52),
+    "scene-affordances": (car(WHEEL_AFF, WHEEL_AFF + "\n" + SCENE_AFFORDANCES), "more than 100,000 affordances", 162),
     "counts-add-up": (car(WHEEL_AFF, WHEEL_AFF + "\n" + MANY_AFFORDANCES), "add up to more than 100,000", None),
     "yes-part-key": (car("  Seat:\n", "  yes:\n"), "'yes' is read by YAML as bool True", 77),
     "no-part-key": (car("  Seat:\n", "  no:\n"), "'no' is read by YAML as bool False", 77),

@@ -114,13 +114,11 @@ class Writer:
 
     def subject(self, subj: str, pairs: list[tuple[str, object]]) -> None:
         """Write one subject; repeated predicates are grouped in first-seen order."""
-        grouped: dict[str, list] = {}
+        grouped: dict[str, dict] = {}   # predicate -> objects as an ordered set (linear, not quadratic)
         for p, o in pairs:
             if o is None:
                 continue
-            grouped.setdefault(p, [])
-            if o not in grouped[p]:
-                grouped[p].append(o)
+            grouped.setdefault(p, {})[o] = None
         lines = []
         items = list(grouped.items())
         for i, (p, objs) in enumerate(items):

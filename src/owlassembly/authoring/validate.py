@@ -420,10 +420,18 @@ def _find_cycle(m: Model, edges: dict[str, list[tuple[str, Where]]]) -> None:
 
 
 def _check_scene(m: Model, ix: Index) -> None:
+    from .. import limits
+
     sc = m.scene
+    total = 0
     for sp in sc.parts.values():
         if sp.type not in m.parts:
             raise unknown(sp.type_where or sp.where, "part type", sp.type, m.parts)
+        # the scene's affordance individuals, counted before any is made
+        total += sum(n for _aff, n in ix.offers(sp.type))
+        if total > limits.MAX_SCENE_AFFORDANCES:
+            raise sp.where.error(f"the scene's parts have more than {limits.MAX_SCENE_AFFORDANCES:,} affordances "
+                                 "in all (the limit for one product); lower the counts or the number of parts")
         if m.parts[sp.type].abstract:
             subs = [p for p in m.parts if p != sp.type and ix.part_sub(p, sp.type) and not m.parts[p].abstract]
             raise (sp.type_where or sp.where).error(
