@@ -139,6 +139,7 @@ class Planner:
         self._by_cause: dict = {}
         self._by_subject: dict = {}
         self._seq = 0  # insertion sequence (Item.order)
+        self._subject_types: dict = {}  # subject -> (node stamp, asserted types) (_update_specify)
         self.serial = 0
         self.last_subject: int | None = None
         self.failing: set[int] = set()
@@ -840,12 +841,20 @@ class Planner:
         group = self._by_cause.get(_cause_key(x.cause), {})
         if len(group) > 1 and any(not lit(o) and r.takes_no_value(o, inv(x.prop)) for o in selection):
             group = {}  # a selected value takes nothing more, whatever the subject's class
+        nv, epoch = self.kb.store.node_version, self.kb.store.epoch
+        seen_types = self._subject_types
         for it in list(group.values()):
             if it is x or it.subject == x.subject or it.prop != x.prop or it.card != x.card:
                 continue
             if is_individual_domain(it.domain):
                 continue
-            raw = r.types(it.subject)
+            # the subject's asserted types, kept while its node is unchanged (N items of one
+            # cause, one of them performed per step: read without a reasoner call)
+            stamp = (nv.get(it.subject, 0), epoch)
+            hit = seen_types.get(it.subject)
+            if hit is None or hit[0] != stamp:
+                hit = seen_types[it.subject] = (stamp, r.types(it.subject))
+            raw = hit[1]
             ok = room.get(raw)
             if ok is None:
                 ts = r.most_specific_types(it.subject)
