@@ -111,9 +111,14 @@ class Plan:
 def find_strategy(kb, iri: str | None) -> Strategy:
     """The named strategy, or the only strategy individual (``pl:AgendaStrategy`` or
     ``oag:Strategy``) in the knowledge base."""
-    if iri:
-        return load_strategy(kb, iri)
     cands = strategy_individuals(kb)
+    if iri:
+        sid = kb.iri(iri)  # an unknown IRI is an UnknownTermError
+        if sid not in cands:
+            names = ", ".join(kb.qname(c) for c in cands) or "none"
+            raise PlanningError(f"--strategy {iri} is not a strategy individual (an instance of "
+                                f"knowrob_planning:AgendaStrategy or oag:Strategy); loaded: {names}")
+        return load_strategy(kb, sid)
     if not cands:
         raise PlanningError("no consistency strategy found; pass --strategy IRI "
                             "(an individual of knowrob_planning:AgendaStrategy)")

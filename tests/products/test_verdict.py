@@ -110,6 +110,18 @@ def test_root_must_be_able_to_become_the_target(capsys):
         plan(kb, target, strategy=strategy, root="http://owlassembly.org/products/plane#NoSuchThing")
 
 
+def test_strategy_must_be_a_strategy_individual(capsys):
+    """`--strategy` naming a part class (or any non-strategy) is bad input, not a strategy."""
+    assert main(["plan", "--product", "car", "--strategy", "car:Chassis"]) == 1
+    err = capsys.readouterr().err
+    assert "car:Chassis is not a strategy individual" in err and "Traceback" not in err
+    from owlassembly.authoring import bundled_product
+    kb, target, _strategy = bundled_product("car")
+    with pytest.raises(PlanningError, match="not a strategy individual"):
+        plan(kb, target, strategy="http://owlassembly.org/products/car#Chassis")
+    assert main(["plan", "--product", "car"]) == 0
+
+
 def test_step_limit_is_reported_as_such(capsys):
     assert main(["plan", "--max-steps", "5", "--format", "json"]) == 3
     data = json.loads(capsys.readouterr().out)
