@@ -143,11 +143,18 @@ def test_hostile_request(env, case):
     before = _rows(env["db"])
     base = peak_rss_mb()
     with s.client(token=token) as c:
-        r = c.request(method, path, **kw)
-        assert r.status_code == status, (case, r.status_code, r.text[:500])
-        body = r.json()
+        content = kw.get("content")
+        if isinstance(content, bytes) and len(content) > 1024 * 1024:
+            # answered before the body is read: announce it and send none (a whole body races
+            # with the early answer, see early_answer)
+            code, raw = _svc.early_answer(s.port, path, len(content), TOKEN if token == "" else token)
+            assert code == status, (case, code, raw[:500])
+            body, text = json.loads(raw), raw.decode("utf-8", "replace")
+        else:
+            r = c.request(method, path, **kw)
+            assert r.status_code == status, (case, r.status_code, r.text[:500])
+            body, text = r.json(), r.text
         assert isinstance(body.get("error") or body.get("detail"), (str, list)), body
-        text = r.text
         assert "Traceback" not in text and SECRET not in text
         if says:
             assert says in body["error"], (case, body["error"])

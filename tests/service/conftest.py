@@ -18,6 +18,33 @@ from owlassembly.service.app import create_app  # noqa: E402
 TOKEN = "test-token-0123456789"
 
 
+def early_answer(port: int, path: str, length: int, token: str | None) -> tuple[int, bytes]:
+    """POST ``path`` announcing a body of ``length`` bytes but send none of it: the service must
+    answer (401 without a token, 413 over the cap) without waiting for the body. Returns the
+    status and the response body. (Sending a large body instead races with that early answer:
+    the server closes with the unread rest in its buffer, the kernel resets the connection, and
+    the client can lose the response.)"""
+    auth = f"Authorization: Bearer {token}\r\n" if token else ""
+    head = (f"POST {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+            f"Content-Length: {length}\r\n{auth}\r\n").encode()
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as sock:
+        sock.sendall(head)
+        data = b""
+        while True:
+            end = data.find(b"\r\n\r\n")
+            if end >= 0:
+                headers = data[:end].decode("latin-1").lower().split("\r\n")
+                n = next((int(h.split(":", 1)[1]) for h in headers if h.startswith("content-length:")), None)
+                if n is not None and len(data) >= end + 4 + n:
+                    break
+            chunk = sock.recv(65536)
+            if not chunk:
+                break
+            data += chunk
+    status = int(data.split(b" ", 2)[1]) if data else 0
+    return status, data.partition(b"\r\n\r\n")[2]
+
+
 class ServerThread:
     def __init__(self, app, token: str = TOKEN) -> None:
         self.token = token
@@ -80,3 +107,9 @@ def server(start_server, tmp_path):
 def client(server):
     with server.client() as c:
         yield c
+
+
+@pytest.fixture
+def early():
+    """:func:`early_answer` (a fixture: ``from conftest import`` is ambiguous across packages)."""
+    return early_answer

@@ -142,22 +142,40 @@ def test_files_inside_the_roots_still_work(rooted, knowrob_dir):
 
 
 # ====================================================================================== bodies
-def test_auth_comes_before_the_body(server, tmp_path):
-    big = b'{"product": "car", "x": "' + b"a" * (2 * 1024 * 1024) + b'"}'
+def test_auth_comes_before_the_body(server, early):
+    big = 2 * 1024 * 1024
+    # without a token: 401 before the body is read
+    status, body = early(server.port, "/tasks", big, None)
+    assert status == 401 and b"error" in body
     with server.client(token=None) as anon:
-        for content in (big, b"{not json", b"[" * 50_000):
+        for content in (b"{not json", b"[" * 50_000):  # whole small bodies: the same answer
             r = anon.post("/tasks", content=content, headers={"Content-Type": "application/json"})
             assert r.status_code == 401 and r.headers["www-authenticate"] == "Bearer", r.text
+    # with a token, a body announced over the cap is refused before it is read
+    status, body = early(server.port, "/tasks", big, server.token)
+    assert status == 413 and b"larger than" in body
+    # no Content-Length: the cap holds on a streamed body too (exactly one byte over the cap is
+    # sent, so the server has read all of it when it answers)
+    from owlassembly.limits import MAX_BODY_BYTES
+    head = (f"POST /tasks HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+            f"Authorization: Bearer {server.token}\r\nTransfer-Encoding: chunked\r\n\r\n").encode()
+    with socket.create_connection(("127.0.0.1", server.port), timeout=10) as sock:
+        sock.sendall(head)
+        left = MAX_BODY_BYTES + 1
+        while left:
+            n = min(left, 65536)
+            sock.sendall(b"%x\r\n" % n + b" " * n + b"\r\n")
+            left -= n
+        data = b""
+        while b"\r\n\r\n" not in data:
+            chunk = sock.recv(65536)
+            assert chunk, "the server closed the connection without an answer"
+            data += chunk
+    assert data.split(b" ", 2)[1] == b"413"
     with server.client() as c:
-        r = c.post("/tasks", content=big, headers={"Content-Type": "application/json"})
-        assert r.status_code == 413 and "larger than" in r.json()["error"]
-
-        def chunks():  # no Content-Length: the cap holds on a streamed body too
-            for _ in range(40):
-                yield b" " * 65536
-
-        r = c.post("/tasks", content=chunks(), headers={"Content-Type": "application/json"})
-        assert r.status_code == 413
+        r = c.post("/tasks", content=b'{"product": "car", "x": "' + b"a" * 64 + b'"}',
+                   headers={"Content-Type": "application/json"})
+        assert r.status_code == 422  # under the cap: read, and refused for the unknown field
         assert c.get("/tasks").json() == {"tasks": []}
 
 
