@@ -489,6 +489,7 @@ class World:
         self.g = g
         self.onto = onto or Ontology(g)
         self._values: dict[tuple[str, str, bool], list[str]] = {}
+        self._chain_memo: dict[tuple[str, tuple], list[str]] = {}
         self._types: dict[str, tuple[frozenset[str], tuple[tuple[str, str], ...]]] = {}
         self._active: set[tuple[str, str]] = set()
         self.unsupported: dict[str, None] = {}
@@ -497,39 +498,61 @@ class World:
     def values(self, x: str, pe: PropExpr) -> list[str]:
         return self._vals(x, pe[0], pe[1], frozenset())[0]
 
-    def _vals(self, x: str, p: str, inv: bool, stack: frozenset) -> tuple[list[str], bool]:
+    def _vals(self, x: str, p: str, inv: bool, stack: frozenset) -> tuple[list[str], frozenset]:
+        """Values of p (inverted when ``inv``) on x, and the properties whose evaluation was cut
+        short because they were already being evaluated (a named inverse leads back to its pair,
+        a chain to itself). A result is kept when the only such property is its own: it is then
+        complete (what the cut-off call would have added, this one adds itself)."""
         key = (x, p, inv)
         got = self._values.get(key)
         if got is not None:
-            return got, False
-        if (p, inv) in stack:
-            return [], True
-        stack = stack | {(p, inv)}
-        truncated = False
+            return got, frozenset()
+        me = (p, inv)
+        if me in stack:
+            return [], frozenset((me,))
+        stack = stack | {me}
+        cut: frozenset = frozenset()
         out: dict[str, None] = {}
         g, onto = self.g, self.onto
         for q in onto.sub_props(p):
             for v in (g.subjects(q, x) if inv else g.objects(x, q)):
                 out[v] = None
             for r in onto.inverses(q):
-                vs, t = self._vals(x, r, not inv, stack)
-                truncated |= t
+                vs, c = self._vals(x, r, not inv, stack)
+                cut |= c
                 out.update(dict.fromkeys(vs))
             for chain in onto.chains(q):
                 steps = chain if not inv else [(pp, not ii) for pp, ii in reversed(chain)]
-                frontier = [x]
-                for pp, ii in steps:
-                    nxt: dict[str, None] = {}
-                    for y in frontier:
-                        vs, t = self._vals(y, pp, ii, stack)
-                        truncated |= t
-                        nxt.update(dict.fromkeys(vs))
-                    frontier = list(nxt)
-                out.update(dict.fromkeys(frontier))
+                vs, c = self._chain_vals(x, tuple(steps), stack)
+                cut |= c
+                out.update(dict.fromkeys(vs))
         res = list(out)
-        if not truncated:
+        cut = cut - {me}
+        if not cut:
             self._values[key] = res
-        return res, truncated
+        return res, cut
+
+    def _chain_vals(self, x: str, steps: tuple, stack: frozenset) -> tuple[list[str], frozenset]:
+        """Values of a chain of steps from x (and what was cut short, see _vals). The values of
+        each remaining part of the chain are kept per node, so a hub (a panel whose N affordances
+        lead to N connections) is walked once, not once per connection that reaches it."""
+        if not steps:
+            return [x], frozenset()
+        key = (x, steps)
+        got = self._chain_memo.get(key)
+        if got is not None:
+            return got, frozenset()
+        (pp, ii), rest = steps[0], steps[1:]
+        vs, cut = self._vals(x, pp, ii, stack)
+        out: dict[str, None] = {}
+        for y in vs:
+            ws, c = self._chain_vals(y, rest, stack)
+            cut |= c
+            out.update(dict.fromkeys(ws))
+        res = list(out)
+        if not cut:
+            self._chain_memo[key] = res
+        return res, cut
 
     def pairs(self, p: str) -> list[tuple[str, str]]:
         """All (s, o) with p(s, o) through sub-properties and named inverses (not chains)."""

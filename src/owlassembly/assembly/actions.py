@@ -9,6 +9,8 @@ against a stale batch (reference §6.3 #12).
 
 from __future__ import annotations
 
+import heapq
+
 from dataclasses import dataclass, field
 
 from ..classexpr import Card, Named, inv
@@ -125,6 +127,8 @@ class ActionPlanner:
         self.kb = model.kb
         self.r = model.r
         self.established: set[int] = set()
+        self._linked_state: tuple = ()
+        self._linked: dict = {}
         v = model.v
         t = self.kb.terms.iri
         self.usesTransform = t(v.usesTransform)
@@ -145,8 +149,21 @@ class ActionPlanner:
                     out[c] = None
         return list(out)
 
+    def _state(self) -> tuple:
+        """What the established connections depend on: the beliefs and the actions simulated."""
+        return (self.kb.store.version, len(self.established))
+
     def linked_parts(self, part: int) -> list[int]:
         """Parts rigidly connected to part through established connections (not through fixtures)."""
+        state = self._state()
+        if self._linked_state != state:
+            self._linked_state, self._linked = state, {}
+        got = self._linked.get(part)
+        if got is None:
+            got = self._linked[part] = self._linked_parts(part)
+        return list(got)
+
+    def _linked_parts(self, part: int) -> tuple[int, ...]:
         out, todo = {part: None}, [part]
         while todo:
             p = todo.pop(0)
@@ -157,7 +174,7 @@ class ActionPlanner:
                     if q not in out:
                         out[q] = None
                         todo.append(q)
-        return [p for p in out if not self.m.is_fixed_part(p)]
+        return tuple(p for p in out if not self.m.is_fixed_part(p))
 
     def fixture_links(self, part: int) -> list[tuple[int, int]]:
         """(connection, fixture) pairs attaching part's rigid group to fixtures."""
@@ -275,25 +292,39 @@ def plan_actions(plan) -> list[AssembleAction]:
         created.append(plan.root)
     # when each assemblage got its last fact: the step that completed it
     last: dict[int, int] = {}
+    about: dict[int, list[int]] = {}  # an assemblage, or its connection -> the assemblages
+    for a in created:
+        about.setdefault(a, []).append(a)
+        c = m.connection(a)
+        if c is not None and c != a:
+            about.setdefault(c, []).append(a)
     for st in plan.steps:
         for s, _p, o in st.asserted:
-            for a in created:
-                c = m.connection(a)
-                if s in (a, c) or o in (a, c):
-                    last[a] = st.index
+            for a in about.get(s, []) + (about.get(o, []) if o != s else []):
+                last[a] = st.index
     retracted = [(s, o, st.index) for st in plan.steps for s, _p, o in st.retracted]
     order: list[int] = []
     pending = sorted((a for a in created if m.specified(a)), key=lambda a: (last.get(a, 0), kb.text(a)))
-    children = {a: [b for b in m.subassemblages(a) if b in created] for a in pending}
-    while pending:
-        for a in pending:
-            if all(b in order for b in children[a] if b in pending or b in order):
-                order.append(a)
-                pending.remove(a)
-                break
-        else:  # a cycle in the sub-assemblage relation: keep completion order
-            order.extend(pending)
-            break
+    # each time, the first pending assemblage (in completion order) with no pending sub-assemblage
+    rank = {a: i for i, a in enumerate(pending)}
+    waiting = {a: {b for b in m.subassemblages(a) if b in rank and b != a} for a in pending}
+    parents: dict[int, list[int]] = {}
+    for a, bs in waiting.items():
+        for b in bs:
+            parents.setdefault(b, []).append(a)
+    ready = [rank[a] for a in pending if not waiting[a]]
+    heapq.heapify(ready)
+    done: set[int] = set()
+    while ready:
+        a = pending[heapq.heappop(ready)]
+        order.append(a)
+        done.add(a)
+        for up in parents.get(a, ()):
+            waiting[up].discard(a)
+            if not waiting[up] and up not in done:
+                heapq.heappush(ready, rank[up])
+    if len(order) < len(pending):  # a cycle in the sub-assemblage relation: keep completion order
+        order.extend(a for a in pending if a not in done)
     ap = ActionPlanner(m)
     out = []
     for i, a in enumerate(order, 1):

@@ -34,6 +34,8 @@ class AssemblyModel:
         self.r.no_new_value = self.affordance_taken
         self._reach_cache: dict = {}
         self._edges: dict = {}
+        self._memo_version = -1
+        self._memos: dict = {}
         self._reach_version = -1
 
     def affordance_taken(self, s: int, p: int) -> bool:
@@ -181,10 +183,24 @@ class AssemblyModel:
     def underspecified(self, a: int) -> bool:
         return bool(self.unsatisfied(a))
 
+    def _memo(self, name: str) -> dict:
+        """A cache of results that hold for the current belief state (cleared when it changes)."""
+        version = self.kb.store.version
+        if self._memo_version != version:
+            self._memo_version, self._memos = version, {}
+        return self._memos.setdefault(name, {})
+
     def required(self, a: int) -> list[int]:
         """Assemblages that a requires directly: its sub-assemblages, and the assemblages its
         ``linkedByAssemblage`` / ``linksAssemblage`` restrictions ask for (a finished plane body is
         linked by the assemblage that fixes its rear wing)."""
+        memo = self._memo("required")
+        got = memo.get(a)
+        if got is None:
+            got = memo[a] = self._required(a)
+        return list(got)
+
+    def _required(self, a: int) -> tuple[int, ...]:
         out: dict[int, None] = dict.fromkeys(self.subassemblages(a))
         tb = self.kb.tbox
         for t in self.r.types(a):
@@ -198,7 +214,7 @@ class AssemblyModel:
                 for b in self.r.values(a, res.prop):
                     if b != a and self.r.is_instance(b, res.filler) and self.is_assemblage(b):
                         out[b] = None
-        return [b for b in out if b != a]
+        return tuple(b for b in out if b != a)
 
     def closure(self, a: int) -> list[int]:
         """a and every assemblage it requires, recursively (iteratively: any depth)."""
@@ -215,7 +231,14 @@ class AssemblyModel:
     def specified(self, a: int) -> bool:
         """a and every assemblage it requires (sub-assemblages and linked assemblages, recursively)
         satisfy their part, connection and link restrictions."""
-        return not any(self.underspecified(b) for b in self.closure(a))
+        memo = self._memo("underspecified")
+
+        def under(b: int) -> bool:
+            got = memo.get(b)
+            if got is None:
+                got = memo[b] = self.underspecified(b)
+            return got
+        return not any(under(b) for b in self.closure(a))
 
     # ------------------------------------------------------------------ parts of the same type
     def distinct_part_filter(self, conn: int, prop: int, aff: int) -> bool:

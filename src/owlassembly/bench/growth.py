@@ -70,10 +70,22 @@ def run_once(shape: str, n: int, seed: int = 1) -> dict:
     cpu = time.process_time() - c0
     wall = time.perf_counter() - t1
     steps = len(p.steps)
+    validated = None
+    validate_s = None
+    if p.complete:
+        # "complete" counts only when the independent validator agrees (not timed as planning)
+        from ..assembly.actions import designators_json
+        from ..validate import validate_final
+        v0 = time.perf_counter()
+        data = p.to_json()
+        data["actions"] = designators_json(p)
+        validated = validate_final(p.kb, data).valid
+        validate_s = time.perf_counter() - v0
     return {"bench": "growth", "shape": shape, "n": n, "seed": seed, "triples": len(kb.store),
             "load_s": t1 - t0, "plan_cpu_s": cpu, "plan_s": wall, "steps": steps,
             "ms_per_step": 1000 * wall / steps if steps else None, "attempts": p.timing.get("attempts", 1),
-            "complete": bool(p.complete), "peak_rss_mb": peak_rss_mb()}
+            "complete": bool(p.complete) and validated is True, "planner_complete": bool(p.complete),
+            "validated": validated, "validate_s": validate_s, "peak_rss_mb": peak_rss_mb()}
 
 
 def _spawn(shape: str, n: int, seed: int, timeout: float | None) -> dict:
