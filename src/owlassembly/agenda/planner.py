@@ -371,7 +371,7 @@ class Planner:
         if item.local is not None:
             if item.inner is not None and type(item.local[1]) is Some:
                 # the route's own requirement, as long as the local one is unmet
-                if self.r.holds(*item.local):
+                if self.r.is_instance(*item.local):
                     return False
                 frontier = [e for e, _loc in self.r.up_to_local(*item.inner, nested=True)]
             else:
@@ -510,16 +510,10 @@ class Planner:
             s, p, o = o, inv(p), s
         return s, self.specialise_property(s, p, o), o
 
-    def _ifp_taken(self, s: int, p: int, o: int, specialise: bool = True) -> bool:
-        """o is already the object of an inverse-functional p (or sub-property) elsewhere.
-        ``specialise=False`` tests p itself, not its specialisation on s: a sufficient condition
-        that depends on s only through ``x != s`` (the specialisation has every super-property
-        of p)."""
+    def _ifp_taken(self, s: int, p: int, o: int) -> bool:
+        """o is already the object of an inverse-functional p (or sub-property) elsewhere."""
         tb = self.tb
-        if specialise and self.options.ifp_after_specialization:
-            ss, pp, oo = self._orient(s, p, o)
-        else:
-            ss, pp, oo = s, p, o
+        ss, pp, oo = self._orient(s, p, o) if self.options.ifp_after_specialization else (s, p, o)
         if pp < 0:
             return False
         ifps = [q for q in tb.superprops(pp) if q >= 0 and q in tb.inverse_functional]
@@ -873,7 +867,7 @@ class Planner:
         if is_individual_domain(x.domain):
             return True
         for o in selection:
-            if r.holds(o, x.domain):
+            if r.is_instance(o, x.domain):
                 continue
             ups = r.up_to_routes(o, x.domain)
             if not ups:

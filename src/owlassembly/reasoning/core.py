@@ -348,10 +348,9 @@ class Reasoner:
         """Individuals that are instances of cls, in store order of their type assertions."""
         return list(self.iter_instances(cls))
 
-    def iter_instances(self, cls, skip=None):
+    def iter_instances(self, cls):
         """:meth:`instances_of` lazily, in the same order: a caller that wants the first fitting
-        instance tests only the candidates before it. ``skip(x)`` leaves out candidates the caller
-        already knows it will refuse, before any test. The store must not change while iterating."""
+        instance tests only the candidates before it. The store must not change while iterating."""
         tb = self.tbox
         is_instance = self.is_instance
         seen: set[int] = set()
@@ -363,7 +362,7 @@ class Reasoner:
                 for x in subjects(rdf_type, sub):
                     if x not in seen:
                         seen.add(x)
-                        if (skip is None or not skip(x)) and is_instance(x, cls):
+                        if is_instance(x, cls):
                             yield x
             return
         # no named class to start from: subjects whose type is not a named class first, then
@@ -372,12 +371,12 @@ class Reasoner:
         for s, _p, o in match(None, self.RDF_TYPE, None):
             if (not is_iri(o) or o not in subs) and s not in seen:
                 seen.add(s)
-                if (skip is None or not skip(s)) and is_instance(s, cls):
+                if is_instance(s, cls):
                     yield s
         for s, _p, _o in match(None, self.RDF_TYPE, None):
             if s not in seen:
                 seen.add(s)
-                if (skip is None or not skip(s)) and is_instance(s, cls):
+                if is_instance(s, cls):
                     yield s
 
     # ------------------------------------------------------------------ §4.1 ranges
@@ -773,7 +772,7 @@ class Reasoner:
         innermost ``(value, filler)`` the derivation descended to through nested existentials
         below the local restriction (the free hole of a panel that a new connection will take),
         or None. While the local restriction is still unmet, an item is valid as long as its
-        route's requirement still has it on its frontier (:meth:`holds`, Planner.valid): the
+        route's requirement still has it on its frontier (:meth:`is_instance`, Planner.valid): the
         check costs the same however many other values the route passed by."""
         c = self._cache()
         key = (s, d, nested)
@@ -798,12 +797,6 @@ class Reasoner:
                 r = tuple((e, loc, inner) for e, (loc, inner) in first.items())
             c.upto[key] = r
         return list(r)
-
-    def holds(self, s: int, d) -> bool:
-        """Is the requirement ``s : d`` met? (is_instance: an existential over a property chain,
-        or nested existentials, with a named filler is decided from both ends, so a hub part with
-        N affordances on the way is not walked; see :meth:`satisfies`.)"""
-        return self.is_instance(s, d)
 
     def _some_both_ends(self, s: int, d: Some):
         steps: list[int] = []
@@ -922,7 +915,7 @@ class Reasoner:
         if t in (Some, Only, Value, Card):
             chain = tb.chain(d.prop)
             if chain:
-                if t is Some and depth > 0 and self.holds(s, d):
+                if t is Some and depth > 0 and self.is_instance(s, d):
                     return  # a nested existential already met (see the Some case below)
                 self._up(s, self.unwrap_chain(d), out, depth + 1)
                 return
@@ -940,8 +933,7 @@ class Reasoner:
             return
         if t is Some:
             vals = self.values(s, d.prop)
-            if depth > 0 and (self.holds(s, d) if type(d.filler) is Some else
-                              any(self.is_instance(o, d.filler) for o in vals)):
+            if depth > 0 and self.is_instance(s, d):
                 # a nested existential that one value satisfies: the other values are alternatives,
                 # not needs (at the top level the reference's inner-rule quirk is kept, §2.3)
                 return
