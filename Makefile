@@ -1,25 +1,33 @@
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
+# every extra the tests exercise: the service, pictures, the PDDL baseline, lint and types
+EXTRAS ?= test,service,plot,bench,dev
+# pytest workers (pytest-xdist); `make test JOBS=0` runs in one process
+JOBS   ?= auto
 
-.PHONY: run test bench clean
+.PHONY: run test lint bench clean
 
 $(BIN)/.installed: pyproject.toml
-	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e '.[test]'
-	touch $@
+	@echo "owlassembly: setting up $(VENV) (first run only; this takes a minute) ..."
+	@$(PYTHON) -m venv $(VENV)
+	@$(BIN)/pip install -q --disable-pip-version-check --upgrade pip >$(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
+	@$(BIN)/pip install -q --disable-pip-version-check -e '.[$(EXTRAS)]' >>$(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
+	@touch $@
 
-# The main job: plan the bundled toy plane and print the steps, the action designators in
-# order, and the verdict.
+# The main job: plan the bundled toy plane and print the action designators in order and the
+# verdict (`$(BIN)/owlassembly plan --steps` adds the agenda trace).
 run: $(BIN)/.installed
-	$(BIN)/owlassembly plan
+	@$(BIN)/owlassembly plan
 
 test: $(BIN)/.installed
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(JOBS)
+
+lint: $(BIN)/.installed
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/mypy
 
 bench: $(BIN)/.installed
-	$(BIN)/pip install -q -e '.[bench]'
 	$(BIN)/python benchmarks/bench_load.py
 	$(BIN)/owlassembly bench distractors --sizes 0,1000,10000 --repeat 3 --model all
 	$(BIN)/owlassembly bench goals --repeat 3

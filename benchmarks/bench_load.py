@@ -21,8 +21,8 @@ from pathlib import Path
 REPO_ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO_ROOT / "src"))
 
-from owlassembly.kb import KnowledgeBase  # noqa: E402
-from owlassembly.tbox import TBox  # noqa: E402
+from owlassembly.kb import KnowledgeBase
+from owlassembly.tbox import TBox
 
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 LOOKUP_TARGET = 1_000_000

@@ -15,9 +15,9 @@ import statistics
 import time
 from pathlib import Path
 
+from owlassembly.assembly.planning import plan
 from owlassembly.classexpr import Named
 from owlassembly.kb import KnowledgeBase
-from owlassembly.planning import plan
 from owlassembly.reasoning import Reasoner
 
 ROOT = Path(os.environ.get("OWLASSEMBLY_KNOWROB", Path(__file__).resolve().parents[2] / "shared" / "knowrob"))

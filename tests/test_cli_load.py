@@ -10,7 +10,9 @@ import sys
 import pytest
 
 from owlassembly import cli
-from owlassembly.cli import COMMANDS, main
+from owlassembly.cli import main
+from owlassembly.cli.common import Command, add_common_load_args, load_kb_from_args
+from owlassembly.ontology import locations
 
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 
@@ -146,7 +148,7 @@ def test_package_path_from_environment(capsys, tmp_path, monkeypatch, write_ttl)
     main_ttl = write_ttl(tmp_path / "main.ttl",
                          "<http://example.org/m> a owl:Ontology ; owl:imports <package://pkg/x.ttl> .\n")
     monkeypatch.setenv("OWLASSEMBLY_PACKAGE_PATH", os.pathsep.join([str(tmp_path / "nothing"), str(tmp_path / "root")]))
-    assert cli.default_package_paths() == [str(tmp_path / "nothing"), str(tmp_path / "root")]
+    assert locations.default_package_paths() == [str(tmp_path / "nothing"), str(tmp_path / "root")]
     code, out, err = run(capsys, "load", "--format", "json", str(main_ttl))
     assert code == 0, err
     assert json.loads(out)["unresolved_imports"] == []
@@ -154,16 +156,36 @@ def test_package_path_from_environment(capsys, tmp_path, monkeypatch, write_ttl)
 
 def test_default_package_path_without_environment(monkeypatch, tmp_path):
     monkeypatch.delenv("OWLASSEMBLY_PACKAGE_PATH", raising=False)
-    shared = cli._repo_root().parent / "shared" / "knowrob"
+    monkeypatch.delenv("OWLASSEMBLY_KNOWROB", raising=False)
+    checkout = locations.development_checkout()
+    assert checkout is not None and (checkout / "pyproject.toml").is_file()  # the tests run from a checkout
+    shared = checkout.parent / "shared" / "knowrob"
     expected = [str(shared)] if shared.is_dir() else [os.getcwd()]
-    assert cli.default_package_paths() == expected
+    assert locations.default_package_paths() == expected
+
+
+def test_knowrob_location_from_environment(monkeypatch, tmp_path):
+    monkeypatch.delenv("OWLASSEMBLY_PACKAGE_PATH", raising=False)
+    monkeypatch.setenv("OWLASSEMBLY_KNOWROB", str(tmp_path / "kr"))
+    assert locations.knowrob_root() == tmp_path / "kr"
+    assert locations.default_package_paths() == [str(tmp_path / "kr")]
+
+
+def test_installed_package_has_no_checkout_fallback(monkeypatch, tmp_path):
+    """An installed wheel does not look for ../shared relative to its own files."""
+    monkeypatch.delenv("OWLASSEMBLY_PACKAGE_PATH", raising=False)
+    monkeypatch.delenv("OWLASSEMBLY_KNOWROB", raising=False)
+    monkeypatch.setattr(locations, "development_checkout", lambda: None)
+    monkeypatch.chdir(tmp_path)
+    assert locations.knowrob_root() is None
+    assert locations.default_package_paths() == [str(tmp_path)]
 
 
 def test_catalog_file(tmp_path):
     (tmp_path / "sub").mkdir()
     cat = tmp_path / "sub" / "catalog.txt"
     cat.write_text("# comment\n\nhttp://example.org/a   a.ttl\nhttp://example.org/b\t/abs/b.owl\n")
-    assert cli.read_catalog(cat) == {"http://example.org/a": str(tmp_path / "sub" / "a.ttl"),
+    assert locations.read_catalog(cat) == {"http://example.org/a": str(tmp_path / "sub" / "a.ttl"),
                                      "http://example.org/b": "/abs/b.owl"}
 
 
@@ -180,21 +202,21 @@ def test_registry_accepts_new_commands(capsys, monkeypatch, small):
     seen = {}
 
     def setup(parser):
-        cli.add_common_load_args(parser)
+        add_common_load_args(parser)
         parser.add_argument("--flag", action="store_true")
 
     def run_cmd(args):
         """A test command."""
-        kb = cli.load_kb_from_args(args)
+        kb = load_kb_from_args(args)
         seen["triples"] = len(kb.store)
         seen["flag"] = args.flag
         return 0
 
-    monkeypatch.setitem(COMMANDS, "testcmd", (setup, run_cmd))
+    monkeypatch.setattr(cli, "COMMANDS", (*cli.COMMANDS, Command("testcmd", setup, run_cmd)))
     code, out, err = run(capsys, "testcmd", "--flag", str(small))
     assert code == 0, err
     assert seen["flag"] is True and seen["triples"] > 0
-    assert "load" in COMMANDS
+    assert "load" in [c.name for c in cli.COMMANDS]
 
 
 # ---------------------------------------------------------------------------------- KnowRob

@@ -7,11 +7,11 @@ import json
 import pytest
 
 from owlassembly.assembly.actions import plan_actions
-from owlassembly.authoring import bundled_product
+from owlassembly.assembly.graph import GraphError, draw, draw_plan, hierarchy, layered_layout, levels
+from owlassembly.assembly.planning import plan
 from owlassembly.cli import main
-from owlassembly.graph import GraphError, draw, draw_plan, hierarchy, layered_layout, levels
 from owlassembly.kb import KnowledgeBase
-from owlassembly.planning import plan
+from owlassembly.models.sources import bundled_product
 
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

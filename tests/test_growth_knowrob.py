@@ -5,15 +5,15 @@ from __future__ import annotations
 
 import pytest
 
+from owlassembly.assembly.planning import plan
 from owlassembly.bench.harness import KNOWROB_TARGET
 from owlassembly.models.knowrob_wide import STRATEGY, knowrob_wide, knowrob_wide_kb, namespace
-from owlassembly.planning import plan
 
 
 def _validated(p) -> bool:
     """The planner's verdict 'complete', certified by the independent validator (as `owlassembly plan`)."""
     from owlassembly.assembly.actions import designators_json
-    from owlassembly.validate import validate_final
+    from owlassembly.validator import validate_final
     data = p.to_json()
     data["actions"] = designators_json(p)
     report = validate_final(p.kb, data)

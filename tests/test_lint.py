@@ -8,7 +8,7 @@ import json
 import pytest
 
 from owlassembly.cli import main
-from owlassembly.lint import Finding, datatype_fits, lint
+from owlassembly.ontology.lint import Finding, datatype_fits, lint
 
 EX = "http://example.org/t#"
 XSD = "http://www.w3.org/2001/XMLSchema#"

@@ -12,7 +12,7 @@ from owlassembly.errors import ImportResolutionError, LoadError
 from owlassembly.kb import KnowledgeBase
 from owlassembly.ontology import loader as loader_mod
 from owlassembly.ontology.loader import Resolver, parse_document
-from owlassembly.terms import BNode, IRI, Literal
+from owlassembly.terms import IRI, BNode, Literal
 
 EX = "http://example.org/t#"
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"

@@ -199,25 +199,23 @@ def _churn(st: TripleStore) -> None:
 
 def test_rollback_restores_the_store_exactly(store):
     before = snapshot(store)
-    with pytest.raises(Boom):
-        with store.transaction() as changes:
-            _churn(store)
-            raise Boom
+    with pytest.raises(Boom), store.transaction() as changes:
+        _churn(store)
+        raise Boom
     assert snapshot(store) == before
     assert changes == []
 
 
 def test_rollback_after_many_removals_and_readds(store):
     before = snapshot(store)
-    with pytest.raises(Boom):
-        with store.transaction():
-            for t in TRIPLES:
-                store.remove(*t)
-            for t in TRIPLES[::2]:
-                store.add(*t)
-            for t in TRIPLES[1::2]:
-                store.add(*t)
-            raise Boom
+    with pytest.raises(Boom), store.transaction():
+        for t in TRIPLES:
+            store.remove(*t)
+        for t in TRIPLES[::2]:
+            store.add(*t)
+        for t in TRIPLES[1::2]:
+            store.add(*t)
+        raise Boom
     assert snapshot(store) == before
 
 
@@ -225,10 +223,9 @@ def test_nested_rollback_undoes_only_the_inner_block(store):
     with store.transaction() as outer:
         store.add(4, 10, 100)
         mid = snapshot(store)
-        with pytest.raises(Boom):
-            with store.transaction():
-                _churn(store)
-                raise Boom
+        with pytest.raises(Boom), store.transaction():
+            _churn(store)
+            raise Boom
         assert snapshot(store) == mid
         store.add(4, 10, 101)
     assert [c.triple for c in outer] == [(4, 10, 100), (4, 10, 101)]
@@ -237,21 +234,19 @@ def test_nested_rollback_undoes_only_the_inner_block(store):
 
 def test_outer_rollback_undoes_committed_inner_blocks(store):
     before = snapshot(store)
-    with pytest.raises(Boom):
-        with store.transaction():
-            store.remove(2, 10, 100)
-            with store.transaction() as inner:
-                _churn(store)
-            assert inner
-            raise Boom
+    with pytest.raises(Boom), store.transaction():
+        store.remove(2, 10, 100)
+        with store.transaction() as inner:
+            _churn(store)
+        assert inner
+        raise Boom
     assert snapshot(store) == before
 
 
 def test_store_is_usable_after_rollback(store):
-    with pytest.raises(Boom):
-        with store.transaction():
-            store.remove(1, 10, 100)
-            raise Boom
+    with pytest.raises(Boom), store.transaction():
+        store.remove(1, 10, 100)
+        raise Boom
     with store.transaction() as changes:
         store.add(8, 8, 8)
     assert [c.triple for c in changes] == [(8, 8, 8)]

@@ -303,7 +303,7 @@ KA = "knowrob_assembly:"
 
 def test_airplane_haspart_chain(airplane_kb):
     kb, tb = airplane_kb, airplane_kb.tbox
-    i = lambda name: kb.iri(KA + name)  # noqa: E731
+    i = lambda name: kb.iri(KA + name)
     assert tb.chain(i("hasPart")) == (i("usesConnection"), i("needsAffordance"), ~i("hasAffordance"))
     assert tb.chain(~i("hasPart")) == (i("hasAffordance"), ~i("needsAffordance"), ~i("usesConnection"))
     assert tb.chain(i("linksAssemblage")) == (i("needsAffordance"), ~i("hasAffordance"), ~i("hasPart"))
@@ -312,7 +312,7 @@ def test_airplane_haspart_chain(airplane_kb):
 
 def test_airplane_affordance_properties(airplane_kb):
     kb, tb = airplane_kb, airplane_kb.tbox
-    i = lambda name: kb.iri(KA + name)  # noqa: E731
+    i = lambda name: kb.iri(KA + name)
     consumes = i("consumesAffordance")
     assert tb.is_subproperty(consumes, i("needsAffordance"))
     assert tb.is_subproperty(consumes, i("blocksAffordance"))
@@ -327,8 +327,11 @@ def test_knowrob_tboxes_compile_cleanly(airplane_kb, toycar_kb, planning_kb):
     for kb in (airplane_kb, toycar_kb, planning_kb):
         tb = kb.tbox
         assert tb.problems == []
-        assert tb.profile["someValuesFrom"] > 0 and tb.profile["propertyChainAxiom"] >= 0
+        assert tb.profile["someValuesFrom"] > 100
+    # the assembly closure holds KnowRob's five property chains; the planning test world none
     assert airplane_kb.tbox.profile["propertyChainAxiom"] == 5
+    assert toycar_kb.tbox.profile["propertyChainAxiom"] == 5
+    assert "propertyChainAxiom" not in planning_kb.tbox.profile
     assert any("disjoint union" in u and "PermanentAssemblyConnection" in u for u in airplane_kb.tbox.unsupported)
     assert planning_kb.tbox.unsupported == []
 

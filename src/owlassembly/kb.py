@@ -12,7 +12,7 @@ from .errors import LoadError, UnknownTermError
 from .ontology.loader import CLI_POLICY, FilePolicy, Loader, LoadReport, Resolver
 from .store import TripleStore
 from .tbox import TBox
-from .terms import BNode, IRI, Literal, TermTable
+from .terms import IRI, BNode, Literal, TermTable
 
 _IRI_OK = re.compile(r"^[A-Za-z][A-Za-z0-9+.\-]*:[^\s<>\"{}|\\^`]*$")
 
@@ -42,7 +42,7 @@ class KnowledgeBase:
     @classmethod
     def from_files(cls, files: Iterable[str | os.PathLike], package_paths: Iterable[str] = (), *,
                    catalog: dict[str, str] | None = None, strict: bool = False,
-                   policy: FilePolicy = CLI_POLICY) -> "KnowledgeBase":
+                   policy: FilePolicy = CLI_POLICY) -> KnowledgeBase:
         kb = cls()
         kb.load(files, package_paths, catalog=catalog, strict=strict, policy=policy)
         return kb

@@ -42,8 +42,19 @@ class TripleStore:
     Changes made inside :meth:`transaction` are logged and undone together if the block raises.
     """
 
-    __slots__ = ("_spo", "_pos", "_osp", "_size", "version", "_log", "_tx_depth", "_positions", "node_version",
-                 "epoch", "removals")
+    __slots__ = (
+        "_log",
+        "_osp",
+        "_pos",
+        "_positions",
+        "_size",
+        "_spo",
+        "_tx_depth",
+        "epoch",
+        "node_version",
+        "removals",
+        "version",
+    )
 
     def __init__(self) -> None:
         self._spo: dict[int, dict[int, dict[int, None]]] = {}

@@ -11,8 +11,7 @@ from collections import Counter
 from functools import lru_cache
 
 from . import vocab as V
-from .classexpr import (And, Card, INF, Named, Not, OneOf, Only, Or, Some, Value, and_of, inv,
-                        is_restriction, or_of)
+from .classexpr import INF, And, Card, Named, Not, OneOf, Only, Or, Some, Value, and_of, inv, is_restriction, or_of
 from .store import TripleStore
 from .terms import TermTable
 

@@ -8,8 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-XSD = "http://www.w3.org/2001/XMLSchema#"
-XSD_STRING = XSD + "string"
+from .vocab import XSD, XSD_STRING
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,7 +60,7 @@ Term = IRI | BNode | Literal
 class TermTable:
     """Bidirectional map term <-> int. Ids are dense and assigned in first-seen order."""
 
-    __slots__ = ("_ids", "_terms", "_bnode_counter")
+    __slots__ = ("_bnode_counter", "_ids", "_terms")
 
     def __init__(self) -> None:
         self._ids: dict[Term, int] = {}

@@ -1,11 +1,58 @@
-"""Closed namespaces used by the loader, the TBox compiler and the planner."""
+"""The one home of namespaces and the IRIs the code names: W3C (RDF, RDFS, OWL, XSD), KnowRob and
+the project's own ontologies.
+
+Every IRI the code uses is a module constant here (``from owlassembly.vocab import XSD_BOOLEAN``),
+so a misspelt name fails at import, and the project's namespaces are :class:`ClosedNamespace`
+objects in the spirit of rdflib's ``DefinedNamespace``: ``OA.usesConnection`` is the IRI,
+``OA.usesConection`` raises ``AttributeError`` where it is written.
+"""
 
 from __future__ import annotations
+
+from collections.abc import Iterable
+
+
+class ClosedNamespace:
+    """A namespace with a fixed set of local names."""
+
+    __slots__ = ("_base", "_names")
+
+    def __init__(self, base: str, names: Iterable[str]) -> None:
+        self._base = base
+        self._names = frozenset(names)
+
+    def __getattr__(self, name: str) -> str:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        if name not in self._names:
+            raise AttributeError(f"{name!r} is not a term of the closed namespace {self._base}")
+        return self._base + name
+
+    def __getitem__(self, name: str) -> str:
+        return self.__getattr__(name)
+
+    def __contains__(self, iri: object) -> bool:
+        return isinstance(iri, str) and iri.startswith(self._base) and iri[len(self._base):] in self._names
+
+    def __str__(self) -> str:
+        return self._base
+
+    def __repr__(self) -> str:
+        return f"ClosedNamespace({self._base!r}, {len(self._names)} terms)"
+
+    @property
+    def names(self) -> frozenset[str]:
+        return self._names
+
 
 RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
 RDFS = "http://www.w3.org/2000/01/rdf-schema#"
 OWL = "http://www.w3.org/2002/07/owl#"
 XSD = "http://www.w3.org/2001/XMLSchema#"
+
+XSD_STRING = XSD + "string"
+XSD_BOOLEAN = XSD + "boolean"
+RDF_LANGSTRING = RDF + "langString"
 
 KR = "http://knowrob.org/kb/knowrob.owl#"
 KA = "http://knowrob.org/kb/knowrob_assembly.owl#"
@@ -65,6 +112,42 @@ OWL_COMPLEMENT_OF = OWL + "complementOf"
 OWL_ONE_OF = OWL + "oneOf"
 OWL_SAME_AS = OWL + "sameAs"
 OWL_HAS_SELF = OWL + "hasSelf"
+
+#: the project's assembly ontology (paper §2) and agenda ontology (paper §5)
+ASSEMBLY_ONTOLOGY = "http://owlassembly.org/ontology/assembly"
+ASSEMBLY_NS = ASSEMBLY_ONTOLOGY + "#"
+AGENDA_ONTOLOGY = "http://owlassembly.org/ontology/agenda"
+AGENDA_NS = AGENDA_ONTOLOGY + "#"
+#: the prefix of every ontology the project itself defines (products may not use it)
+PROJECT_ONTOLOGIES = "http://owlassembly.org/ontology/"
+
+#: the terms ``models/ontologies/assembly.ttl`` declares (a test keeps the two equal)
+OA = ClosedNamespace(ASSEMBLY_NS, (
+    "Affordance", "Assemblage", "AssemblyAffordance", "AssemblyConnection", "AtomicPart", "Connection",
+    "CylindricalGrasp", "FemaleScrewingAffordance", "FemaleSlidingAffordance", "FemaleSnappingAffordance",
+    "FixedPart", "GraspSpecification", "GraspingAffordance", "GraspingConnection", "HolderConnection",
+    "MaleScrewingAffordance", "MaleSlidingAffordance", "MaleSnappingAffordance", "MechanicalPart",
+    "MobilePart", "PartConnection", "PinchGrasp", "PowerGrasp", "PrecisionGrasp", "ScrewConnection",
+    "ScrewingAffordance", "SideGrasp", "SlideInConnection", "SlidingAffordance", "SnapInConnection",
+    "SnappingAffordance", "SphericalGrasp", "TopGrasp", "Transform", "TripodGrasp", "assemblageEstablished",
+    "blocksAffordance", "cadModel", "consumesAffordance", "contactPoint", "graspAt", "graspForce",
+    "graspPose", "gripperOpening", "hasAffordance", "hasAtomicPart", "hasPose", "linkedByAssemblage",
+    "linksAssemblage", "mainColour", "neededByConnection", "needsAffordance", "preGraspPose", "quaternion",
+    "relativeTo", "targetAssemblage", "translation", "usedByAssemblage", "usesConnection", "usesTransform"))
+#: the terms ``models/ontologies/agenda.ttl`` declares
+OAG = ClosedNamespace(AGENDA_NS, (
+    "Agenda", "AgendaItem", "AgendaPattern", "AttentionKnowledge", "ClassifyItem", "ContinuitySelection",
+    "ControlKnowledge", "DecomposeItem", "DefaultAssemblyStrategy", "DepthSelection", "DetachItem",
+    "Focus_needsAffordance", "Focus_usesConnection", "InhibitionSelection", "IntegrateItem", "JustDoIt",
+    "PatternFocus", "PatternSelection", "Pattern_classify", "Pattern_inverse_needsAffordance",
+    "Pattern_inverse_usesConnection", "Pattern_needsAffordance", "Pattern_usesConnection", "PropertyItem",
+    "SelectionCriterion", "Selection_classify", "Selection_continuity", "Selection_depth",
+    "Selection_inhibition", "Selection_inverse_needsAffordance", "Selection_inverse_usesConnection",
+    "Selection_needsAffordance", "Selection_usesConnection", "SpecificationKnowledge", "SpecificationMethod",
+    "Specification_needsAffordance", "Specification_usesConnection", "Strategy", "about", "causedBy",
+    "decomposable", "decomposableProperty", "focus", "hasItem", "inhibition", "itemCardinality", "itemDepth",
+    "itemDomain", "itemProperty", "method", "pattern", "priority", "selection", "specification",
+    "usesStrategy"))
 
 WELL_KNOWN_PREFIXES = {
     "rdf": RDF, "rdfs": RDFS, "owl": OWL, "xsd": XSD,

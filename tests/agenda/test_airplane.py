@@ -6,9 +6,8 @@ from __future__ import annotations
 import pytest
 
 from owlassembly.agenda import PlannerOptions
-from owlassembly.classexpr import Named
+from owlassembly.assembly.planning import plan
 from owlassembly.kb import KnowledgeBase
-from owlassembly.planning import plan
 
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 

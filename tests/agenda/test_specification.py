@@ -6,13 +6,19 @@ import dataclasses
 
 import pytest
 
-from owlassembly.agenda import (Defer, Pattern, Pick, PlannerOptions, Restrict, load_knowrob_strategy,
-                                register_specification_method)
+from owlassembly.agenda import (
+    Defer,
+    Pattern,
+    Pick,
+    Restrict,
+    load_knowrob_strategy,
+    register_specification_method,
+)
 from owlassembly.agenda.items import ItemKind
+from owlassembly.assembly.planning import plan
 from owlassembly.classexpr import Named
 from owlassembly.errors import PlanningError
 from owlassembly.kb import KnowledgeBase
-from owlassembly.planning import plan
 
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 

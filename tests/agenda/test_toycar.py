@@ -9,7 +9,6 @@ import pytest
 from owlassembly.agenda import Planner, load_knowrob_strategy
 from owlassembly.classexpr import Named, inv
 from owlassembly.kb import KnowledgeBase
-from owlassembly.reasoning.explain import Individual
 
 # (kind, subject, property, domain); subject: "map:X" an individual, "X" a new individual of class X;
 # property with "-" prefix: inverse; domain None = any.

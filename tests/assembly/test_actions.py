@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 from owlassembly.assembly.actions import plan_actions
-from owlassembly.authoring import bundled_product
+from owlassembly.assembly.planning import plan
 from owlassembly.kb import KnowledgeBase
-from owlassembly.planning import plan
+from owlassembly.models.sources import bundled_product
 
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 

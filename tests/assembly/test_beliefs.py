@@ -7,10 +7,10 @@ import pytest
 
 from owlassembly.assembly.actions import plan_actions
 from owlassembly.assembly.beliefs import AssemblyBeliefs, BeliefBridgeError, beliefs_after, read_poses
-from owlassembly.authoring import bundled_product
+from owlassembly.assembly.planning import plan
 from owlassembly.belief import EventReason, Pose
 from owlassembly.kb import KnowledgeBase
-from owlassembly.planning import plan
+from owlassembly.models.sources import bundled_product
 
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 SIM = "http://knowrob.org/kb/battat_airplane_simulation.owl#"

@@ -10,9 +10,9 @@ import pytest
 from owlassembly.assembly import queries as Q
 from owlassembly.assembly.actions import plan_actions
 from owlassembly.assembly.beliefs import beliefs_after
+from owlassembly.assembly.planning import plan
 from owlassembly.cli import main
 from owlassembly.kb import KnowledgeBase
-from owlassembly.planning import plan
 
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 

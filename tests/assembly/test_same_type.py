@@ -3,10 +3,10 @@
 from pathlib import Path
 
 from owlassembly.assembly.actions import plan_actions
+from owlassembly.assembly.planning import plan
 from owlassembly.authoring import compile_model_file
 from owlassembly.kb import KnowledgeBase
 from owlassembly.models import ontology_catalog, ontology_path
-from owlassembly.planning import plan
 
 HERE = Path(__file__).parent
 

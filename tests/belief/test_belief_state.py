@@ -5,8 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from owlassembly.belief import (BeliefFrames, EventReason, FrameCycleError, FrameError, FrameKind, Pose,
-                                PoseEvent, UnknownFrameError)
+from owlassembly.belief import (
+    BeliefFrames,
+    EventReason,
+    FrameCycleError,
+    FrameError,
+    FrameKind,
+    Pose,
+    PoseEvent,
+    UnknownFrameError,
+)
 
 R = EventReason
 

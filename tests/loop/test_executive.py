@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from owlassembly.authoring import bundled_product
 from owlassembly.errors import BeliefConflictError
 from owlassembly.kb import KnowledgeBase
 from owlassembly.loop import AssemblyTask, FaultSpec, NoAction, simulate
+from owlassembly.models.sources import bundled_product
 
 
 def _task(product="plane"):

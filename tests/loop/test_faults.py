@@ -1,7 +1,7 @@
 """The executive under faults (issue 12): transient failures are retried, every replaceable part
 can be replaced, every fault kind of ``simulate --help`` ends with an honest account.
 
-Finished runs are checked with the independent validator (``owlassembly.validate``) on the final
+Finished runs are checked with the independent validator (``owlassembly.validator``) on the final
 state: the product is an instance of the target, no affordance or connection is used twice, no
 assemblage the goal requires is left unestablished. Robustness rates over many seeds are measured
 by ``owlassembly bench faults``, not here.
@@ -14,12 +14,12 @@ import re
 
 import pytest
 
-from owlassembly.authoring import bundled_product
 from owlassembly.cli import main
 from owlassembly.kb import KnowledgeBase
 from owlassembly.loop import AssemblyTask, FaultSpec, NoAction, simulate
 from owlassembly.loop.failures import DetachAction
-from owlassembly.validate import validate_plan
+from owlassembly.models.sources import bundled_product
+from owlassembly.validator import validate_plan
 
 
 def _task(product="plane", **kw):

@@ -5,11 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from models_support import CAR, OA, OAG, PLANE
 
 from owlassembly.kb import KnowledgeBase
 from owlassembly.models import ontology_catalog, ontology_path, product_path
 
-from models_support import CAR, OA, OAG, PLANE
 
 @pytest.fixture(scope="session")
 def catalog() -> dict[str, str]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pytest
 import rdflib
+from models_support import MINI, OA, plan
 
 from owlassembly.authoring import compile_model, compile_model_file, load_model
 from owlassembly.authoring.__main__ import main
@@ -12,8 +13,6 @@ from owlassembly.classexpr import And, Card, Named, Some
 from owlassembly.errors import LoadError
 from owlassembly.kb import KnowledgeBase
 from owlassembly.models import ASSEMBLY_ONTOLOGY, ontology_catalog, ontology_path, product_path
-
-from models_support import MINI, OA, plan
 
 MINI_NS = "http://example.org/mini#"
 
@@ -26,7 +25,7 @@ def test_mini_compiles_and_loads(product_file, tmp_path):
     kb = KnowledgeBase.from_files([out], catalog=ontology_catalog())
     assert kb.reports[-1].warnings == [] and kb.tbox.unsupported == [] and kb.tbox.problems == []
     tb = kb.tbox
-    m = lambda n: kb.iri(MINI_NS + n)  # noqa: E731
+    m = lambda n: kb.iri(MINI_NS + n)
     assert tb.is_subclass(Named(m("RedPeg")), Named(m("Peg")))
     assert tb.is_subclass(Named(m("Holder")), Named(kb.iri(OA + "FixedPart")))
     assert tb.is_subclass(Named(m("Block")), Named(kb.iri(OA + "MobilePart")))
@@ -45,7 +44,6 @@ def test_mini_compiles_and_loads(product_file, tmp_path):
 
 
 def test_mini_is_plannable(product_file, tmp_path):
-    pytest.importorskip("owlassembly.agenda")
     out = tmp_path / "mini.ttl"
     compile_model_file(product_file(MINI), out)
     kb = KnowledgeBase.from_files([out, ontology_path("agenda")], catalog=ontology_catalog())
@@ -360,7 +358,7 @@ def test_shared_and_general_affordance_types(product_file, tmp_path):
     out = compile_model_file(product_file(SHARED, "shared.yaml"), tmp_path / "shared.ttl")
     kb = _kb_of(out)
     tb = kb.tbox
-    sh = lambda n: Named(kb.iri("http://example.org/shared#" + n))  # noqa: E731
+    sh = lambda n: Named(kb.iri("http://example.org/shared#" + n))
     # a shared affordance type is an affordance of each part type offering it
     assert tb.is_subclass(sh("Thread"), sh("BoltAffordance")) and tb.is_subclass(sh("Thread"), sh("ScrewAffordance"))
     # a general affordance type: the specific ones inherit its kind

@@ -6,13 +6,18 @@ from __future__ import annotations
 import pyoxigraph as ox
 import pytest
 import rdflib
+from models_support import OA, OAG
 
 from owlassembly.classexpr import Card, Named, Only, Some, inv
 from owlassembly.kb import KnowledgeBase
-from owlassembly.models import (AGENDA_ONTOLOGY, ASSEMBLY_ONTOLOGY, DEFAULT_STRATEGY, KNOWROB_EQUIVALENTS,
-                                ontology_catalog, ontology_path)
-
-from models_support import OA, OAG
+from owlassembly.models import (
+    AGENDA_ONTOLOGY,
+    ASSEMBLY_ONTOLOGY,
+    DEFAULT_STRATEGY,
+    KNOWROB_EQUIVALENTS,
+    ontology_catalog,
+    ontology_path,
+)
 
 OWL = "http://www.w3.org/2002/07/owl#"
 RDFS = "http://www.w3.org/2000/01/rdf-schema#"
@@ -81,7 +86,7 @@ def test_every_own_term_is_declared_and_labelled(name, ns):
 
 def test_concepts_of_the_paper(kb):
     tb = kb.tbox
-    sub = lambda a, b: tb.is_subclass(Named(kb.iri("oa:" + a)), Named(kb.iri("oa:" + b)))  # noqa: E731
+    sub = lambda a, b: tb.is_subclass(Named(kb.iri("oa:" + a)), Named(kb.iri("oa:" + b)))
     for a, b in [("AtomicPart", "MechanicalPart"), ("Assemblage", "MechanicalPart"), ("FixedPart", "AtomicPart"),
                  ("MobilePart", "AtomicPart"), ("PartConnection", "AssemblyConnection"),
                  ("HolderConnection", "AssemblyConnection"), ("SlideInConnection", "AssemblyConnection"),
@@ -105,7 +110,7 @@ def test_assemblage_uses_exactly_one_connection(kb):
 
 def test_property_characteristics_as_knowrob(kb):
     tb = kb.tbox
-    p = lambda n: kb.iri("oa:" + n)  # noqa: E731
+    p = lambda n: kb.iri("oa:" + n)
     assert p("hasAffordance") in tb.inverse_functional
     assert p("blocksAffordance") in tb.inverse_functional
     assert p("needsAffordance") not in tb.inverse_functional
@@ -119,7 +124,7 @@ def test_property_characteristics_as_knowrob(kb):
 
 def test_property_chains(kb):
     tb = kb.tbox
-    p = lambda n: kb.iri("oa:" + n)  # noqa: E731
+    p = lambda n: kb.iri("oa:" + n)
     assert tb.chain(p("hasAtomicPart")) == (p("usesConnection"), p("needsAffordance"), inv(p("hasAffordance")))
     assert tb.chain(p("linksAssemblage")) == (p("needsAffordance"), inv(p("hasAffordance")), inv(p("hasAtomicPart")))
     assert tb.chain(p("linkedByAssemblage")) == (inv(p("linksAssemblage")), inv(p("usesConnection")))

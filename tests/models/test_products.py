@@ -7,13 +7,12 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
+from models_support import CAR, OA, PLANE, plan
 
+from conftest import load_product
 from owlassembly.authoring import compile_model, load_model
 from owlassembly.classexpr import Card, Named, Only, Value
 from owlassembly.models import ASSEMBLY_ONTOLOGY, PRODUCTS, ontology_path, product_path
-
-from conftest import load_product
-from models_support import CAR, OA, PLANE, plan
 
 OWL_NI = "http://www.w3.org/2002/07/owl#NamedIndividual"
 
@@ -103,7 +102,7 @@ def test_plane_has_the_battat_parts(plane_kb):
 
 def test_has_atomic_part_chain_present(product):
     _, kb = product
-    p = lambda n: kb.iri(OA + n)  # noqa: E731
+    p = lambda n: kb.iri(OA + n)
     assert kb.tbox.chain(p("hasAtomicPart")) == (p("usesConnection"), p("needsAffordance"), ~p("hasAffordance"))
 
 
@@ -275,7 +274,6 @@ GOALS = {  # product, goal class: (assemblages incl. the goal, detach steps)
 def test_plans_to_completion(name, goal):
     """The default strategy (KnowRob's AgendaStrategy_1) plans the goal until the agenda is empty, and
     every created assemblage and connection then satisfies all its restrictions."""
-    pytest.importorskip("owlassembly.agenda")
     kb = load_product(name, ontology_path("agenda"))
     planner, root = plan(kb, ns_of(name) + goal)
     assert planner.gave_up is None and planner.agenda == []

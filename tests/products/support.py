@@ -140,7 +140,7 @@ def soundness_violations(kb, initial_has_affordance: frozenset | None = None) ->
     * with the initial ``hasAffordance`` pairs given: a part that gained or lost an affordance
       (planning connects parts; it never moves a feature from one part to another).
     """
-    short = lambda iri: iri.rsplit("#", 1)[-1]  # noqa: E731
+    short = lambda iri: iri.rsplit("#", 1)[-1]
     out: list[str] = []
     users: dict[str, list[str]] = defaultdict(list)
     for c, affs in consumption(kb).items():

@@ -10,7 +10,7 @@ test, default 300):
 (d) in a complete plan every affordance is consumed by at most one connection, every (non-holder)
     connection joins at least two distinct parts, no connection is used by two assemblages, and no
     part gains or loses an affordance (``support.soundness_violations``);
-(e) the plan validator (``owlassembly.validate``), given a fresh knowledge base in the initial
+(e) the plan validator (``owlassembly.validator``), given a fresh knowledge base in the initial
     state, agrees with the verdict.
 
 Deterministic: ``derandomize`` and one fixed ``@seed`` for all five properties, no example
@@ -28,15 +28,14 @@ from dataclasses import dataclass
 import pytest
 from hypothesis import HealthCheck, given, note, seed, settings
 from hypothesis import strategies as st
+from support import has_affordance, load_yaml_product, part_connections, part_usage, product_file, soundness_violations
 
 from owlassembly.assembly.actions import designators_json
+from owlassembly.assembly.planning import plan
 from owlassembly.models.generate import MODULE_KINDS, Module, deep, mixed, part_count, random_product, to_yaml, wide
-from owlassembly.planning import plan
-from support import (has_affordance, load_yaml_product, part_connections, part_usage, product_file,
-                     soundness_violations)
 
 try:
-    from owlassembly.validate import validate_plan
+    from owlassembly.validator import validate_plan
 except ImportError:  # another engineer is writing it
     validate_plan = None
 
@@ -151,7 +150,7 @@ def test_diamond_is_complete_with_one_shared_sub_assemblage():
     assert part_usage(kb) == {"Base_1": 1, "Post_1": 3, "LeftArm_1": 2, "RightArm_1": 2, "Crossbar_1": 1}
 
 
-@pytest.mark.skipif(validate_plan is None, reason="owlassembly.validate is not available")
+@pytest.mark.skipif(validate_plan is None, reason="owlassembly.validator is not available")
 @pytest.mark.parametrize("name", ["table", "table_spare", "table_missing", "gearbox", "chain", "diamond"])
 def test_validator_agrees_on_the_product_files(name):
     p, kb, initial = run(product_file(name))
@@ -283,7 +282,7 @@ def test_d_complete_plans_are_sound(scenario):
             assert o.violations == [], f"{label}: " + show(gp, o)
 
 
-@pytest.mark.skipif(validate_plan is None, reason="owlassembly.validate is not available")
+@pytest.mark.skipif(validate_plan is None, reason="owlassembly.validator is not available")
 @seed(SCENARIO_SEED)
 @PROPERTY
 @given(scenarios)

@@ -12,15 +12,14 @@ import json
 from collections import Counter
 
 import pytest
+from support import load_yaml_product, product_file
 
 from owlassembly.assembly.actions import designators_json
+from owlassembly.assembly.planning import plan
 from owlassembly.cli import main
 from owlassembly.errors import PlanningError, UnknownTermError
 from owlassembly.kb import KnowledgeBase
-from owlassembly.planning import plan
-from owlassembly.validate import validate_final
-
-from support import load_yaml_product, product_file
+from owlassembly.validator import validate_final
 
 OA = "http://owlassembly.org/ontology/assembly#"
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
@@ -99,7 +98,7 @@ def test_full_plane_body_still_plans_and_validates(knowrob_dir):
 
 def test_root_must_be_able_to_become_the_target(capsys):
     with pytest.raises(PlanningError, match="disjoint|not an assemblage"):
-        from owlassembly.authoring import bundled_product
+        from owlassembly.models.sources import bundled_product
         kb, target, strategy = bundled_product("plane")
         plan(kb, target, strategy=strategy, root="http://owlassembly.org/products/plane#Bolt_1")
     assert main(["plan", "--root", "http://owlassembly.org/products/plane#Bolt_1"]) == 1
@@ -115,7 +114,7 @@ def test_strategy_must_be_a_strategy_individual(capsys):
     assert main(["plan", "--product", "car", "--strategy", "car:Chassis"]) == 1
     err = capsys.readouterr().err
     assert "car:Chassis is not a strategy individual" in err and "Traceback" not in err
-    from owlassembly.authoring import bundled_product
+    from owlassembly.models.sources import bundled_product
     kb, target, _strategy = bundled_product("car")
     with pytest.raises(PlanningError, match="not a strategy individual"):
         plan(kb, target, strategy="http://owlassembly.org/products/car#Chassis")
@@ -138,7 +137,7 @@ def test_plan_json_carries_the_validators_verdict(capsys):
 
 def test_a_complete_plan_the_validator_rejects_exits_4(monkeypatch, capsys):
     """Planner and validator disagreeing is a bug: exit 4 with both messages."""
-    import owlassembly.validate as V
+    import owlassembly.validator as V
 
     real = V.validate_final
 

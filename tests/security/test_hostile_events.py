@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import pytest
 
-from owlassembly.authoring import bundled_product
 from owlassembly.errors import BeliefConflictError, OwlAssemblyError
 from owlassembly.loop import AssemblyTask
 from owlassembly.loop.events import PerceptionError, StrategyError
+from owlassembly.models.sources import bundled_product
 
 A = "http://owlassembly.org/ontology/assembly#"
 EX = "http://example.org/hostile#"

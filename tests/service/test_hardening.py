@@ -6,7 +6,6 @@ journals refused, DELETE and eviction, idempotent next-action, ``--host [::1]``.
 from __future__ import annotations
 
 import gc
-import json
 import os
 import socket
 import sqlite3
@@ -387,7 +386,7 @@ def test_next_action_is_idempotent_until_reported(start_server, tmp_path):
 
 # ====================================================================================== the CLI
 def test_host_in_brackets_binds_the_ipv6_loopback(tmp_path):
-    from owlassembly.cli_serve import bind_host, is_loopback
+    from owlassembly.cli.serve import bind_host, is_loopback
 
     assert bind_host("[::1]") == "::1" and bind_host(" 127.0.0.1 ") == "127.0.0.1"
     assert is_loopback("[::1]") and not is_loopback("[::]")

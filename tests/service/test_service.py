@@ -11,10 +11,8 @@ import subprocess
 import sys
 import threading
 
-import pytest
-
-from owlassembly.authoring import bundled_product
 from owlassembly.loop import AssemblyTask
+from owlassembly.models.sources import bundled_product
 from owlassembly.service.tasks import belief_digest
 
 MAX_STEPS = 60
@@ -380,7 +378,7 @@ def test_events_stream_yields_timeline_entries(client):
 # ====================================================================================== the CLI
 def test_serve_refuses_a_remote_bind_without_allow_remote(capsys):
     from owlassembly.cli import main
-    from owlassembly.cli_serve import is_loopback
+    from owlassembly.cli.serve import is_loopback
 
     assert main(["serve", "--host", "0.0.0.0", "--token", "x"]) == 2
     assert "--allow-remote" in capsys.readouterr().err

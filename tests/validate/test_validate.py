@@ -1,4 +1,4 @@
-"""The independent plan validator (``owlassembly.validate``, ``owlassembly validate``).
+"""The independent plan validator (``owlassembly.validator``, ``owlassembly validate``).
 
 Plans are made here with the planner (on one knowledge base) and validated against a second,
 freshly loaded knowledge base in its initial state. Each mutation of a valid plan must be caught
@@ -18,13 +18,13 @@ from pathlib import Path
 import pytest
 
 from owlassembly.assembly.actions import designators_json
-from owlassembly.authoring import bundled_product, compile_model_file
+from owlassembly.assembly.planning import plan
+from owlassembly.authoring import compile_model_file
 from owlassembly.cli import main
 from owlassembly.kb import KnowledgeBase
 from owlassembly.models import ontology_catalog, ontology_path
-from owlassembly.planning import plan
-from owlassembly.validate import (
-    ALL_CODES, STRUCTURAL_CODES, PlanInputError, Report, validate_plan, validate_plan_file)
+from owlassembly.models.sources import bundled_product
+from owlassembly.validator import ALL_CODES, STRUCTURAL_CODES, PlanInputError, Report, validate_plan, validate_plan_file
 
 OA = "http://owlassembly.org/ontology/assembly#"
 KA = "http://knowrob.org/kb/knowrob_assembly.owl#"
@@ -144,11 +144,11 @@ def test_knowrob_battat_plane_body_plan_is_valid(battat_plan, airplane_kb):
 
 def test_validator_is_independent_of_the_planner_reasoning():
     # (the CLI module imports the loader, which compiles TBoxes; the library itself does not)
-    code = ("import sys, owlassembly.validate; "
+    code = ("import sys, owlassembly.validator; "
             "print(' '.join(m for m in sys.modules if m.startswith('owlassembly')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     forbidden = [m for m in out if m.startswith(("owlassembly.reasoning", "owlassembly.agenda", "owlassembly.tbox",
-                                                 "owlassembly.assembly", "owlassembly.planning"))]
+                                                 "owlassembly.assembly", "owlassembly.assembly.planning"))]
     assert forbidden == []
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import heapq
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -60,3 +62,98 @@ class Item:
 
 def is_individual_domain(d) -> bool:
     return type(d) in (Individual, Individuals)
+
+
+class Desc:
+    """A selection vector that sorts in descending order."""
+
+    __slots__ = ("v",)
+
+    def __init__(self, v: tuple) -> None:
+        self.v = v
+
+    def __lt__(self, other: Desc) -> bool:
+        return other.v < self.v
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Desc) and self.v == other.v
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def order_of(item: Item) -> tuple:
+    return item.order
+
+
+class Agenda:
+    """The agenda: items in (selection vector descending, insertion sequence) order — the best
+    item first, FIFO among equals (paper §5.3). A binary heap keyed by ``Item.order`` with lazy
+    deletion, and the items present by serial: push, pop and discard in O(log n).
+
+    An item's ``order`` is fixed when it is pushed (:meth:`Planner.insert`); an item pushed again
+    (deferred, restricted) gets a new order and its old heap entry is skipped."""
+
+    __slots__ = ("_heap", "_live")
+
+    def __init__(self, items: Iterable[Item] = ()) -> None:
+        self._heap: list[tuple[tuple, Item]] = []
+        self._live: dict[int, Item] = {}
+        for it in items:
+            self.push(it)
+
+    def push(self, item: Item) -> None:
+        self._live[item.serial] = item
+        heapq.heappush(self._heap, (item.order, item))  # orders are unique: items never compared
+
+    def _current(self, order: tuple, item: Item) -> bool:
+        return self._live.get(item.serial) is item and item.order is order
+
+    def pop(self) -> Item:
+        """The best item, removed. Raises IndexError on an empty agenda."""
+        heap = self._heap
+        while heap:
+            order, item = heapq.heappop(heap)
+            if self._current(order, item):
+                del self._live[item.serial]
+                return item
+        raise IndexError("pop from an empty agenda")
+
+    def discard(self, item: Item) -> bool:
+        """Remove the item if it is on the agenda; whether it was."""
+        if self._live.get(item.serial) is item:
+            del self._live[item.serial]
+            if len(self._heap) > 64 and len(self._heap) > 4 * len(self._live):
+                self._compact()
+            return True
+        return False
+
+    def replace(self, items: Iterable[Item]) -> None:
+        """The agenda holds exactly ``items`` (in their existing order)."""
+        self._live = {it.serial: it for it in items}
+        self._compact()
+
+    def _compact(self) -> None:
+        self._heap = [(it.order, it) for it in self._live.values()]
+        heapq.heapify(self._heap)
+
+    def __len__(self) -> int:
+        return len(self._live)
+
+    def __bool__(self) -> bool:
+        return bool(self._live)
+
+    def __contains__(self, item: object) -> bool:
+        return isinstance(item, Item) and self._live.get(item.serial) is item
+
+    def __iter__(self) -> Iterator[Item]:
+        """The items in agenda order (best first)."""
+        return iter(sorted(self._live.values(), key=order_of))
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, Agenda):
+            return list(self) == list(other)
+        if isinstance(other, list):
+            return list(self) == other
+        return NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]

@@ -7,20 +7,18 @@ is one store transaction; the transaction log says what was asserted and retract
 
 from __future__ import annotations
 
-import bisect
 import heapq
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import Enum
 from itertools import chain as _chain
 
-from .. import vocab as V
-from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv, is_restriction
+from ..classexpr import And, Card, Named, OneOf, Or, Some, Value, inv, is_restriction
 from ..reasoning.core import Reasoner
-from ..reasoning.explain import Classify, Detach, Individual, Individuals, Specify
-from ..reasoning.notation import expr_str, prop_str
-from .items import Item, ItemKind, is_individual_domain
-from .strategy import Pattern, Strategy
+from ..reasoning.explain import Classify, Individual, Individuals, Specify
+from ..reasoning.notation import expr_str
+from .items import Agenda, Desc, Item, ItemKind, is_individual_domain, order_of
+from .strategy import CriterionKind, Pattern, Strategy
 
 
 @dataclass(frozen=True)
@@ -47,25 +45,6 @@ def fresh_individual(kb, cls_id: int, counter: int = 0) -> tuple[int, int]:
             return kb.terms.iri(iri), counter
 
 
-class _Desc:
-    """A selection vector that sorts in descending order."""
-
-    __slots__ = ("v",)
-
-    def __init__(self, v: tuple) -> None:
-        self.v = v
-
-    def __lt__(self, other: "_Desc") -> bool:
-        return other.v < self.v
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, _Desc) and self.v == other.v
-
-    __hash__ = None  # type: ignore[assignment]
-
-
-def _order(item: Item) -> tuple:
-    return item.order
 
 
 def _cause_key(cause) -> object:
@@ -102,24 +81,6 @@ class Step:
     note: str = ""
 
 
-@dataclass
-class PlanResult:
-    root: int
-    target: object
-    steps: list[Step] = field(default_factory=list)
-    complete: bool = False
-    gave_up: str | None = None
-    reused: bool = False
-
-    @property
-    def asserted(self) -> int:
-        return sum(len(s.asserted) for s in self.steps)
-
-    @property
-    def retracted(self) -> int:
-        return sum(len(s.retracted) for s in self.steps)
-
-
 class Planner:
     def __init__(self, kb, strategy: Strategy, reasoner: Reasoner | None = None,
                  options: PlannerOptions | None = None) -> None:
@@ -128,7 +89,7 @@ class Planner:
         self.r = reasoner or Reasoner(kb)
         self.strategy = strategy
         self.options = options or PlannerOptions()
-        self.agenda: list[Item] = []
+        self.agenda = Agenda()
         #: keys of the items on the agenda, with multiplicity (``_present`` in O(1))
         self._keys: Counter = Counter()
         #: subjects of decompose items on the agenda (Reasoner.reserved)
@@ -245,13 +206,13 @@ class Planner:
     def vector(self, item: Item) -> tuple:
         out: list = []
         for c in self.strategy.selection:
-            if c.kind == "inhibition":
+            if c.kind is CriterionKind.INHIBITION:
                 out.append(-item.inhibition)
-            elif c.kind == "continuity":
+            elif c.kind is CriterionKind.CONTINUITY:
                 out.append(1 if item.subject == self.last_subject else 0)
-            elif c.kind == "depth":
+            elif c.kind is CriterionKind.DEPTH:
                 out.append(item.depth)
-            elif c.kind == "pattern":
+            elif c.kind is CriterionKind.PATTERN:
                 out.append(1 if self.matches(item, c.pattern, item.subject) else 0)
             else:
                 out.append(c.func(self, item))
@@ -259,7 +220,7 @@ class Planner:
             # later planning attempts complete connections before they look for sub-assemblages
             # (ranked right after inhibition: an item that failed still yields to its detach items)
             k = 0
-            while k < len(self.strategy.selection) and self.strategy.selection[k].kind == "inhibition":
+            while k < len(self.strategy.selection) and self.strategy.selection[k].kind is CriterionKind.INHIBITION:
                 k += 1
             out.insert(k, 1 if item.kind is ItemKind.INTEGRATE else 0)
         return tuple(out)
@@ -280,18 +241,18 @@ class Planner:
 
     def insert(self, item: Item) -> None:
         """Sorted insertion before the first element the item strictly beats (FIFO among equals):
-        the agenda is kept in (vector descending, insertion sequence) order, found by bisection."""
+        the agenda is kept in (vector descending, insertion sequence) order (:class:`Agenda`)."""
         item.vector = self.vector(item)
         self._seq += 1
-        item.order = (_Desc(item.vector), self._seq)
+        item.order = (Desc(item.vector), self._seq)
         self._track(item, 1)
-        self.agenda.insert(bisect.bisect_right(self.agenda, item.order, key=_order), item)
+        self.agenda.push(item)
 
     def _present(self, key) -> bool:
         return self._keys.get(key, 0) > 0
 
     def _set_agenda(self, items: list[Item]) -> None:
-        self.agenda = items
+        self.agenda.replace(items)
         self._keys = Counter(it.key() for it in items)
         self._reserved.clear()
         self._reserved.update(it.subject for it in items if _reserves(it))
@@ -408,7 +369,7 @@ class Planner:
 
     def pop(self) -> Item | None:
         while self.agenda:
-            item = self.agenda.pop(0)
+            item = self.agenda.pop()
             self._track(item, -1)
             item.inhibition += 1
             if self.valid(item):
@@ -446,7 +407,7 @@ class Planner:
         sub- or super-property of the item's, in agenda order."""
         tb = self.tb
         out = [item]
-        same = sorted(self._by_subject.get(item.subject, {}).values(), key=_order)
+        same = sorted(self._by_subject.get(item.subject, {}).values(), key=order_of)
         for it in same:
             if it is item or it.kind is not item.kind:
                 continue
@@ -822,9 +783,7 @@ class Planner:
                 s.card -= n
 
     def _remove(self, item: Item) -> None:
-        i = bisect.bisect_left(self.agenda, item.order, key=_order)
-        if i < len(self.agenda) and self.agenda[i] is item:
-            del self.agenda[i]
+        if self.agenda.discard(item):
             self._track(item, -1)
 
     def _update_specify(self, x: Item, selection: list[int]) -> bool:

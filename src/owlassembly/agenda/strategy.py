@@ -4,6 +4,7 @@ vocabulary (strategy individuals in OWL) or built in code / from the project's o
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -33,22 +34,35 @@ class Pattern:
     domain: object = None          # None means owl:Thing
 
 
+class CriterionKind(enum.Enum):
+    """The selection criteria of the reference strategy (paper §5.2) and user functions."""
+
+    INHIBITION = "inhibition"    # items popped fewer times first
+    CONTINUITY = "continuity"    # items on the subject of the last step first
+    DEPTH = "depth"              # deeper items first
+    PATTERN = "pattern"          # items matching a pattern first
+    CUSTOM = "custom"            # a function item -> number
+
+
 @dataclass(frozen=True)
 class Criterion:
-    """A selection criterion: ``kind`` is inhibition, continuity, depth, pattern or custom."""
+    """A selection criterion (``kind`` a :class:`CriterionKind` or its value)."""
 
-    kind: str
+    kind: CriterionKind
     priority: float
     pattern: Pattern | None = None
     name: str = ""
     func: Callable | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
-        if self.kind not in ("inhibition", "continuity", "depth", "pattern", "custom"):
-            raise ValueError(f"unknown selection criterion kind {self.kind!r}")
-        if self.kind == "pattern" and self.pattern is None:
+        try:
+            object.__setattr__(self, "kind", CriterionKind(self.kind))
+        except ValueError:
+            raise ValueError(f"unknown selection criterion kind {self.kind!r}; one of: "
+                             + ", ".join(k.value for k in CriterionKind)) from None
+        if self.kind is CriterionKind.PATTERN and self.pattern is None:
             raise ValueError("a pattern criterion needs a pattern")
-        if self.kind == "custom" and self.func is None:
+        if self.kind is CriterionKind.CUSTOM and self.func is None:
             raise ValueError("a custom criterion needs a function item -> number")
 
 
@@ -81,7 +95,7 @@ class StrategyVocabulary:
 
 KNOWROB_STRATEGY = StrategyVocabulary(V.PL, "itemOf", _KIND_CLASSES, "AgendaPattern", "selectionPriority",
                                       "performPattern", "perform", "decomposablePredicate")
-_OAG = "http://owlassembly.org/ontology/agenda#"
+_OAG = V.AGENDA_NS
 OWLASSEMBLY_STRATEGY = StrategyVocabulary(
     _OAG, "about", {"ClassifyItem": (ItemKind.CLASSIFY,), "DecomposeItem": (ItemKind.DECOMPOSE,),
                     "IntegrateItem": (ItemKind.INTEGRATE,), "DetachItem": (ItemKind.DETACH,),
@@ -93,7 +107,7 @@ def read_strategy(kb, iri: str | int, voc: StrategyVocabulary) -> Strategy:
     """Read a strategy individual (reference §1.2, §1.4; agenda.ttl) into a :class:`Strategy`."""
     st, tb = kb.store, kb.tbox
     sid = kb.iri(iri) if isinstance(iri, str) else iri
-    P = lambda local: kb.terms.iri(voc.ns + local)  # noqa: E731
+    P = lambda local: kb.terms.iri(voc.ns + local)
     if not any(True for _ in st.objects(sid, kb.RDF_TYPE)):
         raise PlanningError(f"strategy {kb.qname(sid)} has no type; is it a strategy individual?")
     subject = P(voc.subject)
@@ -130,16 +144,16 @@ def read_strategy(kb, iri: str | int, voc: StrategyVocabulary) -> Strategy:
             raise PlanningError(f"selection criterion {kb.qname(c)} has no priority ({voc.priority})")
         prio = float(kb.terms.term(pr).lexical)
         if "InhibitionSelection" in types:
-            sel.append(Criterion("inhibition", prio, name=kb.name(c)))
+            sel.append(Criterion(CriterionKind.INHIBITION, prio, name=kb.name(c)))
         elif "ContinuitySelection" in types:
-            sel.append(Criterion("continuity", prio, name=kb.name(c)))
+            sel.append(Criterion(CriterionKind.CONTINUITY, prio, name=kb.name(c)))
         elif "DepthSelection" in types:
-            sel.append(Criterion("depth", prio, name=kb.name(c)))
+            sel.append(Criterion(CriterionKind.DEPTH, prio, name=kb.name(c)))
         elif "PatternSelection" in types:
             pid = st.first_object(c, P("pattern"))
             if pid is None:
                 raise PlanningError(f"selection {kb.qname(c)} has no pattern")
-            sel.append(Criterion("pattern", prio, pattern(pid), name=kb.name(c)))
+            sel.append(Criterion(CriterionKind.PATTERN, prio, pattern(pid), name=kb.name(c)))
         else:
             raise PlanningError(f"selection criterion {kb.qname(c)} has an unknown type {sorted(types)}")
     perform = []

@@ -3,4 +3,4 @@
 from .model import AssemblyModel
 from .vocabulary import KNOWROB, OWLASSEMBLY, AssemblyVocabulary
 
-__all__ = ["AssemblyModel", "AssemblyVocabulary", "KNOWROB", "OWLASSEMBLY"]
+__all__ = ["KNOWROB", "OWLASSEMBLY", "AssemblyModel", "AssemblyVocabulary"]

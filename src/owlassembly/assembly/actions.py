@@ -10,7 +10,6 @@ against a stale batch (reference §6.3 #12).
 from __future__ import annotations
 
 import heapq
-
 from dataclasses import dataclass, field
 
 from ..classexpr import Card, Named, inv
@@ -59,7 +58,7 @@ class AssembleAction:
         """The designator in the paper's Figure 6 notation."""
         def obj(t, x):
             return f"[an, object, [type: '{kb.name(t)}'], [name: '{kb.name(x)}']]"
-        parts = [f"[type: 'AssembleTwoParts']", f"[part: {obj(self.mobile_type, self.mobile)}]"]
+        parts = ["[type: 'AssembleTwoParts']", f"[part: {obj(self.mobile_type, self.mobile)}]"]
         parts += [f"[with-part: {obj(t, x)}]" for x, t in zip(self.fixed, self.fixed_types)]
         parts.append(f"[with-connection: [a, thing, [type: '{kb.name(self.connection_type)}'], "
                      f"[name: '{kb.name(self.connection)}']]]")
@@ -72,7 +71,7 @@ class AssembleAction:
         if g is None:
             return None
         holder = g.via if g.via is not None else g.part
-        parts = [f"[type: 'Grasping']",
+        parts = ["[type: 'Grasping']",
                  f"[object: [an, object, [type: '{kb.name(self.mobile_type)}'], [name: '{kb.name(self.mobile)}']]]",
                  f"[grasp-affordance: [a, thing, [name: '{kb.name(g.affordance)}'], [on: '{kb.name(holder)}']]]"]
         if g.specification is not None:
@@ -273,8 +272,8 @@ class ActionPlanner:
         mobile = choice.part
         fixed = tuple(p for p in parts if p != mobile)
         grasps = self.possible_grasps(mobile, c)
-        ms = lambda x: (self.r.most_specific_types(x) or [self.kb.tbox.THING])[0]  # noqa: E731
-        ident = lambda e: e.id if type(e) is Named else self.kb.tbox.THING_ID  # noqa: E731
+        ms = lambda x: (self.r.most_specific_types(x) or [self.kb.tbox.THING])[0]
+        ident = lambda e: e.id if type(e) is Named else self.kb.tbox.THING_ID
         ref, transform = self.connection_transform(c, parts, mobile)
         return AssembleAction(
             index, a, ident(ms(a)), c, ident(ms(c)), mobile, ident(ms(mobile)), fixed,

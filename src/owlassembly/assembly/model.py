@@ -124,7 +124,7 @@ class AssemblyModel:
         out = []
         for t in self.r.types(a):
             for res in self.kb.tbox.restrictions(t):
-                if type(res) is Card and res.prop == self.uses or type(res) is Some and res.prop == self.uses:
+                if (type(res) is Card and res.prop == self.uses) or (type(res) is Some and res.prop == self.uses):
                     f = res.filler
                     members = f.members if type(f) is And else (f,)
                     for m in members:

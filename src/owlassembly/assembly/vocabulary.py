@@ -47,18 +47,18 @@ KNOWROB = AssemblyVocabulary(
     GraspingConnection=V.KA + "GraspingConnection", hasPose=V.PS + "hasTransform",
 )
 
-OA = "http://owlassembly.org/ontology/assembly#"
+OA = V.OA
 OWLASSEMBLY = AssemblyVocabulary(
-    Assemblage=OA + "Assemblage", AssemblyConnection=OA + "AssemblyConnection", FixedPart=OA + "FixedPart",
-    MechanicalPart=OA + "MechanicalPart", AtomicPart=OA + "AtomicPart",
-    GraspingAffordance=OA + "GraspingAffordance", hasAffordance=OA + "hasAffordance",
-    needsAffordance=OA + "needsAffordance", consumesAffordance=OA + "consumesAffordance",
-    blocksAffordance=OA + "blocksAffordance", usesConnection=OA + "usesConnection",
-    hasPart=OA + "hasAtomicPart", linksAssemblage=OA + "linksAssemblage",
-    linkedByAssemblage=OA + "linkedByAssemblage", assemblageEstablished=OA + "assemblageEstablished",
-    graspAt=OA + "graspAt", usesTransform=OA + "usesTransform", relativeTo=OA + "relativeTo",
-    translation=OA + "translation", quaternion=OA + "quaternion",
-    GraspingConnection=OA + "GraspingConnection", hasPose=OA + "hasPose",
+    Assemblage=OA.Assemblage, AssemblyConnection=OA.AssemblyConnection, FixedPart=OA.FixedPart,
+    MechanicalPart=OA.MechanicalPart, AtomicPart=OA.AtomicPart,
+    GraspingAffordance=OA.GraspingAffordance, hasAffordance=OA.hasAffordance,
+    needsAffordance=OA.needsAffordance, consumesAffordance=OA.consumesAffordance,
+    blocksAffordance=OA.blocksAffordance, usesConnection=OA.usesConnection,
+    hasPart=OA.hasAtomicPart, linksAssemblage=OA.linksAssemblage,
+    linkedByAssemblage=OA.linkedByAssemblage, assemblageEstablished=OA.assemblageEstablished,
+    graspAt=OA.graspAt, usesTransform=OA.usesTransform, relativeTo=OA.relativeTo,
+    translation=OA.translation, quaternion=OA.quaternion,
+    GraspingConnection=OA.GraspingConnection, hasPose=OA.hasPose,
 )
 
 

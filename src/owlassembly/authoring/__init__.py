@@ -18,7 +18,8 @@ import os
 
 from ..models import ontology_catalog
 from .compiler import compile_turtle
-from .schema import Model, parse_model, read_model
+from .reading import parse_model, read_model
+from .schema import Model
 
 
 def load_model(path: str | os.PathLike) -> Model:
@@ -43,27 +44,5 @@ def compile_model_file(path: str | os.PathLike, out_path: str | os.PathLike, *,
     return out_path
 
 
-__all__ = ["Model", "bundled_product", "compile_model", "compile_model_file", "compile_turtle", "load_model", "ontology_catalog",
+__all__ = ["Model", "compile_model", "compile_model_file", "compile_turtle", "load_model", "ontology_catalog",
            "parse_model"]
-
-
-def bundled_product(name: str = "plane"):
-    """Load a bundled product: ``(kb, target class IRI, strategy IRI)``.
-
-    The target is the product's ``oa:targetAssemblage``; the strategy is the agenda ontology's
-    ``oag:DefaultAssemblyStrategy``.
-    """
-    from ..kb import KnowledgeBase
-    from ..models import ASSEMBLY_NS, DEFAULT_STRATEGY, ontology_catalog, ontology_path, product_path
-
-    kb = KnowledgeBase.from_files([product_path(name), ontology_path("agenda")], catalog=ontology_catalog())
-    target = None
-    p = kb.terms.find_iri(ASSEMBLY_NS + "targetAssemblage")
-    if p is not None:
-        for _s, _p, o in kb.store.match(None, p, None):
-            target = kb.text(o)
-            break
-    if target is None:
-        from ..errors import LoadError
-        raise LoadError(f"bundled product {name!r} names no oa:targetAssemblage", file=product_path(name))
-    return kb, target, DEFAULT_STRATEGY

@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import difflib
 import math
-import os
 import re
 from dataclasses import dataclass
 
@@ -48,6 +47,7 @@ import yaml
 
 from .. import limits
 from ..errors import LoadError
+from ..vocab import PROJECT_ONTOLOGIES
 
 # ---------------------------------------------------------------------------------- vocabulary
 #: YAML affordance type names -> local names of classes in the assembly ontology (oa:).
@@ -341,7 +341,7 @@ class Y:
     def child(self, key: str) -> str:
         return f"{self.path}.{key}" if self.path else key
 
-    def map(self, what: str = "a mapping") -> dict[str, "Y"]:
+    def map(self, what: str = "a mapping") -> dict[str, Y]:
         """Keys -> nodes, in file order. Duplicate keys are errors (YAML would silently keep the last)."""
         if self.is_null():
             return {}
@@ -368,14 +368,14 @@ class Y:
             out[key] = y
         return out
 
-    def seq(self, what: str = "a list") -> list["Y"]:
+    def seq(self, what: str = "a list") -> list[Y]:
         if self.is_null():
             return []
         if not self.is_seq():
             raise self.error(f"expected {what}, got {self._kind()}")
         return [Y(n, f"{self.path}[{i}]", self.file, self.budget) for i, n in enumerate(self.node.value)]
 
-    def seq_or_one(self) -> list["Y"]:
+    def seq_or_one(self) -> list[Y]:
         """A list, or a single value treated as a one-element list."""
         if self.is_seq():
             return self.seq()
@@ -470,7 +470,7 @@ def check_keys(y: Y, fields: dict[str, Y], allowed: tuple[str, ...], required: t
             raise y.error(f"missing required key {key!r}")
 
 
-def unknown(y: "Y | Where", what: str, name: str, known) -> LoadError:
+def unknown(y: Y | Where, what: str, name: str, known) -> LoadError:
     """An 'unknown X' error at y (a node or a recorded position), with the closest known name."""
     known = sorted(known)
     close = difflib.get_close_matches(name, known, n=1)
@@ -482,22 +482,10 @@ def unknown(y: "Y | Where", what: str, name: str, known) -> LoadError:
 
 
 # ---------------------------------------------------------------------------------- reading
-def read_model(path: str | os.PathLike) -> Model:
-    """Read and validate a product file. Raises LoadError naming file, line and field."""
-    from ..ontology.loader import read_bounded
-
-    path = os.fspath(path)
-    data = read_bounded(path, what="product file", max_bytes=limits.MAX_PRODUCT_BYTES)
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        line = data[:e.start].count(b"\n") + 1
-        raise LoadError(f"not UTF-8 text (byte {data[e.start]:#04x})", file=path, line=line,
-                        hint="save the file as UTF-8") from None
-    return parse_model(text, path)
-
-
-def parse_model(text: str, file: str = "<input>") -> Model:
+def compose_model(text: str, file: str = "<input>") -> tuple[Model, Where]:
+    """The product file's model as written, before the cross-reference checks of
+    :mod:`owlassembly.authoring.validate` (``read_model``/``parse_model`` in
+    :mod:`owlassembly.authoring.reading` run both), and where its target is named."""
     try:
         if len(text) > limits.MAX_PRODUCT_BYTES:
             raise LoadError(f"the product file is larger than {limits.MAX_PRODUCT_BYTES // limits.MiB} MiB, "
@@ -512,6 +500,11 @@ def parse_model(text: str, file: str = "<input>") -> Model:
         raise LoadError(f"malformed YAML: {e}", file=file) from None
     except RecursionError:  # pragma: no cover - the loader bounds the depth first
         raise LoadError(f"malformed YAML: nested deeper than {limits.MAX_YAML_DEPTH} levels", file=file) from None
+    return model_from_node(root, file)
+
+
+def model_from_node(root, file: str = "<input>") -> tuple[Model, Where]:
+    """:func:`compose_model` from a composed YAML node (``None`` for an empty file)."""
     if root is None:
         raise LoadError("empty product file", file=file)
     return _Reader(Y(root, "", file)).read()
@@ -523,7 +516,7 @@ class _Reader:
         self.file = root.file
 
     # -- top level ------------------------------------------------------------------------
-    def read(self) -> Model:
+    def read(self) -> tuple[Model, Where]:
         top = self.root.map("a mapping with product, parts, connections, assemblages, target")
         check_keys(self.root, top, ("product", "affordance_types", "parts", "connections", "assemblages",
                                     "target", "scene"),
@@ -541,9 +534,7 @@ class _Reader:
         scene = self.scene(top["scene"]) if "scene" in top else None
         model = Model(name, ns, prefix, onto, label, comment, version, affordances, parts, connections,
                       assemblages, target, scene, self.file)
-        from .validate import validate
-        validate(model, target_y.where)
-        return model
+        return model, target_y.where
 
     def product(self, y: Y):
         f = y.map()
@@ -553,7 +544,7 @@ class _Reader:
         ns = f["namespace"].text()
         if not _IRI.match(ns) or not ns.endswith(("#", "/")):
             raise f["namespace"].error(f"namespace {ns!r} must be an absolute IRI ending in '#' or '/'")
-        if ns.startswith(("http://owlassembly.org/ontology/", "http://www.w3.org/")):
+        if ns.startswith((PROJECT_ONTOLOGIES, "http://www.w3.org/")):
             raise f["namespace"].error(f"namespace {ns!r} is reserved; use the product's own namespace")
         prefix = f["prefix"].text()
         if not _PREFIX.match(prefix) or prefix in _RESERVED_PREFIXES:

@@ -558,5 +558,13 @@ def pose_name(part: str) -> str:
     return f"{part}_Pose"
 
 
-__all__ = ["Index", "SceneAffordance", "Slot", "group_class", "grasp_spec_name", "pose_name", "transform_name",
-           "validate"]
+__all__ = [
+    "Index",
+    "SceneAffordance",
+    "Slot",
+    "grasp_spec_name",
+    "group_class",
+    "pose_name",
+    "transform_name",
+    "validate",
+]

@@ -354,9 +354,7 @@ class BeliefFrames:
         for x in sorted(comp):
             parent = tree.parent(x)
             assert parent is not None
-            if self._kind[parent] is FrameKind.OBJECT and parent not in self._edges[x]:
-                tree.reparent(x, world)
-            elif self._kind[parent] is FrameKind.LINK and self._grasps.get(x) != parent:
+            if (self._kind[parent] is FrameKind.OBJECT and parent not in self._edges[x]) or (self._kind[parent] is FrameKind.LINK and self._grasps.get(x) != parent):
                 tree.reparent(x, world)
         # 2. exactly one reference part per assembly
         refs = sorted(comp & self._references)

@@ -4,7 +4,7 @@
 how many actions it took and how often the executive replanned; ``replace_suite`` replaces every
 part of a product (it vanishes, or is found defective and taken out again) at three points of the
 run (start, middle, late) with one spare of its type present, and checks the finished product with
-the independent validator (:mod:`owlassembly.validate`) and that the old part is no longer in it.
+the independent validator (:mod:`owlassembly.validator`) and that the old part is no longer in it.
 """
 
 from __future__ import annotations
@@ -14,17 +14,18 @@ import sys
 import time
 
 from ..classexpr import Named
+from ..models import PRODUCTS as _BUNDLED
+from ..models.sources import load_source
 
-PRODUCTS = ("plane", "car")
+PRODUCTS = tuple(_BUNDLED)
 POINTS = ("start", "middle", "late")
 REPLACE_KINDS = ("vanish", "defective")
 
 
 def _task(product: str, **kw):
-    from ..authoring import bundled_product
     from ..loop import AssemblyTask
-    kb, target, strategy = bundled_product(product)
-    return AssemblyTask(kb, target, strategy=strategy, **kw)
+    loaded = load_source(product=product)
+    return AssemblyTask(loaded.kb, loaded.target, strategy=loaded.strategy, **kw)
 
 
 def run_one(product: str, faults: str, seed: int, max_actions: int = 400, **kw) -> tuple[dict, object]:
@@ -102,7 +103,7 @@ def product_parts(product: str) -> tuple[list[tuple[str, str]], int]:
 
 
 def replace_suite(products, kinds=REPLACE_KINDS, progress: bool = True) -> list[dict]:
-    from ..validate import validate_plan
+    from ..validator import validate_plan
     out = []
     for product in products:
         parts, n = product_parts(product)

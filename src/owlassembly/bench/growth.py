@@ -52,8 +52,8 @@ def make_spec(shape: str, n: int, seed: int = 1) -> dict:
 
 def run_once(shape: str, n: int, seed: int = 1) -> dict:
     """Generate, load and plan one product in this process: one record."""
+    from ..assembly.planning import plan
     from ..models.generate import to_knowledge_base
-    from ..planning import plan
     from .harness import peak_rss_mb
 
     t0 = time.perf_counter()
@@ -75,7 +75,7 @@ def run_once(shape: str, n: int, seed: int = 1) -> dict:
     if p.complete:
         # "complete" counts only when the independent validator agrees (not timed as planning)
         from ..assembly.actions import designators_json
-        from ..validate import validate_final
+        from ..validator import validate_final
         v0 = time.perf_counter()
         data = p.to_json()
         data["actions"] = designators_json(p)

@@ -20,41 +20,36 @@ import time
 from pathlib import Path
 
 from ..classexpr import Named
+from ..models import KNOWROB_PLANE_FILE, KNOWROB_PLANE_NS, KNOWROB_PLANE_TARGET, PRODUCTS
+from ..models.sources import load_source
+from ..ontology import locations
 
-KNOWROB_FILE = "knowrob_assembly/owl/battat_airplane_test.owl"
-KNOWROB_TARGET = "http://knowrob.org/kb/battat_toys.owl#BattatPlaneBody"
-KNOWROB_NS = "http://knowrob.org/kb/battat_toys.owl#"
+KNOWROB_FILE, KNOWROB_TARGET, KNOWROB_NS = KNOWROB_PLANE_FILE, KNOWROB_PLANE_TARGET, KNOWROB_PLANE_NS
 BUNDLED = ("plane",)
 MODELS = ("knowrob",) + BUNDLED
 
 
 # ---------------------------------------------------------------------------------- loading
 def knowrob_root() -> Path:
-    """``$OWLASSEMBLY_KNOWROB``, else the first default package path (../shared/knowrob)."""
-    env = os.environ.get("OWLASSEMBLY_KNOWROB")
-    if env:
-        return Path(env)
-    from ..cli import default_package_paths
-    return Path(default_package_paths()[0])
+    """The KnowRob location (:func:`owlassembly.ontology.locations.knowrob_root`), else the first
+    default package path."""
+    root = locations.knowrob_root()
+    return root if root is not None else Path(locations.default_package_paths()[0])
 
 
 def load_model(model: str, knowrob: str | os.PathLike | None = None):
     """``(kb, target IRI, strategy IRI or None, namespace of the product's classes)``; the TBox is
     compiled here (it is part of loading, not of planning)."""
     if model == "knowrob":
-        from ..kb import KnowledgeBase
         root = Path(knowrob) if knowrob else knowrob_root()
-        kb = KnowledgeBase.from_files([root / KNOWROB_FILE], [str(root)])
-        target, strategy, ns = KNOWROB_TARGET, None, KNOWROB_NS
+        loaded = load_source([root / KNOWROB_FILE], package_paths=[str(root)], target=KNOWROB_TARGET)
+        ns = KNOWROB_NS
     elif model in BUNDLED:
-        from ..authoring import bundled_product
-        from ..models import PRODUCTS
-        kb, target, strategy = bundled_product(model)
+        loaded = load_source(product=model)
         ns = PRODUCTS[model]
     else:
         raise ValueError(f"unknown model {model!r}; known: {', '.join(MODELS)}")
-    _ = kb.tbox
-    return kb, target, strategy, ns
+    return loaded.kb, loaded.target, loaded.strategy, ns
 
 
 # ---------------------------------------------------------------------------------- results
@@ -104,7 +99,7 @@ def _plan_fields(p) -> dict:
 # ---------------------------------------------------------------------------------- one run
 def run_distractors_once(model: str, n: int, seed: int, knowrob=None, freeze_gc: bool = True) -> dict:
     """Load the model, add n distractors, plan its target: one record."""
-    from ..planning import plan
+    from ..assembly.planning import plan
     from .distractors import add_distractors, part_types
 
     t0 = time.perf_counter()
@@ -143,7 +138,7 @@ def goal_classes(kb, namespace: str) -> list[str]:
 
 
 def run_goal_once(model: str, goal: str, knowrob=None) -> dict:
-    from ..planning import plan
+    from ..assembly.planning import plan
     kb, _target, strategy, _ns = load_model(model, knowrob)
     p = plan(kb, goal, strategy=strategy)
     rec = {"bench": "goals", "model": model, "goal": kb.name(kb.iri(goal)), "n": 0}

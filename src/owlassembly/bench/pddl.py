@@ -39,7 +39,7 @@ def _require():
 def product_structure(model: str, knowrob=None) -> dict:
     """Slots (part type per used part), connections (their slots) and precedences, from our plan
     of the model's target with no distractors."""
-    from ..planning import plan
+    from ..assembly.planning import plan
     from .harness import _type_name, load_model
     kb, target, strategy, _ns = load_model(model, knowrob)
     p = plan(kb, target, strategy=strategy)
@@ -196,7 +196,7 @@ def pddl_table(records: list[dict]) -> str:
     lines = ["| model | n | runs | parts | median build s | median solve s | median total s | plan length | solved |",
              "|---|---|---|---|---|---|---|---|---|"]
     for (m, n), rs in rows.items():
-        med = lambda k: statistics.median(x[k] for x in rs)  # noqa: E731
+        med = lambda k: statistics.median(x[k] for x in rs)
         lines.append(f"| {m} | {n} | {len(rs)} | {rs[0]['parts']} | {med('build_s'):.2f} | {med('solve_s'):.2f} | "
                      f"{med('total_s'):.2f} | {rs[0]['plan_length']} | {sum(x['solved'] for x in rs)}/{len(rs)} |")
     return "\n".join(lines)

@@ -13,11 +13,21 @@ from dataclasses import dataclass, field
 
 from ..agenda import load_strategy
 from ..assembly.actions import ActionPlanner, AssembleAction, plan_actions
+from ..assembly.planning import Plan, find_strategy, plan
 from ..classexpr import Card, Named, Some, inv
 from ..errors import BeliefConflictError, OwlAssemblyError, UnknownTermError
-from ..planning import Plan, find_strategy, plan
-from .failures import (BACK_OFF_AFTER, FAILURE_REASONS, MAX_RETRIES, RETRY_BUDGET, SUSPECT_AFTER, DetachAction,
-                       gave_up_text, plural, reason_words)
+from ..vocab import XSD_BOOLEAN
+from .failures import (
+    BACK_OFF_AFTER,
+    FAILURE_REASONS,
+    MAX_RETRIES,
+    RETRY_BUDGET,
+    SUSPECT_AFTER,
+    DetachAction,
+    gave_up_text,
+    plural,
+    reason_words,
+)
 
 
 class _NoAlternative(Exception):
@@ -148,7 +158,7 @@ class AssemblyTask:
         built = {a: i for i, a in enumerate(self.built)}
         # children before parents: in the order they were built (a parent links its children by parts)
         for a in sorted(self.scope, key=lambda a: built.get(a, -1)):
-            if a == self.root and a not in built or not m.is_assemblage(a) or m.established(a) or m.specified(a):
+            if (a == self.root and a not in built) or not m.is_assemblage(a) or m.established(a) or m.specified(a):
                 continue
             t = self.plan.target if a == self.root else self._type_id(a)
             if t is None:
@@ -265,7 +275,7 @@ class AssemblyTask:
 
     def why_waiting(self, waiting: list[int]) -> str:
         """Why the remaining assemblages cannot be built: each open restriction with its reason."""
-        from ..planning import _explain_incomplete
+        from ..assembly.planning import _explain_incomplete
         from ..reasoning.notation import expr_str
 
         kb = self.kb
@@ -301,7 +311,7 @@ class AssemblyTask:
             if m.established(act.assemblage):
                 raise BeliefConflictError(f"{kb.name(act.assemblage)} is already established")
             est = kb.terms.iri(m.v.assemblageEstablished)
-            lit = kb.terms.literal("true", "http://www.w3.org/2001/XMLSchema#boolean")
+            lit = kb.terms.literal("true", XSD_BOOLEAN)
             with kb.store.transaction() as ch:
                 # the mobile part leaves its fixtures (reference §3.2 apply_connection)
                 for c, _f in act.release_from_fixtures:

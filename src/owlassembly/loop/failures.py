@@ -108,5 +108,15 @@ class DetachAction:
                 "designator": self.designator(kb)}
 
 
-__all__ = ["BACK_OFF_AFTER", "DetachAction", "FAILURE_REASONS", "MAX_RETRIES", "PERSISTENT_REASONS", "RETRY_BUDGET",
-           "SUSPECT_AFTER", "TRANSIENT_REASONS", "gave_up_text", "is_transient"]
+__all__ = [
+    "BACK_OFF_AFTER",
+    "FAILURE_REASONS",
+    "MAX_RETRIES",
+    "PERSISTENT_REASONS",
+    "RETRY_BUDGET",
+    "SUSPECT_AFTER",
+    "TRANSIENT_REASONS",
+    "DetachAction",
+    "gave_up_text",
+    "is_transient",
+]

@@ -73,7 +73,7 @@ class FaultSpec:
         return a, n
 
     @classmethod
-    def parse(cls, spec: str | None) -> "FaultSpec":
+    def parse(cls, spec: str | None) -> FaultSpec:
         f = cls()
         if not spec:
             return f

@@ -18,17 +18,21 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-ASSEMBLY_ONTOLOGY = "http://owlassembly.org/ontology/assembly"
-ASSEMBLY_NS = ASSEMBLY_ONTOLOGY + "#"
-AGENDA_ONTOLOGY = "http://owlassembly.org/ontology/agenda"
-AGENDA_NS = AGENDA_ONTOLOGY + "#"
-DEFAULT_STRATEGY = AGENDA_NS + "DefaultAssemblyStrategy"
+from ..vocab import AGENDA_NS, AGENDA_ONTOLOGY, ASSEMBLY_NS, ASSEMBLY_ONTOLOGY, OAG
+
+DEFAULT_STRATEGY = OAG.DefaultAssemblyStrategy
 
 #: Products bundled in ``products/`` (name -> namespace).
 PRODUCTS = {
     "plane": "http://owlassembly.org/products/plane#",
     "car": "http://owlassembly.org/products/car#",
 }
+
+#: The KnowRob plane world (paper §7), relative to the KnowRob location
+#: (:func:`owlassembly.ontology.locations.knowrob_root`), and its target assemblage.
+KNOWROB_PLANE_FILE = "knowrob_assembly/owl/battat_airplane_test.owl"
+KNOWROB_PLANE_NS = "http://knowrob.org/kb/battat_toys.owl#"
+KNOWROB_PLANE_TARGET = KNOWROB_PLANE_NS + "BattatPlaneBody"
 
 #: owlassembly assembly vocabulary -> the KnowRob (paper-era knowrob_assembly.owl) term with the
 #: same role, for code that handles both (reference report §1.1). ``hasAtomicPart`` is KnowRob's
@@ -77,4 +81,4 @@ def product_path(name: str, kind: str = "ttl") -> str:
 
 
 __all__ = ["AGENDA_NS", "AGENDA_ONTOLOGY", "ASSEMBLY_NS", "ASSEMBLY_ONTOLOGY", "DEFAULT_STRATEGY",
-           "KNOWROB_EQUIVALENTS", "PRODUCTS", "ontology_catalog", "ontology_path", "product_path"]
+           "KNOWROB_EQUIVALENTS", "KNOWROB_PLANE_FILE", "KNOWROB_PLANE_NS", "KNOWROB_PLANE_TARGET", "PRODUCTS", "ontology_catalog", "ontology_path", "product_path"]

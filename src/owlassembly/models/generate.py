@@ -51,8 +51,20 @@ from typing import NamedTuple
 
 import yaml
 
-__all__ = ["GeneratedProduct", "MODULE_KINDS", "Module", "compile_spec", "deep", "mixed", "model_of",
-           "part_count", "random_product", "to_knowledge_base", "to_yaml", "wide"]
+__all__ = [
+    "MODULE_KINDS",
+    "GeneratedProduct",
+    "Module",
+    "compile_spec",
+    "deep",
+    "mixed",
+    "model_of",
+    "part_count",
+    "random_product",
+    "to_knowledge_base",
+    "to_yaml",
+    "wide",
+]
 
 GRASP = {"kind": "PinchGrasp", "force": 5, "opening": 0.03}
 
@@ -603,16 +615,17 @@ def model_of(spec: dict):
     pure-Python composer, which takes most of the time for large products); the nodes then go
     through the same reader and validator as a file.
     """
-    from ..authoring import schema
+    from ..authoring import reading, schema
+    from ..authoring.validate import validate
 
     text = to_yaml(spec)
     file = f"<generated {spec.get('product', {}).get('name', 'product')}>"
     loader = getattr(yaml, "CSafeLoader", None)
-    reader, node = getattr(schema, "_Reader", None), getattr(schema, "Y", None)
-    if loader is None or reader is None or node is None:
-        return schema.parse_model(text, file)
-    root = yaml.compose(text, Loader=loader)
-    return reader(node(root, "", file)).read()
+    if loader is None:
+        return reading.parse_model(text, file)
+    model, target_where = schema.model_from_node(yaml.compose(text, Loader=loader), file)
+    validate(model, target_where)
+    return model
 
 
 def compile_spec(spec: dict, *, include_scene: bool = True) -> str:

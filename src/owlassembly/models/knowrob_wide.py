@@ -208,18 +208,23 @@ def knowrob_wide(n: int, *, screws: int | None = None) -> tuple[str, str, str | 
 def load_text(text: str, name: str = "knowrob_wide", knowrob: str | os.PathLike | None = None):
     """Load an ontology text that imports KnowRob files beside the KnowRob plane world
     (``battat_airplane_test.owl``; ``package://`` IRIs resolved under the KnowRob package root,
-    default :func:`owlassembly.bench.harness.knowrob_root`), as ``load_model("knowrob")`` loads the
+    default :func:`owlassembly.ontology.locations.knowrob_root`), as ``load_model("knowrob")`` loads the
     plane. Returns the knowledge base."""
-    from ..bench.harness import KNOWROB_FILE, knowrob_root
     from ..kb import KnowledgeBase
+    from ..ontology.locations import knowrob_root
+    from . import KNOWROB_PLANE_FILE
 
     root = Path(knowrob) if knowrob else knowrob_root()
+    if root is None:
+        from ..errors import LoadError
+        raise LoadError("the KnowRob ontologies are not found",
+                        hint="set OWLASSEMBLY_KNOWROB to the directory holding knowrob_assembly/")
     with tempfile.TemporaryDirectory(prefix="owlassembly-krwide-") as d:
         path = os.path.join(d, f"{name}.ttl")
         with open(path, "w", encoding="utf-8", newline="\n") as fh:
             fh.write(text)
         # the plane world first (as load_model loads it), then the product beside it
-        return KnowledgeBase.from_files([root / KNOWROB_FILE, path], [str(root)])
+        return KnowledgeBase.from_files([root / KNOWROB_PLANE_FILE, path], [str(root)])
 
 
 def knowrob_wide_kb(n: int, knowrob: str | os.PathLike | None = None, *, screws: int | None = None):

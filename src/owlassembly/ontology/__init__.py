@@ -1,5 +1,5 @@
 """Loading ontologies: RDF/XML and Turtle parsing, owl:imports over package roots and catalogs."""
 
-from .loader import Document, LoadReport, Loader, Resolver, parse_document
+from .loader import Document, Loader, LoadReport, Resolver, parse_document
 
 __all__ = ["Document", "LoadReport", "Loader", "Resolver", "parse_document"]

@@ -20,8 +20,8 @@ import pyoxigraph as ox
 
 from .. import limits
 from ..errors import ImportResolutionError, LoadError
-from ..terms import BNode, IRI, Literal, Term
-from ..vocab import OWL_IMPORTS, OWL_ONTOLOGY, RDF_TYPE
+from ..terms import IRI, BNode, Literal, Term
+from ..vocab import OWL_IMPORTS, OWL_ONTOLOGY, RDF_LANGSTRING, RDF_TYPE, XSD_STRING
 
 RawTriple = tuple[Term, Term, Term]
 
@@ -70,7 +70,7 @@ class FilePolicy:
     default_package_paths: tuple[str, ...] = ()
 
     @classmethod
-    def inside(cls, roots, *, also=(), **kw) -> "FilePolicy":
+    def inside(cls, roots, *, also=(), **kw) -> FilePolicy:
         """Regular files inside ``roots`` (the default package paths) and ``also``."""
         real = tuple(os.path.realpath(os.fspath(r)) for r in roots)
         return cls(real + tuple(os.path.realpath(os.fspath(r)) for r in also), regular_only=True,
@@ -257,9 +257,9 @@ def _convert_rdflib(term, doc_tag: str) -> Term:
     if isinstance(term, rdflib.BNode):
         return BNode(f"{doc_tag}.{term}")
     if isinstance(term, rdflib.Literal):
-        dt = str(term.datatype) if term.datatype else "http://www.w3.org/2001/XMLSchema#string"
+        dt = str(term.datatype) if term.datatype else XSD_STRING
         if term.language:
-            dt = "http://www.w3.org/1999/02/22-rdf-syntax-ns#langString"
+            dt = RDF_LANGSTRING
         v = str(term)
         if len(v) > limits.MAX_LITERAL_CHARS:
             raise _TermTooLong(len(v))

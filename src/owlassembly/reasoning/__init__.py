@@ -4,4 +4,4 @@ reference), property ranges (§4.1), specializability (§4.2), satisfied-up-to e
 from .core import Options, Reasoner
 from .explain import Classify, Detach, Explanation, Specify
 
-__all__ = ["Options", "Reasoner", "Classify", "Detach", "Explanation", "Specify"]
+__all__ = ["Classify", "Detach", "Explanation", "Options", "Reasoner", "Specify"]

@@ -97,7 +97,7 @@ class Reasoner:
         #: cannot be needed by another connection). Set by :class:`~owlassembly.assembly.AssemblyModel`.
         self.no_new_value = None
         #: explore alternative values of a nested existential last-first (a second planning attempt
-        #: takes the other way: see :func:`owlassembly.planning.plan`)
+        #: takes the other way: see :func:`owlassembly.assembly.planning.plan`)
         self.reverse_alternatives = False
         #: (individual, property) pairs that take no new value in this planning attempt: ways a
         #: failed attempt took that led to a requirement no step could meet (see planning.plan)
@@ -1040,4 +1040,4 @@ class Reasoner:
         return inner
 
 
-__all__ = ["Options", "Reasoner", "Individual", "Individuals"]
+__all__ = ["Individual", "Individuals", "Options", "Reasoner"]

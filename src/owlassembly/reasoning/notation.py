@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv
 from .explain import Classify, Detach, Individual, Individuals, Specify
 
@@ -10,42 +12,50 @@ def prop_str(kb, p: int) -> str:
     return kb.name(p) if p >= 0 else kb.name(inv(p)) + "⁻"
 
 
-def expr_str(kb, e, top: bool = True) -> str:
-    t = type(e)
-    if t is int:
-        return kb.name(e)
-    if t is Named:
-        return kb.name(e.id)
-    if t is Individual:
-        return kb.name(e.id)
-    if t is Individuals:
-        return "[" + ", ".join(kb.name(i) for i in e.ids) + "]"
-    if t is And or t is Or:
-        s = (" and " if t is And else " or ").join(expr_str(kb, m, False) for m in e.members)
-        return s if top else f"({s})"
-    if t is Not:
-        return "not " + expr_str(kb, e.arg, False)
-    if t is OneOf:
-        return "{" + ", ".join(kb.name(i) for i in e.items) + "}"
-    if t is Some:
-        s = f"{prop_str(kb, e.prop)} some {expr_str(kb, e.filler, False)}"
-    elif t is Only:
-        s = f"{prop_str(kb, e.prop)} only {expr_str(kb, e.filler, False)}"
-    elif t is Value:
-        s = f"{prop_str(kb, e.prop)} value {kb.name(e.value)}"
-    elif t is Card:
-        f = "" if e.filler == Named(kb.tbox.THING_ID) else " " + expr_str(kb, e.filler, False)
-        if e.max is not None and e.min == e.max:
-            s = f"{prop_str(kb, e.prop)} exactly {e.min}{f}"
-        elif e.max is None:
-            s = f"{prop_str(kb, e.prop)} min {e.min}{f}"
-        elif e.min == 0:
-            s = f"{prop_str(kb, e.prop)} max {e.max}{f}"
+def expr_str(kb, e, top: bool = True, *, name: Callable[[int], str] | None = None,
+             prop: Callable[[int], str] | None = None) -> str:
+    """A class expression in the paper's (Manchester-like) notation. ``name`` prints a term
+    (default ``kb.name``), ``prop`` a property, ``~p`` being the inverse of ``p`` (default
+    :func:`prop_str`): ``lint`` passes qualified names and ``inverse(p)``."""
+    nm = name or kb.name
+    pr = prop or (lambda p: prop_str(kb, p) if name is None else (nm(p) if p >= 0 else nm(inv(p)) + "⁻"))
+
+    def go(e, top: bool) -> str:
+        t = type(e)
+        if t is int:
+            return nm(e)
+        if t is Named or t is Individual:
+            return nm(e.id)
+        if t is Individuals:
+            return "[" + ", ".join(nm(i) for i in e.ids) + "]"
+        if t is And or t is Or:
+            s = (" and " if t is And else " or ").join(go(m, False) for m in e.members)
+            return s if top else f"({s})"
+        if t is Not:
+            return "not " + go(e.arg, False)
+        if t is OneOf:
+            return "{" + ", ".join(nm(i) for i in e.items) + "}"
+        if t is Some:
+            s = f"{pr(e.prop)} some {go(e.filler, False)}"
+        elif t is Only:
+            s = f"{pr(e.prop)} only {go(e.filler, False)}"
+        elif t is Value:
+            s = f"{pr(e.prop)} value {nm(e.value)}"
+        elif t is Card:
+            f = "" if e.filler == Named(kb.tbox.THING_ID) else " " + go(e.filler, False)
+            if e.max is not None and e.min == e.max:
+                s = f"{pr(e.prop)} exactly {e.min}{f}"
+            elif e.max is None:
+                s = f"{pr(e.prop)} min {e.min}{f}"
+            elif e.min == 0:
+                s = f"{pr(e.prop)} max {e.max}{f}"
+            else:
+                s = f"{pr(e.prop)} min {e.min}{f} and {pr(e.prop)} max {e.max}{f}"
         else:
-            s = f"{prop_str(kb, e.prop)} min {e.min}{f} and {prop_str(kb, e.prop)} max {e.max}{f}"
-    else:
-        return str(e)
-    return s if top else f"({s})"
+            return str(e)
+        return s if top else f"({s})"
+
+    return go(e, top)
 
 
 def explanation_str(kb, x) -> str:

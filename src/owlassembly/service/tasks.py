@@ -31,7 +31,10 @@ from dataclasses import dataclass, field
 from .. import limits
 from ..errors import BeliefConflictError, LoadError, OwlAssemblyError
 from ..loop.executive import MAX_RETRIES, ActionRequest, AssemblyTask, NoAction
+from ..models import PRODUCTS
+from ..models.sources import load_source
 from ..ontology.loader import FilePolicy, read_bounded
+from ..ontology.locations import default_package_paths
 from ..store import Op
 from ..terms import IRI, BNode, Literal
 from .journal import CorruptRecord, Journal, JournalError, Operation, now
@@ -62,12 +65,11 @@ class TaskQuarantined(ResumeError):
 def service_policy(roots=None, *, read_timeout: float | None = limits.READ_TIMEOUT_S,
                    max_bytes: int = limits.MAX_ONTOLOGY_BYTES) -> FilePolicy:
     """What the service may read: regular files inside ``roots`` (default: the package roots,
-    :func:`owlassembly.cli.default_package_paths`) and the bundled models, each at most
+    :func:`owlassembly.ontology.locations.default_package_paths`) and the bundled models, each at most
     ``max_bytes``, read within ``read_timeout`` seconds; errors never quote file content."""
     from .. import models
 
     if not roots:
-        from ..cli import default_package_paths
         roots = default_package_paths()
     bundled = os.path.dirname(os.path.abspath(models.__file__))
     return FilePolicy.inside(roots, also=[bundled], timeout=read_timeout, max_bytes=max_bytes)
@@ -146,7 +148,7 @@ class TaskSpec:
     max_retries: int = MAX_RETRIES
 
     @classmethod
-    def from_request(cls, data: dict, policy: FilePolicy | None = None) -> "TaskSpec":
+    def from_request(cls, data: dict, policy: FilePolicy | None = None) -> TaskSpec:
         """Normalise a creation request: absolute file paths, default package paths made explicit.
         With a ``policy`` every file, package path and the catalog must lie inside its roots."""
         product = data.get("product")
@@ -155,7 +157,6 @@ class TaskSpec:
             raise OperationError("give either 'product' or 'files'")
         pkg = tuple(os.path.abspath(p) for p in data.get("package_paths") or ())
         if files and not pkg:  # the service's data roots, else the command line's package roots
-            from ..cli import default_package_paths
             pkg = (policy.default_package_paths if policy is not None and policy.default_package_paths
                    else tuple(os.path.abspath(p) for p in default_package_paths()))
         if files and not data.get("target"):
@@ -177,7 +178,7 @@ class TaskSpec:
             policy.check(self.catalog, "catalog file")
 
     @classmethod
-    def from_json(cls, d: dict) -> "TaskSpec":
+    def from_json(cls, d: dict) -> TaskSpec:
         def texts(x) -> tuple[str, ...]:
             if not isinstance(x, list) or not all(isinstance(v, str) for v in x):
                 raise TypeError("expected a list of texts")
@@ -203,20 +204,15 @@ class TaskSpec:
         """``(kb, target, strategy)``: the loaded knowledge base and the effective target/strategy.
         Files are read within ``policy`` (the service's: inside its data roots)."""
         if self.product:
-            from ..authoring import bundled_product
-            from ..models import PRODUCTS
             if self.product not in PRODUCTS:
                 raise OperationError(f"unknown bundled product {self.product!r}; products: {', '.join(PRODUCTS)}")
-            kb, target, strategy = bundled_product(self.product)
-            return kb, self.target or target, self.strategy or strategy
-        from ..cli import read_catalog
-        from ..kb import KnowledgeBase
-        if policy is not None:
-            self.check_paths(policy)
-        kw = {"policy": policy} if policy is not None else {}
-        catalog = read_catalog(self.catalog, policy) if self.catalog else None
-        kb = KnowledgeBase.from_files(list(self.files), list(self.package_paths), catalog=catalog, **kw)
-        return kb, self.target, self.strategy
+            loaded = load_source(product=self.product, target=self.target, strategy=self.strategy)
+        else:
+            if policy is not None:
+                self.check_paths(policy)
+            loaded = load_source(self.files, package_paths=self.package_paths, catalog=self.catalog,
+                                 target=self.target, strategy=self.strategy, policy=policy)
+        return loaded.kb, loaded.target, loaded.strategy
 
 
 # ====================================================================================== operations

@@ -87,11 +87,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 
 from .errors import OwlAssemblyError
-
-RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
-RDFS = "http://www.w3.org/2000/01/rdf-schema#"
-OWL = "http://www.w3.org/2002/07/owl#"
-XSD = "http://www.w3.org/2001/XMLSchema#"
+from .vocab import ASSEMBLY_NS, OWL, RDF, RDFS, XSD
 
 RDF_TYPE = RDF + "type"
 RDF_FIRST, RDF_REST, RDF_NIL = RDF + "first", RDF + "rest", RDF + "nil"
@@ -212,7 +208,7 @@ def _names(xs: Iterable[str]) -> str:
 class Graph:
     """A set of string triples with s→p→o and p→o→s indexes (insertion ordered)."""
 
-    __slots__ = ("spo", "pos", "size")
+    __slots__ = ("pos", "size", "spo")
 
     def __init__(self, triples: Iterable[tuple[str, str, str]] = ()) -> None:
         self.spo: dict[str, dict[str, dict[str, None]]] = {}
@@ -337,7 +333,7 @@ def _vocabulary(name: str, ns: str, has_part: str) -> Vocabulary:
         ns + "assemblageEstablished")
 
 
-OWLASSEMBLY = _vocabulary("owlassembly", "http://owlassembly.org/ontology/assembly#", "hasAtomicPart")
+OWLASSEMBLY = _vocabulary("owlassembly", ASSEMBLY_NS, "hasAtomicPart")
 KNOWROB = _vocabulary("knowrob", "http://knowrob.org/kb/knowrob_assembly.owl#", "hasPart")
 
 

@@ -23,37 +23,12 @@ import json
 import sys
 from dataclasses import dataclass, field
 
-from .cli import EXIT_OK, EXIT_USAGE, add_common_load_args, load_kb_from_args, register
-from .errors import LoadError, PlanningError, UnknownTermError
+from ..errors import PlanningError, UnknownTermError
+from ..models.sources import require_target
+from .common import EXIT_OK, EXIT_USAGE, Command, add_source_args, load_from_args
 
 EXIT_INCOMPLETE = 3
-BUNDLED = ("plane", "car")
 ROOT = "@root"
-
-
-# ---------------------------------------------------------------------------------- loading
-def add_source_args(parser: argparse.ArgumentParser) -> None:
-    """FILE... and the load options, plus --product, --target, --strategy, --max-steps."""
-    add_common_load_args(parser, files_required=False)
-    parser.add_argument("--product", choices=BUNDLED, default=None,
-                        help="use a bundled product (the default when no FILE is given: plane)")
-    parser.add_argument("--target", metavar="CLASS", help="target assemblage class (IRI or prefix:Name)")
-    parser.add_argument("--strategy", metavar="IRI", help="consistency strategy individual")
-    parser.add_argument("--max-steps", type=int, default=None,
-                        help="stop after this many steps (default: 10,000 or the number of triples "
-                             "loaded, whichever is larger)")
-
-
-def load_source(args: argparse.Namespace) -> tuple[object, str | None, str | None]:
-    """``(kb, target, strategy)`` from the files, or from the bundled product when none is given."""
-    if args.files:
-        return load_kb_from_args(args), args.target, args.strategy
-    try:
-        from .authoring import bundled_product
-    except ImportError as e:  # pragma: no cover - the models ship with the package
-        raise LoadError(f"bundled products are not available: {e}") from None
-    kb, target, strategy = bundled_product(args.product or "plane")
-    return kb, args.target or target, args.strategy or strategy
 
 
 @dataclass
@@ -65,7 +40,7 @@ class State:
 
     @property
     def established(self) -> frozenset[int]:
-        from .assembly.queries import final_state_established
+        from ..assembly.queries import final_state_established
         return final_state_established(self.actions)
 
     def info(self) -> dict:
@@ -77,8 +52,8 @@ class State:
 
 
 def _plan(args, kb, target, strategy):
-    from .assembly.actions import plan_actions
-    from .planning import plan
+    from ..assembly.actions import plan_actions
+    from ..assembly.planning import plan
 
     p = plan(kb, target, strategy=strategy, max_steps=args.max_steps)
     try:
@@ -88,15 +63,13 @@ def _plan(args, kb, target, strategy):
     return p, acts
 
 
-def prepare(args: argparse.Namespace, *, do_plan: bool) -> State | int:
-    kb, target, strategy = load_source(args)
-    _ = kb.tbox
+def prepare(args: argparse.Namespace, *, do_plan: bool) -> State:
+    loaded = load_from_args(args)
+    kb = loaded.kb
     if not do_plan:
-        from .assembly import AssemblyModel
+        from ..assembly import AssemblyModel
         return State(kb, AssemblyModel(kb))
-    if not target:
-        print("error: --target CLASS is required when ontology files are given", file=sys.stderr)
-        return EXIT_USAGE
+    target, strategy = require_target(loaded), loaded.strategy
     p, acts = _plan(args, kb, target, strategy)
     return State(kb, p.model, p, acts)
 
@@ -163,11 +136,9 @@ def _setup_query(parser: argparse.ArgumentParser) -> None:
 
 def _run_query(args: argparse.Namespace) -> int:
     """Belief-state queries (paper §3): parts, connected, transform, affordances, incomplete, why, grasp."""
-    from .assembly import queries as Q
+    from ..assembly import queries as Q
 
     st = prepare(args, do_plan=args.plan)
-    if isinstance(st, int):
-        return st
     m, kind = st.model, args.kind
 
     def ind(attr: str) -> int:
@@ -178,7 +149,7 @@ def _run_query(args: argparse.Namespace) -> int:
     elif kind == "connected":
         ans = Q.connected_parts(m, ind("part"), through_fixtures=args.through_fixtures, established=st.established)
     elif kind == "transform":
-        from .assembly.beliefs import AssemblyBeliefs
+        from ..assembly.beliefs import AssemblyBeliefs
         beliefs = AssemblyBeliefs(m)
         beliefs.apply_actions(st.actions)
         ans = Q.part_transform(m, ind("part"), ind("other"), established=st.established, actions=st.actions,
@@ -197,7 +168,6 @@ def _run_query(args: argparse.Namespace) -> int:
     return _emit(args, st, ans)
 
 
-register("query", _setup_query, _run_query)
 
 
 # ---------------------------------------------------------------------------------- actions
@@ -208,8 +178,6 @@ def _setup_actions(parser: argparse.ArgumentParser) -> None:
 def _run_actions(args: argparse.Namespace) -> int:
     """Plan a target and print the action designators in execution order (Figure 6 notation)."""
     st = prepare(args, do_plan=True)
-    if isinstance(st, int):
-        return st
     kb, p = st.kb, st.plan
     if args.format == "json":
         json.dump({**st.info(), "actions": [a.to_json(kb) for a in st.actions]}, sys.stdout, indent=2)
@@ -225,7 +193,6 @@ def _run_actions(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-register("actions", _setup_actions, _run_actions)
 
 
 # ---------------------------------------------------------------------------------- graph
@@ -240,7 +207,7 @@ def _run_graph(args: argparse.Namespace) -> int:
     """Draw the planned sub-assemblage hierarchy and action order to an SVG/PNG file."""
     import os
 
-    from .graph import FORMATS, check_output_dir, draw_plan
+    from ..assembly.graph import FORMATS, check_output_dir, draw_plan
 
     ext = os.path.splitext(args.output)[1].lstrip(".").lower()
     if ext not in FORMATS:
@@ -248,8 +215,6 @@ def _run_graph(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     check_output_dir(args.output)  # before planning: the directory is not created
     st = prepare(args, do_plan=True)
-    if isinstance(st, int):
-        return st
     path = draw_plan(st.plan, args.output, st.actions, title=args.title)
     if args.format == "json":
         json.dump({**st.info(), "output": path}, sys.stdout, indent=2)
@@ -258,5 +223,4 @@ def _run_graph(args: argparse.Namespace) -> int:
         print(f"wrote {path} ({len(st.actions)} action(s); {st.plan.verdict().splitlines()[0]})")
     return EXIT_OK
 
-
-register("graph", _setup_graph, _run_graph)
+COMMANDS = [Command("query", _setup_query, _run_query), Command("actions", _setup_actions, _run_actions), Command("graph", _setup_graph, _run_graph)]

@@ -8,61 +8,43 @@ import json
 import sys
 import time
 
-from .cli import add_common_load_args, load_kb_from_args, register
-from .errors import LoadError
+from ..models.sources import require_target
+from .common import Command, add_source_args, load_from_args
 
 EXIT_UNREACHABLE = 3
 #: the planner called the plan complete, the independent validator rejected it (a bug)
 EXIT_INVALID = 4
-BUNDLED = ("plane", "car")
 
 
 def _setup_plan(parser: argparse.ArgumentParser) -> None:
-    add_common_load_args(parser, files_required=False)
-    parser.add_argument("--target", metavar="CLASS", help="target assemblage class (IRI or prefix:Name)")
+    add_source_args(parser)
     parser.add_argument("--root", metavar="INDIVIDUAL", help="start from this existing (partial) assemblage")
-    parser.add_argument("--strategy", metavar="IRI", help="consistency strategy individual")
-    parser.add_argument("--product", choices=BUNDLED, default=None,
-                        help="plan a bundled product (the default when no FILE is given: plane)")
-    parser.add_argument("--max-steps", type=int, default=None,
-                        help="stop after this many steps (default: 10,000 or the number of triples "
-                             "loaded, whichever is larger)")
-
-
-def _bundled(args) -> tuple[object, str, str | None]:
-    try:
-        from .authoring import bundled_product
-    except ImportError as e:  # pragma: no cover - the models ship with the package
-        raise LoadError(f"bundled products are not available: {e}") from None
-    return bundled_product(args.product or "plane")
+    parser.add_argument("--steps", "-v", action="store_true", dest="steps",
+                        help="text output: also print the agenda trace (every step with the triples it "
+                             "asserted and retracted)")
 
 
 def _run_plan(args: argparse.Namespace) -> int:
     """Plan a target assemblage class: steps in the paper's notation, then the verdict."""
-    from .planning import plan
+    from ..assembly.planning import plan
 
     t0 = time.perf_counter()
-    if args.files:
-        kb = load_kb_from_args(args)
-        target, strategy = args.target, args.strategy
-        if not target:
-            print("error: --target CLASS is required when ontology files are given", file=sys.stderr)
-            return 2
-    else:
-        kb, target, strategy = _bundled(args)
-        target = args.target or target
-        strategy = args.strategy or strategy
-    _ = kb.tbox
+    loaded = load_from_args(args)
+    kb, target, strategy = loaded.kb, require_target(loaded), loaded.strategy
     load_s = time.perf_counter() - t0
+    for r in kb.reports:  # what `owlassembly load` reports as warnings, here too
+        for iri, importer in r.unresolved_imports:
+            print(f"warning: {importer}: owl:imports {iri} is not resolved (add --package-path DIR or "
+                  "--catalog FILE; `owlassembly load` lists what was loaded)", file=sys.stderr)
     result = plan(kb, target, root=args.root, strategy=strategy, max_steps=args.max_steps)
     result.timing["load_s"] = load_s
-    from .assembly.actions import designators_json
+    from ..assembly.actions import designators_json
     data = result.to_json()
     data["actions"] = designators_json(result)
     report = None
     if result.complete:
         # the verdict "complete" must be certified by the independent validator
-        from .validate import validate_final
+        from ..validator import validate_final
         t1 = time.perf_counter()
         report = validate_final(result.kb, data)
         data["validation"] = report.to_json()
@@ -73,18 +55,18 @@ def _run_plan(args: argparse.Namespace) -> int:
     else:
         kb_ = result.kb
         print(f"target {kb_.name(result.target)}, root {kb_.name(result.root)}, strategy {result.strategy}")
-        for line in result.lines():
-            print(line)
-        try:
-            from .assembly.actions import designators_text
-            acts = designators_text(result)
-            if acts:
-                print("actions:")
-                for a in acts:
-                    print("  " + a)
-        except ImportError:
-            pass
+        if args.steps:
+            for line in result.lines():
+                print(line)
+        from ..assembly.actions import designators_text
+        acts = designators_text(result)
+        if acts:
+            print(f"actions ({len(acts)}):")
+            for a in acts:
+                print("  " + a)
         print(result.verdict())
+        if not args.steps and result.steps:
+            print(f"({len(result.steps)} agenda steps; --steps prints them)")
         if report is not None and report.valid:
             print("validated: the independent plan validator agrees (0 violations)")
         print(f"(load {load_s:.3f} s, plan {result.timing['plan_s']:.3f} s)")
@@ -97,5 +79,4 @@ def _run_plan(args: argparse.Namespace) -> int:
         return EXIT_INVALID
     return 0 if result.complete else EXIT_UNREACHABLE
 
-
-register("plan", _setup_plan, _run_plan)
+COMMANDS = [Command("plan", _setup_plan, _run_plan)]

@@ -17,7 +17,7 @@ from collections.abc import Iterable
 
 import networkx as nx
 
-from .errors import OwlAssemblyError
+from ..errors import OwlAssemblyError
 
 FORMATS = ("png", "svg", "pdf")
 
@@ -34,8 +34,8 @@ def hierarchy(plan, actions: Iterable | None = None) -> nx.DiGraph:
     action index, ``None`` for an assemblage no action makes), ``established``, ``specified`` and
     ``root``. Edges go from a sub-assemblage to its parent.
     """
-    from .assembly.actions import plan_actions
-    from .classexpr import Named
+    from ..classexpr import Named
+    from .actions import plan_actions
 
     kb, m = plan.kb, plan.model
     acts = list(plan_actions(plan) if actions is None else actions)
@@ -229,7 +229,7 @@ def action_lines(kb, actions) -> list[str]:
 def draw_plan(plan, path: str | os.PathLike, actions: Iterable | None = None, *, title: str | None = None,
               fmt: str | None = None) -> str:
     """Draw a plan's hierarchy and action order to ``path``."""
-    from .assembly.actions import plan_actions
+    from .actions import plan_actions
 
     acts = list(plan_actions(plan) if actions is None else actions)
     g = hierarchy(plan, acts)

@@ -29,14 +29,11 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-from . import vocab as V
-from .classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv
-from .terms import IRI, Literal
-
-XSD = "http://www.w3.org/2001/XMLSchema#"
-RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
-RDFS = "http://www.w3.org/2000/01/rdf-schema#"
-OWL = "http://www.w3.org/2002/07/owl#"
+from .. import vocab as V
+from ..classexpr import And, Card, Named, Not, Only, Or, Some, Value, inv
+from ..reasoning.notation import expr_str
+from ..terms import IRI, Literal
+from ..vocab import OWL, RDF, RDFS, XSD
 
 SEVERITIES = ("error", "warning")
 CODES = ("datatype-range", "disjoint-superclasses", "filler-kind", "non-simple-cardinality", "property-kind")
@@ -142,33 +139,7 @@ class _Linter:
         return f"inverse({self.q(inv(p))})" if p < 0 else self.q(p)
 
     def show(self, e) -> str:
-        t = type(e)
-        if t is Named:
-            return self.q(e.id)
-        if t is And:
-            return "(" + " and ".join(self.show(m) for m in e.members) + ")"
-        if t is Or:
-            return "(" + " or ".join(self.show(m) for m in e.members) + ")"
-        if t is Not:
-            return "not " + self.show(e.arg)
-        if t is OneOf:
-            return "{" + ", ".join(self.q(i) for i in e.items) + "}"
-        if t is Some:
-            return f"{self.pname(e.prop)} some {self.show(e.filler)}"
-        if t is Only:
-            return f"{self.pname(e.prop)} only {self.show(e.filler)}"
-        if t is Value:
-            return f"{self.pname(e.prop)} value {self.kb.text(e.value) if not self.terms.is_iri(e.value) else self.q(e.value)}"
-        if t is Card:
-            if e.min == e.max:
-                kind = f"exactly {e.min}"
-            elif e.max is None:
-                kind = f"min {e.min}"
-            else:
-                kind = f"max {e.max}"
-            filler = "" if e.filler == self.tb.THING else " " + self.show(e.filler)
-            return f"{self.pname(e.prop)} {kind}{filler}"
-        return repr(e)
+        return expr_str(self.kb, e, name=self.q, prop=self.pname)
 
     def listed(self, names: list[str]) -> str:
         """Sorted names, at most a few, blank nodes counted as anonymous nodes."""

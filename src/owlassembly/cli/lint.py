@@ -1,4 +1,4 @@
-"""``owlassembly lint FILE...``: TBox lint (see :mod:`owlassembly.lint`).
+"""``owlassembly lint FILE...``: TBox lint (see :mod:`owlassembly.ontology.lint`).
 
 Prints one finding per line, ``SEVERITY CODE SUBJECT: MESSAGE (hint: HINT)``, then a count line.
 ``--format json`` prints ``{"findings": [...], "counts": {"error": N, "warning": M, "total": N+M}}``.
@@ -13,7 +13,7 @@ import argparse
 import json
 import sys
 
-from .cli import EXIT_OK, add_common_load_args, load_kb_from_args, register
+from .common import EXIT_OK, Command, add_common_load_args, load_kb_from_args
 
 EXIT_LINT_ERRORS = 3
 
@@ -30,7 +30,7 @@ def _subject(kb, iri: str) -> str:
 
 def _run_lint(args: argparse.Namespace) -> int:
     """Lint the TBox: disjoint super-classes, wrong filler kinds, property kinds, datatype ranges, non-simple cardinalities."""
-    from .lint import count_by_severity, lint
+    from ..ontology.lint import count_by_severity, lint
 
     kb = load_kb_from_args(args)
     findings = lint(kb)
@@ -48,5 +48,4 @@ def _run_lint(args: argparse.Namespace) -> int:
               f"{counts['warning']} warning{'s' if counts['warning'] != 1 else ''}")
     return EXIT_LINT_ERRORS if counts["error"] else EXIT_OK
 
-
-register("lint", _setup_lint, _run_lint)
+COMMANDS = [Command("lint", _setup_lint, _run_lint)]

@@ -8,8 +8,8 @@ import os
 import secrets
 import sys
 
-from . import limits
-from .cli import register
+from .. import limits
+from .common import Command
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8765
@@ -97,7 +97,7 @@ def _run(args: argparse.Namespace) -> int:
     try:
         import uvicorn
 
-        from .service.app import create_app
+        from ..service.app import create_app
     except ImportError as e:  # pragma: no cover - dependencies are declared
         print(f"error: the service needs fastapi and uvicorn ({e})", file=sys.stderr)
         return 1
@@ -114,5 +114,4 @@ def _run(args: argparse.Namespace) -> int:
     uvicorn.Server(config).run()
     return 0
 
-
-register("serve", _setup, _run)
+COMMANDS = [Command("serve", _setup, _run)]

@@ -7,11 +7,11 @@ import argparse
 import json
 import sys
 
-from .classexpr import Named
-from .cli import add_common_load_args, load_kb_from_args, register
-from .reasoning import Reasoner
-from .reasoning.explain import Classify, Detach, Specify
-from .reasoning.notation import explanation_str, expr_json, expr_str
+from ..classexpr import Named
+from ..reasoning import Reasoner
+from ..reasoning.explain import Classify, Detach, Specify
+from ..reasoning.notation import explanation_str, expr_json, expr_str
+from .common import Command, add_common_load_args, load_kb_from_args
 
 
 def _setup(parser: argparse.ArgumentParser) -> None:
@@ -77,5 +77,4 @@ def _run(args: argparse.Namespace) -> int:
             print("  " + explanation_str(kb, s))
     return 0
 
-
-register("explain", _setup, _run)
+COMMANDS = [Command("explain", _setup, _run)]

@@ -6,9 +6,10 @@ import argparse
 import json
 import sys
 
-from .cli import register
-from .loop.failures import MAX_RETRIES, RETRY_BUDGET
-from .loop.simulation import FAULT_HELP
+from ..loop.failures import MAX_RETRIES, RETRY_BUDGET
+from ..loop.simulation import FAULT_HELP
+from ..models.sources import require_target
+from .common import Command, add_source_args, load_from_args
 
 EXIT_UNFINISHED = 3
 
@@ -24,11 +25,7 @@ def _natural(text: str) -> int:
 
 
 def _setup(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("files", nargs="*", metavar="FILE", help="ontology files (default: a bundled product)")
-    parser.add_argument("--package-path", action="append", dest="package_path", metavar="DIR", default=None)
-    parser.add_argument("--product", choices=("plane", "car"), default=None, help="bundled product (default plane)")
-    parser.add_argument("--target", metavar="CLASS", help="target class (required with FILEs)")
-    parser.add_argument("--strategy", metavar="IRI")
+    add_source_args(parser, max_steps=False, output=False)
     parser.add_argument("--faults", metavar="SPEC", default=None, help=FAULT_HELP)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--max-actions", type=int, default=200)
@@ -44,26 +41,15 @@ def _setup(parser: argparse.ArgumentParser) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     """Run an assembly in the simulated cell (seeded faults) and print the timeline."""
-    from .cli import default_package_paths
-    from .kb import KnowledgeBase
-    from .loop import AssemblyTask, FaultSpec, simulate
+    from ..loop import AssemblyTask, FaultSpec, simulate
 
     try:
         spec = FaultSpec.parse(args.faults)
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    if args.files:
-        if not args.target:
-            print("error: --target CLASS is required when ontology files are given", file=sys.stderr)
-            return 2
-        kb = KnowledgeBase.from_files(args.files, args.package_path or default_package_paths())
-        target, strategy = args.target, args.strategy
-    else:
-        from .authoring import bundled_product
-        kb, target, strategy = bundled_product(args.product or "plane")
-        target = args.target or target
-        strategy = args.strategy or strategy
+    loaded = load_from_args(args)
+    kb, target, strategy = loaded.kb, require_target(loaded), loaded.strategy
     task = AssemblyTask(kb, target, strategy=strategy, max_retries=args.max_retries, retry_budget=args.retry_budget)
     try:
         spec.check(task)
@@ -84,5 +70,4 @@ def _run(args: argparse.Namespace) -> int:
         print(task.account())
     return 0 if ok else EXIT_UNFINISHED
 
-
-register("simulate", _setup, _run)
+COMMANDS = [Command("simulate", _setup, _run)]

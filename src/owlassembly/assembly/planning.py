@@ -4,18 +4,20 @@
 from __future__ import annotations
 
 import dataclasses
+import enum
 import time
 from dataclasses import dataclass, field
 
-from .agenda import Planner, PlannerOptions, Strategy, load_strategy, strategy_individuals
-from .agenda.items import ItemKind
-from .agenda.planner import Outcome, Step, fresh_individual
-from .assembly import AssemblyModel
-from .classexpr import Named
-from .deepstack import deep
-from .errors import PlanningError, UnknownTermError
-from .reasoning import Options, Reasoner
-from .reasoning.notation import expr_json, expr_str, prop_str
+from ..agenda import Planner, PlannerOptions, Strategy, load_strategy, strategy_individuals
+from ..agenda.items import ItemKind
+from ..agenda.planner import Outcome, Step, fresh_individual
+from ..classexpr import Named
+from ..deepstack import deep
+from ..errors import PlanningError, UnknownTermError
+from ..reasoning import Options, Reasoner
+from ..reasoning.notation import expr_json, expr_str
+from ..vocab import XSD_BOOLEAN
+from .model import AssemblyModel
 
 
 @dataclass(frozen=True)
@@ -25,21 +27,52 @@ class Unsatisfied:
     reason: str
 
 
-@dataclass
+class PlanStatus(enum.Enum):
+    """How a plan call ended (paper §2.9: complete when the root is fully specified)."""
+
+    #: the agenda ran empty and the root assemblage is fully specified
+    COMPLETE = "complete"
+    #: an existing established assemblage (or one over an existing connection) is the answer
+    REUSED = "reused"
+    #: the agenda ran empty but restrictions remain unsatisfied
+    INCOMPLETE = "incomplete"
+    #: an agenda item was given up: a requirement no step could meet
+    GAVE_UP = "gave-up"
+    #: the step limit was reached with items left on the agenda
+    STEP_LIMIT = "step-limit"
+
+    @property
+    def complete(self) -> bool:
+        return self in (PlanStatus.COMPLETE, PlanStatus.REUSED)
+
+
+@dataclass(kw_only=True)
 class Plan:
+    """The result of :func:`plan`: the steps taken, the verdict and the belief state they led to."""
+
     kb: object
     target: int
     root: int
     strategy: str
-    steps: list[Step]
-    complete: bool
-    unsatisfied: list[Unsatisfied]
-    reused: bool
-    created: list[int]
+    status: PlanStatus
+    steps: list[Step] = field(default_factory=list)
+    unsatisfied: list[Unsatisfied] = field(default_factory=list)
+    created: list[int] = field(default_factory=list)
     model: AssemblyModel
-    planner: Planner | None
+    planner: Planner | None = None
     timing: dict = field(default_factory=dict)
-    step_limit: bool = False
+
+    @property
+    def complete(self) -> bool:
+        return self.status.complete
+
+    @property
+    def reused(self) -> bool:
+        return self.status is PlanStatus.REUSED
+
+    @property
+    def step_limit(self) -> bool:
+        return self.status is PlanStatus.STEP_LIMIT
 
     @property
     def transactions(self) -> int:
@@ -104,7 +137,7 @@ class Plan:
             "unsatisfied": [{"individual": kb.text(u.individual), "restriction": expr_json(kb, u.restriction),
                              "text": expr_str(kb, u.restriction), "reason": u.reason} for u in self.unsatisfied],
             "assemblages": assemblages, "timing": self.timing, "reused": self.reused,
-            "step_limit": self.step_limit,
+            "step_limit": self.step_limit, "status": self.status.value,
         }
 
 
@@ -147,8 +180,8 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
     if root is None and popts.reuse_existing:
         for x in r.instances_of(target_cls):
             if model.established(x) and model.specified(x):
-                return Plan(kb, target_id, x, strat.name, [], True, [], True, [], model, None,
-                            {"plan_s": time.perf_counter() - t0})
+                return Plan(kb=kb, target=target_id, root=x, strategy=strat.name, status=PlanStatus.REUSED,
+                            model=model, timing={"plan_s": time.perf_counter() - t0})
     if root is None and popts.reuse_existing:
         found = _assemblage_over_existing_connection(kb, r, model, target_cls, t0, strat)
         if found is not None:
@@ -187,10 +220,16 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
         else:
             complete = not r.unsatisfied_restrictions(rid)
         # an item given up is a requirement no step could meet: never complete, whatever is left
-        complete = complete and not planner.gave_up and not step_limit
-        uns = [] if complete else _explain_incomplete(kb, r, model, planner, rid, step_limit, max_steps)
-        return Plan(kb, target_id, rid, strat.name, planner.steps, complete, uns, False, list(planner.created),
-                    model, planner, {"plan_s": time.perf_counter() - t0}, step_limit)
+        if planner.gave_up:
+            status = PlanStatus.GAVE_UP
+        elif step_limit:
+            status = PlanStatus.STEP_LIMIT
+        else:
+            status = PlanStatus.COMPLETE if complete else PlanStatus.INCOMPLETE
+        uns = [] if status.complete else _explain_incomplete(kb, r, model, planner, rid, step_limit, max_steps)
+        return Plan(kb=kb, target=target_id, root=rid, strategy=strat.name, status=status, steps=planner.steps,
+                    unsatisfied=uns, created=list(planner.created), model=model, planner=planner,
+                    timing={"plan_s": time.perf_counter() - t0})
 
     # The agenda never takes a decision back, and where a nested requirement can be met by several
     # values (a sub-assemblage sharing either part of a connection) it follows the first one. When
@@ -325,13 +364,12 @@ def _assemblage_over_existing_connection(kb, r, model, target_cls, t0, strat):
         if ok:
             est = kb.terms.iri(model.v.assemblageEstablished)
             with kb.store.transaction():
-                kb.store.add(a, est, kb.terms.literal("true", "http://www.w3.org/2001/XMLSchema#boolean"))
-            from .agenda.items import ItemKind
+                kb.store.add(a, est, kb.terms.literal("true", XSD_BOOLEAN))
             step = Step(1, f"recognize {kb.name(a)} −usesConnection→ {kb.name(c)} (already connected)",
                         ItemKind.INTEGRATE, a, model.uses, c, "the parts are already connected", Outcome.STEP,
                         tuple(x.triple for x in ch), ())
-            return Plan(kb, target_cls.id, a, strat.name, [step], True, [], True, [a], model, None,
-                        {"plan_s": time.perf_counter() - t0})
+            return Plan(kb=kb, target=target_cls.id, root=a, strategy=strat.name, status=PlanStatus.REUSED,
+                        steps=[step], created=[a], model=model, timing={"plan_s": time.perf_counter() - t0})
     return None
 
 
