@@ -21,7 +21,7 @@ run: $(BIN)/.installed
 	@$(BIN)/owlassembly plan
 
 test: $(BIN)/.installed
-	$(BIN)/python -m pytest -n $(JOBS)
+	$(BIN)/python -m pytest -n $(JOBS) --dist loadgroup
 
 lint: $(BIN)/.installed
 	$(BIN)/ruff check src tests benchmarks

@@ -4,6 +4,7 @@ ontologies declare, and a misspelt term fails where it is written."""
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import pytest
 
@@ -12,7 +13,7 @@ from owlassembly.models import ontology_path
 
 
 def _declared(path: str, prefix: str) -> set[str]:
-    text = open(path, encoding="utf-8").read()
+    text = Path(path).read_text(encoding="utf-8")
     return set(re.findall(rf"^{prefix}:(\w+)", text, re.M))
 
 

@@ -103,7 +103,7 @@ def test_plan_cli_default_is_bundled_plane(capsys):
     from owlassembly.cli import main
     assert main(["plan"]) == 0
     out = capsys.readouterr().out
-    assert "actions:" in out and "complete: ToyPlane_1" in out
+    assert "actions (18):" in out and "complete: ToyPlane_1" in out
 
 
 def test_plan_cli_json_has_actions(capsys):

@@ -33,16 +33,16 @@ from support import has_affordance, load_yaml_product, part_connections, part_us
 from owlassembly.assembly.actions import designators_json
 from owlassembly.assembly.planning import plan
 from owlassembly.models.generate import MODULE_KINDS, Module, deep, mixed, part_count, random_product, to_yaml, wide
-
-try:
-    from owlassembly.validator import validate_plan
-except ImportError:  # another engineer is writing it
-    validate_plan = None
+from owlassembly.validator import validate_plan
 
 EXAMPLES = int(os.environ.get("OWLASSEMBLY_HYPOTHESIS_EXAMPLES", "300"))
 PROPERTY = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None, print_blob=False,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 MAX_PARTS = 12          # the finished product, base included
+#: the property tests draw the same products and remember each outcome (``outcome``): under
+#: pytest-xdist (``make test``, ``--dist loadgroup``) they run on one worker, so each generated
+#: product is planned once per session, not once per test
+SHARED = pytest.mark.xdist_group("soundness-properties")
 
 
 # ---------------------------------------------------------------------------------- helpers
@@ -150,7 +150,6 @@ def test_diamond_is_complete_with_one_shared_sub_assemblage():
     assert part_usage(kb) == {"Base_1": 1, "Post_1": 3, "LeftArm_1": 2, "RightArm_1": 2, "Crossbar_1": 1}
 
 
-@pytest.mark.skipif(validate_plan is None, reason="owlassembly.validator is not available")
 @pytest.mark.parametrize("name", ["table", "table_spare", "table_missing", "gearbox", "chain", "diamond"])
 def test_validator_agrees_on_the_product_files(name):
     p, kb, initial = run(product_file(name))
@@ -238,6 +237,7 @@ def scenario_products(scenario):
 
 
 # ---------------------------------------------------------------------------------- properties
+@SHARED
 @seed(SCENARIO_SEED)
 @PROPERTY
 @given(scenarios)
@@ -248,6 +248,7 @@ def test_a_complete_when_the_scene_has_every_part(scenario):
     assert o.complete, show(gp, o)
 
 
+@SHARED
 @seed(SCENARIO_SEED)
 @PROPERTY
 @given(scenarios)
@@ -260,6 +261,7 @@ def test_b_incomplete_when_a_part_is_missing(scenario):
     assert o.complete is False, show(gp, o)
 
 
+@SHARED
 @seed(SCENARIO_SEED)
 @PROPERTY
 @given(scenarios)
@@ -272,6 +274,7 @@ def test_c_spares_and_decoys_do_not_change_the_verdict(scenario):
                                         f"{decoys} decoy(s): complete={o1.complete}\n" + show(changed, o1))
 
 
+@SHARED
 @seed(SCENARIO_SEED)
 @PROPERTY
 @given(scenarios)
@@ -282,7 +285,7 @@ def test_d_complete_plans_are_sound(scenario):
             assert o.violations == [], f"{label}: " + show(gp, o)
 
 
-@pytest.mark.skipif(validate_plan is None, reason="owlassembly.validator is not available")
+@SHARED
 @seed(SCENARIO_SEED)
 @PROPERTY
 @given(scenarios)
