@@ -95,8 +95,8 @@ class Planner:
         #: subjects of decompose items on the agenda (Reasoner.reserved)
         self._reserved: Counter = Counter()
         self.r.reserved = self._reserved
-        #: the items on the agenda by cause (sharing a decision, _update_specify) and by subject
-        #: (siblings)
+        #: the items on the agenda by (cause, property) whose domain is still open — not yet an
+        #: individual — (sharing a decision, _update_specify), and by subject (siblings)
         self._by_cause: dict = {}
         self._by_subject: dict = {}
         self._seq = 0  # insertion sequence (Item.order)
@@ -230,10 +230,11 @@ class Planner:
         self._keys[item.key()] += n
         if _reserves(item):
             self._reserved[item.subject] += n
-        group = self._by_cause.setdefault(_cause_key(item.cause), {})
+        group = self._by_cause.setdefault((_cause_key(item.cause), item.prop), {})
         same = self._by_subject.setdefault(item.subject, {})
         if n > 0:
-            group[item.serial] = item
+            if not is_individual_domain(item.domain):
+                group[item.serial] = item
             same[item.serial] = item
         else:
             group.pop(item.serial, None)
@@ -259,7 +260,8 @@ class Planner:
         self._by_cause = {}
         self._by_subject = {}
         for it in items:
-            self._by_cause.setdefault(_cause_key(it.cause), {})[it.serial] = it
+            if not is_individual_domain(it.domain):
+                self._by_cause.setdefault((_cause_key(it.cause), it.prop), {})[it.serial] = it
             self._by_subject.setdefault(it.subject, {})[it.serial] = it
 
     def add_local(self, pairs, cause, depth: int, focus_check: bool = True) -> int:
@@ -791,7 +793,7 @@ class Planner:
         # (a) share the decision with same-cause items on other subjects
         room: dict = {}  # a subject's types -> can every selected value take one more of them?
         lit = self.kb.terms.is_literal
-        group = self._by_cause.get(_cause_key(x.cause), {})
+        group = self._by_cause.get((_cause_key(x.cause), x.prop), {})
         if len(group) > 1 and any(not lit(o) and r.takes_no_value(o, inv(x.prop)) for o in selection):
             group = {}  # a selected value takes nothing more, whatever the subject's class
         nv, epoch = self.kb.store.node_version, self.kb.store.epoch
@@ -822,6 +824,7 @@ class Planner:
                 self._keys[it.key()] -= 1
                 it.domain = Individual(selection[0]) if len(selection) == 1 else Individuals(tuple(selection))
                 self._keys[it.key()] += 1
+                group.pop(it.serial, None)  # decided: no longer open
         # (b) refine: selected values not yet in the sibling's domain must explain why
         if is_individual_domain(x.domain):
             return True
