@@ -796,35 +796,37 @@ class Planner:
         group = self._by_cause.get((_cause_key(x.cause), x.prop), {})
         if len(group) > 1 and any(not lit(o) and r.takes_no_value(o, inv(x.prop)) for o in selection):
             group = {}  # a selected value takes nothing more, whatever the subject's class
-        nv, epoch = self.kb.store.node_version, self.kb.store.epoch
+        nv_get, epoch = self.kb.store.node_version.get, self.kb.store.epoch
         seen_types = self._subject_types
-        for it in list(group.values()):
-            if it is x or it.subject == x.subject or it.prop != x.prop or it.card != x.card:
-                continue
-            if is_individual_domain(it.domain):
+        xs, xcard, p_inv = x.subject, x.card, inv(x.prop)
+        decided: list[Item] = []
+        # the group holds the open items of x's cause and property (_track): no decided domain
+        for it in group.values():
+            s_ = it.subject
+            if it is x or s_ == xs or it.card != xcard:
                 continue
             # the subject's asserted types, kept while its node is unchanged (N items of one
             # cause, one of them performed per step: read without a reasoner call)
-            stamp = (nv.get(it.subject, 0), epoch)
-            hit = seen_types.get(it.subject)
+            stamp = (nv_get(s_, 0), epoch)
+            hit = seen_types.get(s_)
             if hit is None or hit[0] != stamp:
-                hit = seen_types[it.subject] = (stamp, r.types(it.subject))
+                hit = seen_types[s_] = (stamp, r.types(s_))
             raw = hit[1]
             ok = room.get(raw)
             if ok is None:
-                ts = r.most_specific_types(it.subject)
+                ts = r.most_specific_types(s_)
                 # a necessary condition of s ≫ (p value o), the same for every subject of these
                 # types: o has room for one more value of p⁻ of them (a hole consumed by the
                 # selected connection rules out all N other holes at once)
                 ok = room[raw] = all(lit(o) or all(
-                    r.decomposable(o, inv(x.prop), t, 1) for t in ts or (r.THING,)) for o in selection)
-            if not ok:
-                continue
-            if all(r.specializable(it.subject, Value(it.prop, o)) for o in selection):
-                self._keys[it.key()] -= 1
-                it.domain = Individual(selection[0]) if len(selection) == 1 else Individuals(tuple(selection))
-                self._keys[it.key()] += 1
-                group.pop(it.serial, None)  # decided: no longer open
+                    r.decomposable(o, p_inv, t, 1) for t in ts or (r.THING,)) for o in selection)
+            if ok and all(r.specializable(s_, Value(it.prop, o)) for o in selection):
+                decided.append(it)
+        for it in decided:
+            self._keys[it.key()] -= 1
+            it.domain = Individual(selection[0]) if len(selection) == 1 else Individuals(tuple(selection))
+            self._keys[it.key()] += 1
+            group.pop(it.serial, None)  # decided: no longer open
         # (b) refine: selected values not yet in the sibling's domain must explain why
         if is_individual_domain(x.domain):
             return True
