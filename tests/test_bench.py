@@ -45,7 +45,7 @@ def test_distractors_are_added_after_the_data_and_counted(airplane):
 
 def test_distractors_are_all_or_nothing(airplane):
     kb = airplane
-    n_triples, n_terms = len(kb.store), len(kb.terms)
+    n_triples = len(kb.store)
     add_distractors(kb, 5, seed=9, types=part_types(kb, H.KNOWROB_NS))
     n2, t2 = len(kb.store), len(kb.terms)
     assert n2 > n_triples

@@ -61,7 +61,7 @@ def test_layout_is_deterministic_and_layered(car):
     pos = layered_layout(g)
     assert pos == layered_layout(hierarchy(p, acts))
     lv = levels(g)
-    for n, (x, y) in pos.items():
+    for n, (_x, y) in pos.items():
         assert y == lv[n]
     for k in set(lv.values()):
         row = sorted((pos[n][0], n) for n in pos if lv[n] == k)

@@ -51,10 +51,10 @@ def snapshot(st: TripleStore):
 @pytest.mark.parametrize("mask", list(itertools.product([False, True], repeat=3)),
                          ids=lambda m: "".join("spo"[i] if b else "_" for i, b in enumerate(m)))
 def test_match_every_wildcard_combination(store, mask):
-    for probe in TRIPLES + [(1, 10, 999), (9, 10, 100), (1, 99, 100)]:
-        pattern = [v if bound else None for v, bound in zip(probe, mask)]
+    for probe in [*TRIPLES, (1, 10, 999), (9, 10, 100), (1, 99, 100)]:
+        pattern = [v if bound else None for v, bound in zip(probe, mask, strict=True)]
         expected = [t for t in TRIPLES
-                    if all(q is None or q == v for q, v in zip(pattern, t))]
+                    if all(q is None or q == v for q, v in zip(pattern, t, strict=True))]
         got = list(store.match(*pattern))
         assert sorted(got) == sorted(expected), pattern
         assert len(got) == len(set(got))

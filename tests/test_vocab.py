@@ -12,7 +12,8 @@ from owlassembly.models import ontology_path
 
 
 def _declared(path: str, prefix: str) -> set[str]:
-    text = open(path, encoding="utf-8").read()
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
     return set(re.findall(rf"^{prefix}:(\w+)", text, re.M))
 
 

@@ -15,7 +15,7 @@ def _cached_hash(self) -> int:
     """Expressions nest deeply and are dictionary keys everywhere in the reasoner: hash once."""
     h = self._h
     if h is None:
-        h = hash((type(self).__name__,) + tuple(getattr(self, f) for f in self.__match_args__))
+        h = hash((type(self).__name__, *(getattr(self, f) for f in self.__match_args__)))
         object.__setattr__(self, "_h", h)
     return h
 

@@ -360,9 +360,7 @@ class TBox:
         ta = type(a)
         if ta is And and any(self.is_subclass(m, b) for m in a.members):
             return True
-        if type(b) is Or and any(self.is_subclass(a, m) for m in b.members):
-            return True
-        return False
+        return type(b) is Or and any(self.is_subclass(a, m) for m in b.members)
 
     def most_specific(self, exprs) -> list:
         """owl_most_specific: in list order, each e that no other listed class is a sub-class of;

@@ -840,7 +840,7 @@ def _parse_plan(data: object) -> _Plan:
             releases += [_need_str(x.get("connection"), f"{what} {key} connection") for x in lst]
         g = grasp or {}
 
-        def optional(key: str) -> str | None:
+        def optional(key: str, g: dict = g, what: str = what) -> str | None:
             value = g.get(key)
             return None if value is None else _need_str(value, f"{what} grasp {key!r}")
 

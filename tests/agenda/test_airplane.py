@@ -159,9 +159,8 @@ def test_ifp_check_after_property_specialisation(fresh_kb):
         kb, m = p.kb, p.model
         for st in p.steps:
             for s, prop, o in st.asserted:
-                if kb.name(prop) == "consumesAffordance":
-                    if [c for c in m.r.values(o, ~m.consumes) if c != s]:
-                        return True
+                if kb.name(prop) == "consumesAffordance" and [c for c in m.r.values(o, ~m.consumes) if c != s]:
+                    return True
         return False
 
     old = plan(fresh_kb(), "bt:PlaneChassisOnHorizontalHolder",

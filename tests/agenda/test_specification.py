@@ -31,7 +31,7 @@ def kb(knowrob_dir):
 def _with_method(kb, name):
     s = load_knowrob_strategy(kb, "battat_test:AgendaStrategy_1")
     integrate = Pattern("integrate-any", (ItemKind.INTEGRATE,), prop=kb.iri("ka:needsAffordance"))
-    return dataclasses.replace(s, perform=s.perform + ((integrate, name),))
+    return dataclasses.replace(s, perform=(*s.perform, (integrate, name)))
 
 
 def test_pick_method_chooses_the_part(knowrob_dir):
@@ -45,7 +45,7 @@ def test_pick_method_chooses_the_part(knowrob_dir):
     register_specification_method("test_prefer_porsche", prefer_porsche)
     s = load_knowrob_strategy(kb, "assembly_test:AgendaStrategy_1")
     pat = Pattern("integrate-any", (ItemKind.INTEGRATE,), prop=kb.iri("ka:needsAffordance"))
-    strat = dataclasses.replace(s, perform=s.perform + ((pat, "test_prefer_porsche"),))
+    strat = dataclasses.replace(s, perform=(*s.perform, (pat, "test_prefer_porsche")))
     p = plan(kb, "assemblages:BodyOnChassis", strategy=strat)
     assert p.complete, p.verdict()
     used = {kb.name(o) for st in p.steps for _s, _p, o in st.asserted}

@@ -162,7 +162,7 @@ def test_assembly_toycar_step(run, n):
     exp = S[n]
     shown = [it.describe(kb) for it in got]
     assert len(got) == len(exp), shown
-    for it, e in zip(got, exp):
+    for it, e in zip(got, exp, strict=True):
         assert _matches(kb, planner, it, e), (e, shown)
     if n in FACTS:
         assert facts[n], FACTS[n]
@@ -174,7 +174,7 @@ def test_toycar_21_performs_and_all_specified(run):
     assert len(planner.steps) == 21
     from owlassembly.assembly import AssemblyModel
     model = AssemblyModel(kb, planner.r)
-    assemblages = [x for x in planner.created + [kb.iri("assembly_test:BodyOnChassis_a")]
+    assemblages = [x for x in [*planner.created, kb.iri("assembly_test:BodyOnChassis_a")]
                    if planner.r.is_instance(x, Named(kb.iri("ka:Assemblage")))]
     assert len(assemblages) == 7
     assert all(model.specified(a) for a in assemblages)

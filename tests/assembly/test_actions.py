@@ -81,7 +81,7 @@ def test_bundled_products_plan_to_sensible_actions(product):
     assert p.complete, p.verdict()
     acts = plan_actions(p)
     assert acts, "a complete plan yields actions"
-    created = [x for x in p.created + [p.root] if p.model.is_assemblage(x)]
+    created = [x for x in [*p.created, p.root] if p.model.is_assemblage(x)]
     assert {a.assemblage for a in acts} == set(created)
     _order_ok(p, acts)
     m = p.model

@@ -68,7 +68,7 @@ def test_cycles_are_rejected() -> None:
     tree.add("b", "a")
     tree.add("c", "b")
     for name, parent in (("a", "a"), ("a", "b"), ("a", "c"), ("b", "c"), ("world", "a")):
-        with pytest.raises(FrameCycleError, match="cannot|root"):
+        with pytest.raises(FrameCycleError, match=r"cannot|root"):
             tree.reparent(name, parent)
     assert isinstance(FrameCycleError("x"), OwlAssemblyError)
     assert tree.parent("a") == "world" and tree.parent("b") == "a" and tree.parent("c") == "b"

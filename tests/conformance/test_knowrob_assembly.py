@@ -68,7 +68,7 @@ def assert_connections(w: World) -> None:
 
 
 def assert_affordances(w: World) -> None:
-    uses, consumes = p(w, "usesConnection"), p(w, "consumesAffordance")
+    consumes = p(w, "consumesAffordance")
     for asm, affs in AFFORDANCES.items():
         conn = only_connection(w, asm)
         for aff in affs:

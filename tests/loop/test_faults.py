@@ -191,7 +191,7 @@ def test_plane_leaf_found_defective_is_replaced(part, point):
     _check_detaches(t, cell, part, at)
 
 
-@pytest.mark.parametrize("part", PLANE_HUBS + ["Bolt_1", "Nut_1", "RearWheel_2"])
+@pytest.mark.parametrize("part", [*PLANE_HUBS, "Bolt_1", "Nut_1", "RearWheel_2"])
 def test_plane_part_vanishing_mid_run_is_replaced_by_the_spare(part):
     _replace("plane", "vanish", part, "middle")
 

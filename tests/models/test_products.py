@@ -279,7 +279,7 @@ def test_plans_to_completion(name, goal):
     assert planner.gave_up is None and planner.agenda == []
     r = planner.r
     A, C = Named(kb.iri(OA + "Assemblage")), Named(kb.iri(OA + "AssemblyConnection"))
-    assemblages = [x for x in [root] + planner.created if r.is_instance(x, A)]
+    assemblages = [x for x in [root, *planner.created] if r.is_instance(x, A)]
     connections = [x for x in planner.created if r.is_instance(x, C)]
     n_assemblages, n_detach = GOALS[(name, goal)]
     assert len(assemblages) == n_assemblages == len(connections)

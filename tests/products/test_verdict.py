@@ -28,7 +28,7 @@ AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 def _consumers(kb) -> Counter:
     """How many connections consume each affordance (read from the triples, no reasoner)."""
     out: Counter = Counter()
-    for s, p, o in kb.store.match(None, None, None):
+    for _s, p, o in kb.store.match(None, None, None):
         if kb.text(p) == OA + "consumesAffordance":
             out[kb.text(o)] += 1
     return out
@@ -97,7 +97,7 @@ def test_full_plane_body_still_plans_and_validates(knowrob_dir):
 
 
 def test_root_must_be_able_to_become_the_target(capsys):
-    with pytest.raises(PlanningError, match="disjoint|not an assemblage"):
+    with pytest.raises(PlanningError, match=r"disjoint|not an assemblage"):
         from owlassembly.models.sources import bundled_product
         kb, target, strategy = bundled_product("plane")
         plan(kb, target, strategy=strategy, root="http://owlassembly.org/products/plane#Bolt_1")

@@ -25,7 +25,7 @@ def xml(dtd: str, label: str) -> str:
 
 
 def billion_laughs(levels: int = 9) -> str:
-    ents = ['<!ENTITY l0 "lol">'] + [f'<!ENTITY l{i} "{("&l%d;" % (i - 1)) * 10}">' for i in range(1, levels + 1)]
+    ents = ['<!ENTITY l0 "lol">'] + [f'<!ENTITY l{i} "{f"&l{i - 1};" * 10}">' for i in range(1, levels + 1)]
     return xml("\n".join(ents), f"&l{levels};")
 
 

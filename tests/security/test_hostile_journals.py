@@ -158,7 +158,7 @@ def test_a_damaged_journal_is_refused_at_start_and_left_alone(case, template, tm
     err = capsys.readouterr().err
     assert err.startswith("error: ") and says in err and "Traceback" not in err
     assert _sha(db) == digest                          # the refused file is not modified
-    assert not (tmp_path / "j.sqlite3-wal").exists() or case in ()
+    assert not (tmp_path / "j.sqlite3-wal").exists()
 
 
 def test_init_accepts_an_emptied_journal(template, tmp_path):

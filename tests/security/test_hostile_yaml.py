@@ -12,7 +12,8 @@ from hostile_support import PEAK_MB, assert_refused, peak_rss_mb, run_limited
 from owlassembly.authoring.__main__ import main
 from owlassembly.models import product_path
 
-CAR = open(product_path("car", "yaml"), encoding="utf-8").read()
+with open(product_path("car", "yaml"), encoding="utf-8") as _f:
+    CAR = _f.read()
 WHEEL_AFF = "      - {name: WheelSnapInF, type: SnapInAffordanceF, comment: The hub the axle end snaps into.}"
 assert WHEEL_AFF in CAR
 
@@ -24,7 +25,7 @@ def car(old: str, new: str) -> str:
 
 def alias_bomb(levels: int = 12) -> str:
     lines = ['a0: &a0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]']
-    lines += [f"a{i}: &a{i} [{', '.join(['*a%d' % (i - 1)] * 9)}]" for i in range(1, levels)]
+    lines += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 9)}]" for i in range(1, levels)]
     return "\n".join(lines) + "\n" + CAR
 
 

@@ -224,7 +224,8 @@ def test_perceptions_and_strategies_are_checked_against_the_kind_of_term(client,
     conn_cls = "plane:BoltOnBody"
     plan = client.get(f"/tasks/{tid}/plan").json()
     assert plan["complete"]
-    events = PLANE_BAD_EVENTS + [
+    events = [
+        *PLANE_BAD_EVENTS,
         ({"kind": "connected", "type": "assembly:ScrewConnection", "affordances": ["plane:Bolt_1", "plane:Bolt_2"]},
          "not an affordance"),
     ]

@@ -406,7 +406,7 @@ def test_malformed_plans_are_rejected(plane, mutate, words):
 def test_plan_for_another_knowledge_base_is_rejected(plane, car):
     _kb, data = plane
     car_kb, _ = car
-    with pytest.raises(PlanInputError, match="does not contain|not in the knowledge base"):
+    with pytest.raises(PlanInputError, match=r"does not contain|not in the knowledge base"):
         validate_plan(car_kb, data)
     kb, _ = plane
     bad = copy.deepcopy(data)

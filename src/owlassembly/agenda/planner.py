@@ -630,7 +630,7 @@ class Planner:
         return new
 
     def perform(self, item: Item) -> Step:
-        kb, r, st = self.kb, self.r, self.kb.store
+        kb, st = self.kb, self.kb.store
         sibs = self.siblings(item)
         p_inf, dom = self.infer_domain(item, sibs)
         desc = item.describe(kb)
@@ -676,7 +676,7 @@ class Planner:
                     Outcome.STEP, asserted, retracted, tuple(selection))
 
     def _specify_one(self, item: Item, p: int, dom, taken: list[int]) -> int | None:
-        kb, r, st = self.kb, self.r, self.kb.store
+        r, st = self.r, self.kb.store
         s = item.subject
         if item.kind is ItemKind.CLASSIFY:
             c = self._commit_union(dom)
@@ -759,7 +759,6 @@ class Planner:
         return n
 
     def _update(self, item: Item, sibs: list[Item], selection: list[int]) -> None:
-        r = self.r
         n = len(selection)
         if item.kind is ItemKind.CLASSIFY:
             self._set_agenda([it for it in self.agenda if not (it.kind is ItemKind.CLASSIFY and it.subject == item.subject)])

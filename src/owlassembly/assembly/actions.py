@@ -59,7 +59,7 @@ class AssembleAction:
         def obj(t, x):
             return f"[an, object, [type: '{kb.name(t)}'], [name: '{kb.name(x)}']]"
         parts = ["[type: 'AssembleTwoParts']", f"[part: {obj(self.mobile_type, self.mobile)}]"]
-        parts += [f"[with-part: {obj(t, x)}]" for x, t in zip(self.fixed, self.fixed_types)]
+        parts += [f"[with-part: {obj(t, x)}]" for x, t in zip(self.fixed, self.fixed_types, strict=True)]
         parts.append(f"[with-connection: [a, thing, [type: '{kb.name(self.connection_type)}'], "
                      f"[name: '{kb.name(self.connection)}']]]")
         return "[an, action, " + ", ".join(parts) + "]"
@@ -89,7 +89,7 @@ class AssembleAction:
                 s += f" of {kb.name(g.via)}"
         for c, f in self.release_from_fixtures:
             s += f"; first release from {kb.name(f)} ({kb.name(c)})"
-        for c, a in self.take_out:
+        for c, _a in self.take_out:
             s += f"; take out of {kb.name(c)}"
         return s
 
@@ -186,10 +186,7 @@ class ActionPlanner:
         return list(out)
 
     def blocked(self, aff: int, except_conn: int | None = None) -> bool:
-        for c in self.r.values(aff, inv(self.m.blocks)):
-            if c != except_conn and self.conn_established(c):
-                return True
-        return False
+        return any(c != except_conn and self.conn_established(c) for c in self.r.values(aff, inv(self.m.blocks)))
 
     # -------------------------------------------------------------- grasps
     def possible_grasps(self, part: int, target_conn: int) -> list[Grasp]:

@@ -226,10 +226,7 @@ class AssemblyBeliefs:
         if not action.fixed:
             raise BeliefBridgeError(f"{self.kb.name(action.assemblage)}: the action has no part to connect to")
         ref = action.reference
-        if ref is not None and ref != action.mobile and ref in action.fixed:
-            anchor = ref
-        else:
-            anchor = action.fixed[0]
+        anchor = ref if ref is not None and ref != action.mobile and ref in action.fixed else action.fixed[0]
         if action.transform is None:
             return self.ensure_object(anchor), None
         t = Pose(action.transform[0], action.transform[1])

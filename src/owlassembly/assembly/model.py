@@ -370,10 +370,7 @@ class AssemblyModel:
 
     # ------------------------------------------------------------------ blocking / fixtures
     def blocked_by_established(self, aff: int) -> bool:
-        for c in self.r.values(aff, inv(self.blocks)):
-            if self.connection_established(c):
-                return True
-        return False
+        return any(self.connection_established(c) for c in self.r.values(aff, inv(self.blocks)))
 
     def is_fixed_part(self, p: int) -> bool:
         return self.r.is_instance(p, self.FIXED)

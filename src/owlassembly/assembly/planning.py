@@ -215,10 +215,7 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
         planner.start(rid)
         planner.run(max_steps)
         step_limit = len(planner.steps) >= max_steps and bool(planner.agenda) and not planner.gave_up
-        if model.is_assemblage(rid):
-            complete = model.specified(rid)
-        else:
-            complete = not r.unsatisfied_restrictions(rid)
+        complete = model.specified(rid) if model.is_assemblage(rid) else not r.unsatisfied_restrictions(rid)
         # an item given up is a requirement no step could meet: never complete, whatever is left
         if planner.gave_up:
             status = PlanStatus.GAVE_UP

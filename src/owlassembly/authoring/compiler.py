@@ -236,7 +236,7 @@ def compile_turtle(model: Model, *, include_scene: bool = True) -> str:
             conn = L(a.connection)
             supers.append(only("oa:usesConnection", conn))
             children = [some("oa:linksAssemblage", L(r)) for r, _ in a.requires]
-            supers.append(exactly("oa:usesConnection", 1, intersection([conn] + children)))
+            supers.append(exactly("oa:usesConnection", 1, intersection([conn, *children])))
         if a.extends is None:
             parts = a.parts if a.parts is not None else ix.default_parts(a.connection)
             supers += [exactly("oa:hasAtomicPart", r.count, L(r.part)) for r in parts]

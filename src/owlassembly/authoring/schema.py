@@ -327,7 +327,7 @@ class Y:
         try:
             return _CONSTRUCTOR.construct_object(self.node)
         except (yaml.YAMLError, ValueError, OverflowError) as e:
-            raise self.error(f"cannot read the value {self.node.value[:40]!r}: {getattr(e, 'problem', None) or e}")
+            raise self.error(f"cannot read the value {self.node.value[:40]!r}: {getattr(e, 'problem', None) or e}") from e
 
     def is_map(self) -> bool:
         return isinstance(self.node, yaml.MappingNode)
@@ -661,7 +661,7 @@ class _Reader:
                 if any(o.affordance == aname for o in part.offers):
                     raise af["name"].error(f"part type {pname!r} lists affordance {aname!r} twice; use count")
                 part.offers.append(Offer(aname, count, ay.where))
-        for part, ny, aname in pending:
+        for _part, ny, aname in pending:
             if aname not in affordances:
                 raise unknown(ny, "affordance type", aname, affordances)
         return out

@@ -218,7 +218,7 @@ def _check_affordances(m: Model, ix: Index) -> None:
             while x is not None:
                 if x in chain:
                     raise (a.parent_where or a.where).error(
-                        "affordance type hierarchy has a cycle: " + " → ".join(chain + [x]))
+                        "affordance type hierarchy has a cycle: " + " → ".join([*chain, x]))
                 chain.append(x)
                 x = m.affordances[x].parent
     for a in m.affordances.values():
@@ -232,7 +232,7 @@ def _check_parts(m: Model, ix: Index) -> None:
         for q in p.parents:
             if q not in m.parts and q not in ("MobilePart", "FixedPart"):
                 raise unknown(p.parent_where or p.where, "parent part type", q,
-                                    list(m.parts) + ["MobilePart", "FixedPart"])
+                                    [*m.parts, "MobilePart", "FixedPart"])
             if q == p.name:
                 raise (p.parent_where or p.where).error(f"part type {p.name!r} cannot be its own parent")
     for p in m.parts.values():
@@ -243,10 +243,10 @@ def _check_parts(m: Model, ix: Index) -> None:
             for q in m.parts[x].parents:
                 if q == p.name:
                     raise (p.parent_where or p.where).error(
-                        "part type hierarchy has a cycle: " + " → ".join(path + (q,)))
+                        "part type hierarchy has a cycle: " + " → ".join((*path, q)))
                 if q in m.parts and q not in seen:
                     seen.add(q)
-                    stack.append((q, path + (q,)))
+                    stack.append((q, (*path, q)))
     for p in m.parts.values():
         roots = ix.roots(p.name)
         if {"MobilePart", "FixedPart"} <= roots:
@@ -271,7 +271,7 @@ def _check_parts(m: Model, ix: Index) -> None:
 
 def _check_connections(m: Model, ix: Index) -> None:
     for c in m.connections.values():
-        for i, cons in enumerate(c.consumes):
+        for cons in c.consumes:
             if cons.affordance not in m.affordances:
                 raise unknown(cons.where, "affordance type", cons.affordance, m.affordances)
             if not ix.declaring_parts(cons.affordance):
@@ -321,7 +321,7 @@ def _check_assemblages(m: Model, ix: Index) -> None:
             while x is not None:
                 if x in chain:
                     raise (a.extends_where or a.where).error(
-                        "assemblage extends-cycle: " + " → ".join(chain + [x]))
+                        "assemblage extends-cycle: " + " → ".join([*chain, x]))
                 chain.append(x)
                 x = m.assemblages[x].extends
         elif a.connection not in m.connections:
@@ -330,7 +330,7 @@ def _check_assemblages(m: Model, ix: Index) -> None:
         conn = ix.connection_of(a.name)
         c = m.connections[conn]
         if a.parts is None and a.extends is None:
-            for cons, owners in zip(c.consumes, ix.owner_sets(conn)):
+            for cons, owners in zip(c.consumes, ix.owner_sets(conn), strict=True):
                 if len(owners) > 1:
                     raise a.where.error(f"several part types offer {cons.affordance!r} ({', '.join(owners)}); "
                                         "list the assemblage's parts")
@@ -344,7 +344,7 @@ def _check_assemblages(m: Model, ix: Index) -> None:
                     if not any(ix.compatible(ref.part, o) for o in owners):
                         raise ref.where.error(f"part type {ref.part!r} offers no affordance that connection "
                                               f"{conn!r} consumes (its parts: {', '.join(owners)})")
-                for cons, os_ in zip(c.consumes, ix.owner_sets(conn)):
+                for cons, os_ in zip(c.consumes, ix.owner_sets(conn), strict=True):
                     if not any(ix.compatible(r.part, o) for r in a.parts for o in os_):
                         raise a.where.error(f"parts list misses the part that offers {cons.affordance!r} "
                                             f"({' or '.join(os_)}); the connection's parts are direct parts")
@@ -410,7 +410,7 @@ def _find_cycle(m: Model, edges: dict[str, list[tuple[str, Where]]]) -> None:
                 continue
             succ, where = nxt
             if colour[succ] == GREY:
-                cyc = path[path.index(succ):] + [succ]
+                cyc = [*path[path.index(succ):], succ]
                 raise where.error("requires-cycle between assemblages: " + " → ".join(cyc) +
                                   " (each must be built before the next)")
             if colour[succ] == WHITE:
@@ -445,7 +445,7 @@ def _check_scene(m: Model, ix: Index) -> None:
         chain, x = [sp.name], sp.pose.relative_to
         while x is not None:
             if x in chain:
-                raise sp.pose.where.error("poses are relative to each other in a cycle: " + " → ".join(chain + [x]))
+                raise sp.pose.where.error("poses are relative to each other in a cycle: " + " → ".join([*chain, x]))
             chain.append(x)
             pose = sc.parts[x].pose
             x = pose.relative_to if pose is not None else None

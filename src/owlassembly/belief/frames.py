@@ -8,6 +8,7 @@ inverts the links on a path so that a frame becomes the root of its subtree, lik
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Iterator
 
 from owlassembly.errors import OwlAssemblyError, UnknownTermError
@@ -183,7 +184,7 @@ class FrameTree:
         anchor = self._parent[top]
         new_pose = self._pose_in_ancestor(name, anchor)
         old = {f: self._pose[f] for f in path}
-        for child, parent in zip(path, path[1:]):
+        for child, parent in itertools.pairwise(path):
             # parent becomes a child of child: T_child_parent = inverse(T_parent_child)
             self._children[parent].discard(child)
             self._children[child].add(parent)

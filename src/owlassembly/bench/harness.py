@@ -26,7 +26,7 @@ from ..ontology import locations
 
 KNOWROB_FILE, KNOWROB_TARGET, KNOWROB_NS = KNOWROB_PLANE_FILE, KNOWROB_PLANE_TARGET, KNOWROB_PLANE_NS
 BUNDLED = ("plane",)
-MODELS = ("knowrob",) + BUNDLED
+MODELS = ("knowrob", *BUNDLED)
 
 
 # ---------------------------------------------------------------------------------- loading

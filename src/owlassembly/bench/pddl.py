@@ -44,7 +44,7 @@ def product_structure(model: str, knowrob=None) -> dict:
     kb, target, strategy, _ns = load_model(model, knowrob)
     p = plan(kb, target, strategy=strategy)
     m = p.model
-    conns = [a for a in dict.fromkeys(list(p.created) + [p.root]) if m.is_assemblage(a)]
+    conns = [a for a in dict.fromkeys([*p.created, p.root]) if m.is_assemblage(a)]
     slots: dict[int, str] = {}
     needs: dict[str, list[str]] = {}
     before: list[tuple[str, str]] = []
@@ -196,7 +196,8 @@ def pddl_table(records: list[dict]) -> str:
     lines = ["| model | n | runs | parts | median build s | median solve s | median total s | plan length | solved |",
              "|---|---|---|---|---|---|---|---|---|"]
     for (m, n), rs in rows.items():
-        med = lambda k: statistics.median(x[k] for x in rs)
+        def med(k: str, rs: list[dict] = rs) -> float:
+            return statistics.median(x[k] for x in rs)
         lines.append(f"| {m} | {n} | {len(rs)} | {rs[0]['parts']} | {med('build_s'):.2f} | {med('solve_s'):.2f} | "
                      f"{med('total_s'):.2f} | {rs[0]['plan_length']} | {sum(x['solved'] for x in rs)}/{len(rs)} |")
     return "\n".join(lines)

@@ -65,8 +65,8 @@ def plot_figure7(records: list[dict], path: str, title: str | None = None) -> st
         pts = sorted(_by(rs, "n").items())
         xs = [n for (n,), _ in pts]
         med = [statistics.median(r["plan_s"] for r in g) for _, g in pts]
-        lo = [m - min(r["plan_s"] for r in g) for m, (_, g) in zip(med, pts)]
-        hi = [max(r["plan_s"] for r in g) - m for m, (_, g) in zip(med, pts)]
+        lo = [m - min(r["plan_s"] for r in g) for m, (_, g) in zip(med, pts, strict=True)]
+        hi = [max(r["plan_s"] for r in g) - m for m, (_, g) in zip(med, pts, strict=True)]
         label = "ours, KnowRob airplane files" if model == "knowrob" else f"ours, bundled {model}"
         left.errorbar(xs, med, yerr=[lo, hi], marker="o", color=colours.get(model), capsize=3, label=label)
         for (n,), g in pts:

@@ -13,6 +13,7 @@ calls ``sys.exit``; :func:`main` returns the code.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 
@@ -61,10 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return run(args)
     except BrokenPipeError:  # output piped into `head` and the like
-        try:
+        with contextlib.suppress(OSError):
             sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - stays open until exit
-        except OSError:
-            pass
         return 0
     except NoTargetError as e:  # a missing option
         print(f"error: {e}", file=sys.stderr)

@@ -24,10 +24,7 @@ def _setup(parser: argparse.ArgumentParser) -> None:
 def explain(kb, individual: str, cls: str | None = None) -> list[dict]:
     r = Reasoner(kb)
     x = kb.iri(individual)
-    if cls:
-        targets = [Named(kb.iri(cls))]
-    else:
-        targets = list(r.unsatisfied_restrictions(x))
+    targets = [Named(kb.iri(cls))] if cls else list(r.unsatisfied_restrictions(x))
     out = []
     for t in targets:
         ups = r.up_to(x, t)

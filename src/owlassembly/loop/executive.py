@@ -136,7 +136,7 @@ class AssemblyTask:
     def _refresh(self, initial: bool = False) -> None:
         m = self.plan.model
         self.created.update(dict.fromkeys(self.plan.created))
-        for a in [self.root] + list(self.plan.created):
+        for a in [self.root, *self.plan.created]:
             if m.is_assemblage(a):
                 self.scope[a] = None
         self.order = [a.assemblage for a in plan_actions(self.plan)] if self.plan.steps or not initial else []
@@ -367,10 +367,10 @@ class AssemblyTask:
                             f"budget is spent ({total} failed attempts, --retry-budget {self.retry_budget})")
             self._log("gave-up", self.gave_up)
             return ReportResult(True, False, self.gave_up)
-        if n >= min(self.suspect_after, self.max_retries + 1) and self._suspect(act, part):
-            if self._exchange(part, f"{reason_words(reason, n)} with every grasp"):
-                return ReportResult(True, True, f"{kb.name(part)} avoided after {plural(n, 'failure')}; "
-                                                f"replanned with another {self._type_name(part)}")
+        if (n >= min(self.suspect_after, self.max_retries + 1) and self._suspect(act, part)
+                and self._exchange(part, f"{reason_words(reason, n)} with every grasp")):
+            return ReportResult(True, True, f"{kb.name(part)} avoided after {plural(n, 'failure')}; "
+                                            f"replanned with another {self._type_name(part)}")
         if n > self.max_retries:
             kinds = {r: self.part_failures[(part, r)] for r in FAILURE_REASONS if self.part_failures[(part, r)]}
             self.gave_up = gave_up_text(kb.name(part), self._type_name(part), kinds,
@@ -542,7 +542,7 @@ class AssemblyTask:
         return c
 
     def _appeared(self, ev: dict):
-        kb, m = self.kb, self.model
+        kb = self.kb
         cls = self._class(ev.get("type", ""))
         name = ev.get("part")
         if not name:
@@ -584,7 +584,7 @@ class AssemblyTask:
 
     def _free_part_decisions(self, part: int) -> int:
         """Retract planned (not established) consumptions of the part's affordances."""
-        m, st = self.model, self.kb.store
+        m = self.model
         n = 0
         for aff in m.r.values(part, m.hasAffordance):
             for c in list(m.r.values(aff, inv(m.consumes))):
@@ -659,7 +659,7 @@ class AssemblyTask:
             self._erase(c)
         est = kb.terms.iri(m.v.assemblageEstablished)
         broken = []
-        for x in [part] + affs:
+        for x in [part, *affs]:
             for s, p, o in list(st.match(x, None, None)) + list(st.match(None, None, x)):
                 if s in affs or o in affs:
                     # a connection that used this part is contradicted: its assemblages are no longer built

@@ -236,7 +236,7 @@ class SimulatedCell:
             except OwlAssemblyError:
                 cur = (0.0, 0.0, 0.0)
             self.queue.append((at, {"kind": "pose-changed", "part": self._text(p),
-                                    "pose": {"translation": [c + x for c, x in zip(cur, d)],
+                                    "pose": {"translation": [c + x for c, x in zip(cur, d, strict=True)],
                                              "quaternion": [0.0, 0.0, 0.0, 1.0]}}))
         due = [q for q in self.queue if q[0] <= self.executed]
         self.queue = [q for q in self.queue if q[0] > self.executed]

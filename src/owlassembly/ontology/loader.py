@@ -451,7 +451,7 @@ class Loader:
                                                     hint="add a --package-path root or a catalog entry for it")
                     report.warnings.append(msg + "; skipped, nothing is fetched over the network")
                     continue
-                visit(target, path, stack + (real,))
+                visit(target, path, (*stack, real))
 
         for f in files:
             visit(os.fspath(f), None, ())

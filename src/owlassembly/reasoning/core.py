@@ -290,10 +290,7 @@ class Reasoner:
                 if self.is_instance(x, sup):
                     return True
             range_supers = tb.range_supers
-            for s, p in self.store.incoming(x):
-                if cls in range_supers(p):
-                    return True
-            return False
+            return any(cls in range_supers(p) for _s, p in self.store.incoming(x))
         if t is And:
             return all(self.is_instance(x, m) for m in cls.members)
         if t is Or:
@@ -702,10 +699,7 @@ class Reasoner:
         for r in self.ranges(s, p):
             if r != self.THING and not self.specializable(f, r):
                 return False
-        for r in self.range_on_class(f, inv(p)):
-            if r != self.THING and not self.specializable(s, r):
-                return False
-        return True
+        return not any(r != self.THING and not self.specializable(s, r) for r in self.range_on_class(f, inv(p)))
 
     def _spec_named(self, s, d: Named) -> bool:
         tb = self.tbox

@@ -19,7 +19,7 @@ import logging
 import os
 import secrets
 from contextlib import asynccontextmanager
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 from fastapi import APIRouter, Depends, FastAPI, Header, HTTPException, Query, Request
 from fastapi.concurrency import run_in_threadpool
@@ -135,7 +135,7 @@ class RequestGuard:
     body is read (401), the body is read up to ``max_body`` bytes (413 beyond), and a JSON body
     with NaN/Infinity or nested too deeply for the parser is refused (422) before FastAPI parses it."""
 
-    OPEN = {("GET", "/health"), ("HEAD", "/health")}
+    OPEN: ClassVar[set[tuple[str, str]]] = {("GET", "/health"), ("HEAD", "/health")}
 
     def __init__(self, app, *, token: bytes, max_body: int) -> None:
         self.app, self.token, self.max_body = app, token, max_body

@@ -44,7 +44,7 @@ import os
 import sqlite3
 import threading
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass
 from datetime import UTC, datetime
 
@@ -242,11 +242,8 @@ class Journal:
                 self._db.execute("COMMIT")
 
     def close(self) -> None:
-        with self._lock:
-            try:
-                self._db.close()
-            except sqlite3.Error:  # pragma: no cover
-                pass
+        with self._lock, suppress(sqlite3.Error):  # pragma: no cover
+            self._db.close()
 
     # ------------------------------------------------------------------ writing
     def create_task(self, task_id: str, spec: dict, sources_digest: str, base_size: int,
