@@ -7,6 +7,10 @@ Member order is kept as written (it decides agenda order), duplicates are droppe
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from typing_extensions import TypeIs
 
 INF = None  # an unbounded max cardinality
 
@@ -32,7 +36,7 @@ class Named:
 
 @dataclass(frozen=True, slots=True)
 class And:
-    members: tuple
+    members: tuple[ClassExpr, ...]
     _h: int | None = field(default=None, init=False, repr=False, compare=False)
     __hash__ = _cached_hash
 
@@ -43,7 +47,7 @@ class And:
 
 @dataclass(frozen=True, slots=True)
 class Or:
-    members: tuple
+    members: tuple[ClassExpr, ...]
     _h: int | None = field(default=None, init=False, repr=False, compare=False)
     __hash__ = _cached_hash
 
@@ -54,14 +58,14 @@ class Or:
 
 @dataclass(frozen=True, slots=True)
 class Not:
-    arg: object
+    arg: ClassExpr
     _h: int | None = field(default=None, init=False, repr=False, compare=False)
     __hash__ = _cached_hash
 
 
 @dataclass(frozen=True, slots=True)
 class OneOf:
-    items: tuple
+    items: tuple[int, ...]
     _h: int | None = field(default=None, init=False, repr=False, compare=False)
     __hash__ = _cached_hash
 
@@ -69,7 +73,7 @@ class OneOf:
 @dataclass(frozen=True, slots=True)
 class Some:
     prop: int
-    filler: object
+    filler: ClassExpr
     _h: int | None = field(default=None, init=False, repr=False, compare=False)
     __hash__ = _cached_hash
 
@@ -77,7 +81,7 @@ class Some:
 @dataclass(frozen=True, slots=True)
 class Only:
     prop: int
-    filler: object
+    filler: ClassExpr
     _h: int | None = field(default=None, init=False, repr=False, compare=False)
     __hash__ = _cached_hash
 
@@ -100,7 +104,7 @@ class Card:
     prop: int
     min: int
     max: int | None
-    filler: object
+    filler: ClassExpr
     qualified_minmax: bool = False
     _h: int | None = field(default=None, init=False, repr=False, compare=False)
     __hash__ = _cached_hash
@@ -137,7 +141,7 @@ def or_of(*members) -> ClassExpr:
     return ms[0] if len(ms) == 1 else Or(ms)
 
 
-def is_restriction(e) -> bool:
+def is_restriction(e: object) -> TypeIs[Restriction]:
     return type(e) in RESTRICTIONS
 
 

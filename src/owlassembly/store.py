@@ -139,7 +139,7 @@ class TripleStore:
 
     def _record_positions(self, s: int, p: int, o: int) -> list:
         """For each index level that loses a key when (s, p, o) goes: (path, key, keys after it)."""
-        out = []
+        out: list[tuple[tuple[int, ...], int, list]] = []
         for idx, (a, b, c) in enumerate(((s, p, o), (p, o, s), (o, s, p))):
             top = (self._spo, self._pos, self._osp)[idx]
             mid = top[a]
@@ -153,7 +153,7 @@ class TripleStore:
 
     def _restore_positions(self, positions: list) -> None:
         for path, _key, after in positions:
-            d = (self._spo, self._pos, self._osp)[path[0]]
+            d: dict = (self._spo, self._pos, self._osp)[path[0]]
             for k in path[1:]:
                 d = d[k]
             for k in after:  # move the keys that followed the restored one back behind it
@@ -243,7 +243,7 @@ class TripleStore:
                     self.remove(*ch.triple)
                 else:
                     self.add(*ch.triple)
-                    self._restore_positions(self._positions.pop(ch.version, ()))
+                    self._restore_positions(self._positions.pop(ch.version, []))
             self._tx_depth = depth
             if not depth:
                 self._positions.clear()

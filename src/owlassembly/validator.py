@@ -85,9 +85,13 @@ import os
 import re
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from .errors import OwlAssemblyError
 from .vocab import ASSEMBLY_NS, OWL, RDF, RDFS, XSD
+
+if TYPE_CHECKING:
+    from .kb import KnowledgeBase
 
 RDF_TYPE = RDF + "type"
 RDF_FIRST, RDF_REST, RDF_NIL = RDF + "first", RDF + "rest", RDF + "nil"
@@ -290,7 +294,7 @@ class Graph:
         return out
 
 
-def graph_from_kb(kb) -> Graph:
+def graph_from_kb(kb: KnowledgeBase) -> Graph:
     """All triples of a knowledge base as strings (IRIs by value, blank nodes ``_:label``,
     literals in N-Triples-like form)."""
     text = kb.terms.text
@@ -1316,14 +1320,14 @@ class _Validator:
         return Report(valid, list(self.violations), complete, self.notes)
 
 
-def validate_plan(kb, plan_json: dict) -> Report:
+def validate_plan(kb: KnowledgeBase, plan_json: dict) -> Report:
     """Validate a plan (``owlassembly plan --format json`` output, as parsed JSON) against ``kb``
     in its initial state. Raises :class:`PlanInputError` on malformed plans or plans that refer to
     IRIs the knowledge base lacks; never modifies ``kb``."""
     return _Validator(graph_from_kb(kb), plan_json).run()
 
 
-def validate_final(kb, plan_json: dict) -> Report:
+def validate_final(kb: KnowledgeBase, plan_json: dict) -> Report:
     """:func:`validate_plan` for a knowledge base in its *final* state, right after planning (as
     ``owlassembly plan`` does): the initial state is recovered by undoing the plan's steps, last
     step first (retract what each step asserted, restore what it retracted)."""
@@ -1368,7 +1372,7 @@ def read_plan_file(path: str | os.PathLike) -> dict:
     return data
 
 
-def validate_plan_file(kb, path: str | os.PathLike) -> Report:
+def validate_plan_file(kb: KnowledgeBase, path: str | os.PathLike) -> Report:
     """:func:`validate_plan` on a JSON file."""
     return validate_plan(kb, read_plan_file(path))
 

@@ -6,9 +6,17 @@ import heapq
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import TYPE_CHECKING
 
+from ..classexpr import ClassExpr
 from ..reasoning.explain import Individual, Individuals
 from ..reasoning.notation import expr_str, prop_str
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
+
+if TYPE_CHECKING:
+    from typing_extensions import TypeIs
 
 
 class ItemKind(Enum):
@@ -27,31 +35,32 @@ class Item:
     kind: ItemKind
     subject: int
     prop: int
-    domain: object            # class expression, Individual or Individuals
+    domain: ClassExpr | Individual | Individuals
     card: int
     depth: int
-    cause: object             # (individual, restriction) or another Item
+    cause: tuple[int, ClassExpr] | Item | None  # (individual, restriction) or another Item; None for a probe
     inhibition: int = 0
     vector: tuple = field(default=(), compare=False)
     #: where the item sits on the agenda: (vector, descending; insertion sequence) (Planner.insert)
     order: tuple = field(default=(), compare=False)
     #: (individual, restriction) of the conjunct of the cause this item answers (see
     #: Reasoner.up_to_local); its validity is checked against that conjunct only
-    local: object = None
+    local: tuple[int, ClassExpr] | None = None
     #: (value, filler) the item's derivation descended to below ``local`` through nested
     #: existentials (Reasoner.up_to_routes), or None: while ``local`` is unmet, the item's
     #: validity is checked from there
-    inner: object = None
+    inner: tuple[int, ClassExpr] | None = None
 
     def __post_init__(self) -> None:
         if self.card < 1:
             raise ValueError("an agenda item needs a positive cardinality")
 
     def key(self) -> tuple:
+        assert self.cause is not None, "a probe item has no key"
         cause = self.cause if isinstance(self.cause, tuple) else ("item", self.cause.serial)
         return (self.kind, self.subject, self.prop, self.domain, cause)
 
-    def describe(self, kb) -> str:
+    def describe(self, kb: KnowledgeBase) -> str:
         """The item in the reference notation: ``decompose S −P→ D``."""
         if self.kind is ItemKind.CLASSIFY:
             return f"classify {kb.name(self.subject)} {expr_str(kb, self.domain)}"
@@ -60,7 +69,7 @@ class Item:
         return f"{self.kind.value} {kb.name(self.subject)} −{prop_str(kb, self.prop)}→ {dom}{card}"
 
 
-def is_individual_domain(d) -> bool:
+def is_individual_domain(d: object) -> TypeIs[Individual | Individuals]:
     return type(d) in (Individual, Individuals)
 
 

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import heapq
 from collections import Counter
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from enum import Enum
 from itertools import chain as _chain
+from typing import TYPE_CHECKING
 
 from ..classexpr import And, Card, Named, OneOf, Or, Some, Value, inv, is_restriction
 from ..reasoning.core import Reasoner
@@ -19,6 +21,9 @@ from ..reasoning.explain import Classify, Individual, Individuals, Specify
 from ..reasoning.notation import expr_str
 from .items import Agenda, Desc, Item, ItemKind, is_individual_domain, order_of
 from .strategy import CriterionKind, Pattern, Strategy
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 @dataclass(frozen=True)
@@ -82,7 +87,7 @@ class Step:
 
 
 class Planner:
-    def __init__(self, kb, strategy: Strategy, reasoner: Reasoner | None = None,
+    def __init__(self, kb: KnowledgeBase, strategy: Strategy, reasoner: Reasoner | None = None,
                  options: PlannerOptions | None = None) -> None:
         self.kb = kb
         self.tb = kb.tbox
@@ -112,14 +117,14 @@ class Planner:
         #: individuals never chosen as values (parts that failed repeatedly, and their affordances)
         self.excluded: set[int] = set()
         #: domain hook: value_filter(subject, property, candidate) -> bool (e.g. distinct parts)
-        self.value_filter = None
+        self.value_filter: Callable[[int, int, int], bool] | None = None
         #: domain hook: value_preference(subject, property) -> candidates tried first, in order
         #: (the affordances of parts already in the assemblages the subject is linked to)
-        self.value_preference = None
+        self.value_preference: Callable[[int, int], list[int]] | None = None
         #: rank integrate items first (a variant used when the strategy's own order fails)
         self.integrate_first = False
         #: domain hook: value_defer(subject, property, candidate) -> try the candidate last
-        self.value_defer = None
+        self.value_defer: Callable[[int, int, int], bool] | None = None
         self._new_counter = 0
         self._refreshed_at = -1
         #: (kind, subject, property, domain) of every item performed: a refresh does not make the
@@ -213,8 +218,10 @@ class Planner:
             elif c.kind is CriterionKind.DEPTH:
                 out.append(item.depth)
             elif c.kind is CriterionKind.PATTERN:
+                assert c.pattern is not None  # checked by Criterion
                 out.append(1 if self.matches(item, c.pattern, item.subject) else 0)
             else:
+                assert c.func is not None  # checked by Criterion
                 out.append(c.func(self, item))
         if self.integrate_first:
             # later planning attempts complete connections before they look for sub-assemblages
@@ -338,6 +345,7 @@ class Planner:
             else:
                 frontier = [e for e, _loc in self.r.up_to_local(*item.local, nested=True)]
         else:
+            assert cause is not None, "a probe item is never checked"
             frontier = self.r.up_to(*cause)
         for e in frontier:
             if e.subject != item.subject:
@@ -427,7 +435,7 @@ class Planner:
                 continue
             collected.extend(x for x in r.range_on_subject(item.subject, s.prop) if x != tb.THING)
             if is_restriction(d):
-                f = d.filler if type(d) is not Value else None
+                f = None if isinstance(d, Value) else d.filler
                 if f is not None and f != tb.THING:
                     collected.extend(x for x in r.range_on_class(f, inv(d.prop)) if x != tb.THING)
                 elif type(d) is Value:
@@ -504,7 +512,8 @@ class Planner:
     def choose_integrate(self, item: Item, p: int, domain, taken: list[int]) -> int | None:
         r = self.r
         existing = set(r.values(item.subject, p))
-        preferred = self.value_preference(item.subject, p) if self.value_preference is not None else ()
+        preferred: Iterable[int] = (self.value_preference(item.subject, p) if self.value_preference is not None
+                                    else ())
         preferred = [o for o in preferred if r.is_instance(o, domain)]
         # lazily: candidates after the chosen one are not tested; those the domain says to try
         # last (a part already joined by a joint of this kind) wait until no other one fits
@@ -699,7 +708,7 @@ class Planner:
                     return o
             return None
         if type(dom) is Individual or type(dom) is Individuals:
-            ids = (dom.id,) if type(dom) is Individual else dom.ids
+            ids = (dom.id,) if isinstance(dom, Individual) else dom.ids
             for o in ids:
                 if o not in taken and not self._ifp_taken(s, p, o):
                     st.add(*self._orient(s, p, o))
@@ -707,11 +716,11 @@ class Planner:
                     return o
             return None
         if item.kind is ItemKind.INTEGRATE:
-            o = self.choose_integrate(item, p, dom, taken)
-            if o is None:
+            v = self.choose_integrate(item, p, dom, taken)
+            if v is None:
                 return None
-            st.add(*self._orient(s, p, o))
-            return o
+            st.add(*self._orient(s, p, v))
+            return v
         types = self.decompose_types(item, p, dom)
         if not types:
             return None
@@ -848,6 +857,7 @@ class Planner:
         c = item.cause
         if isinstance(c, Item):
             return f"item #{c.serial}: {c.describe(self.kb)}"
+        assert c is not None, "a probe item is never performed"
         x, res = c
         text = self._expr_text.get(res)
         if text is None:

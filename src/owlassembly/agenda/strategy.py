@@ -7,11 +7,15 @@ from __future__ import annotations
 import enum
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from .. import vocab as V
-from ..classexpr import Named, Only, Some
+from ..classexpr import ClassExpr, Named, Only, Some
 from ..errors import PlanningError
 from .items import ItemKind
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 _KIND_CLASSES = {
     "ClassifyAgendaItem": (ItemKind.CLASSIFY,),
@@ -31,7 +35,7 @@ class Pattern:
     subject: int | None = None
     subject_classes: tuple = ()
     prop: int | None = None        # None means rdf:type (classify items)
-    domain: object = None          # None means owl:Thing
+    domain: ClassExpr | None = None  # None means owl:Thing
 
 
 class CriterionKind(enum.Enum):
@@ -103,7 +107,7 @@ OWLASSEMBLY_STRATEGY = StrategyVocabulary(
     "AgendaPattern", "priority", "specification", "method", "decomposableProperty")
 
 
-def read_strategy(kb, iri: str | int, voc: StrategyVocabulary) -> Strategy:
+def read_strategy(kb: KnowledgeBase, iri: str | int, voc: StrategyVocabulary) -> Strategy:
     """Read a strategy individual (reference §1.2, §1.4; agenda.ttl) into a :class:`Strategy`."""
     st, tb = kb.store, kb.tbox
     sid = kb.iri(iri) if isinstance(iri, str) else iri
@@ -125,7 +129,7 @@ def read_strategy(kb, iri: str | int, voc: StrategyVocabulary) -> Strategy:
                 f = e.filler
                 if type(f) is Named:
                     classes.append(f)
-                elif type(f) in (Some, Only):
+                elif type(f) is Some or type(f) is Only:
                     prop, dom = f.prop, f.filler
                 elif hasattr(f, "value") and hasattr(f, "prop"):
                     prop, dom = f.prop, f
@@ -165,17 +169,17 @@ def read_strategy(kb, iri: str | int, voc: StrategyVocabulary) -> Strategy:
     return Strategy(kb.name(sid), (P(voc.decomposable),), tuple(focus), tuple(sel), tuple(perform))
 
 
-def load_knowrob_strategy(kb, iri: str | int) -> Strategy:
+def load_knowrob_strategy(kb: KnowledgeBase, iri: str | int) -> Strategy:
     """Read a KnowRob ``pl:AgendaStrategy`` individual."""
     return read_strategy(kb, iri, KNOWROB_STRATEGY)
 
 
-def load_owlassembly_strategy(kb, iri: str | int = _OAG + "DefaultAssemblyStrategy") -> Strategy:
+def load_owlassembly_strategy(kb: KnowledgeBase, iri: str | int = _OAG + "DefaultAssemblyStrategy") -> Strategy:
     """Read an ``oag:Strategy`` individual of the project's agenda ontology."""
     return read_strategy(kb, iri, OWLASSEMBLY_STRATEGY)
 
 
-def strategy_individuals(kb) -> list[int]:
+def strategy_individuals(kb: KnowledgeBase) -> list[int]:
     """Strategy individuals of either vocabulary (KnowRob pl:AgendaStrategy, oag:Strategy)."""
     out: list[int] = []
     for cls in (V.PL + "AgendaStrategy", _OAG + "Strategy"):
@@ -185,7 +189,7 @@ def strategy_individuals(kb) -> list[int]:
     return out
 
 
-def load_strategy(kb, iri: str | int) -> Strategy:
+def load_strategy(kb: KnowledgeBase, iri: str | int) -> Strategy:
     """Load a strategy individual of either vocabulary."""
     sid = kb.iri(iri) if isinstance(iri, str) else iri
     oag = kb.terms.find_iri(_OAG + "Strategy")

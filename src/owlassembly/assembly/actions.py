@@ -11,10 +11,14 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..classexpr import Card, Named, inv
 from ..errors import PlanningError
 from .model import AssemblyModel
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 @dataclass(frozen=True)
@@ -54,7 +58,7 @@ class AssembleAction:
     take_out: tuple[tuple[int, int], ...] = ()            # (holder connection, affordance) detached by the plan
     choice: MobileChoice | None = field(default=None, compare=False)
 
-    def designator(self, kb) -> str:
+    def designator(self, kb: KnowledgeBase) -> str:
         """The designator in the paper's Figure 6 notation."""
         def obj(t, x):
             return f"[an, object, [type: '{kb.name(t)}'], [name: '{kb.name(x)}']]"
@@ -64,7 +68,7 @@ class AssembleAction:
                      f"[name: '{kb.name(self.connection)}']]]")
         return "[an, action, " + ", ".join(parts) + "]"
 
-    def grasp_designator(self, kb) -> str | None:
+    def grasp_designator(self, kb: KnowledgeBase) -> str | None:
         """The grasp action that precedes the connection (paper §6, *Grasping Something*): the grasp
         becomes a connection that blocks its grasping affordance until the part is released."""
         g = self.grasp
@@ -78,7 +82,7 @@ class AssembleAction:
             parts.append(f"[grasp-specification: '{kb.name(g.specification)}']")
         return "[an, action, " + ", ".join(parts) + "]"
 
-    def summary(self, kb) -> str:
+    def summary(self, kb: KnowledgeBase) -> str:
         s = (f"{self.index}. AssembleTwoParts {kb.name(self.mobile)} into "
              f"{', '.join(kb.name(x) for x in self.fixed)} with {kb.name(self.connection_type)}"
              f" ({kb.name(self.assemblage)})")
@@ -93,7 +97,7 @@ class AssembleAction:
             s += f"; take out of {kb.name(c)}"
         return s
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         g = self.grasp
         return {
             "index": self.index, "type": "AssembleTwoParts", "assemblage": kb.text(self.assemblage),

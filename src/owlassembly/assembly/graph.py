@@ -14,10 +14,14 @@ from __future__ import annotations
 import os
 import textwrap
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import networkx as nx
 
 from ..errors import OwlAssemblyError
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 FORMATS = ("png", "svg", "pdf")
 
@@ -220,7 +224,7 @@ def draw(g: nx.DiGraph, path: str | os.PathLike, *, title: str | None = None, fm
     return path
 
 
-def action_lines(kb, actions) -> list[str]:
+def action_lines(kb: KnowledgeBase, actions) -> list[str]:
     """One line per action: index, moved part, the parts it goes into, the connection type."""
     return [f"{a.index:2d}. {kb.name(a.mobile)} -> {', '.join(kb.name(x) for x in a.fixed)} "
             f"({kb.name(a.connection_type)})" for a in actions]

@@ -4,13 +4,18 @@ connections, fixtures and blocked affordances."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..classexpr import And, Card, Named, Some, inv
 from ..reasoning.core import Reasoner
 from .vocabulary import AssemblyVocabulary, detect
 
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
+
 
 class AssemblyModel:
-    def __init__(self, kb, reasoner: Reasoner | None = None, vocabulary: AssemblyVocabulary | None = None) -> None:
+    def __init__(self, kb: KnowledgeBase, reasoner: Reasoner | None = None, vocabulary: AssemblyVocabulary | None = None) -> None:
         self.kb = kb
         self.r = reasoner or Reasoner(kb)
         self.v = vocabulary or detect(kb)

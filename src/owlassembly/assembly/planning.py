@@ -7,6 +7,7 @@ import dataclasses
 import enum
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..agenda import Planner, PlannerOptions, Strategy, load_strategy, strategy_individuals
 from ..agenda.items import ItemKind
@@ -18,6 +19,9 @@ from ..reasoning import Options, Reasoner
 from ..reasoning.notation import expr_json, expr_str
 from ..vocab import XSD_BOOLEAN
 from .model import AssemblyModel
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 @dataclass(frozen=True)
@@ -50,7 +54,7 @@ class PlanStatus(enum.Enum):
 class Plan:
     """The result of :func:`plan`: the steps taken, the verdict and the belief state they led to."""
 
-    kb: object
+    kb: KnowledgeBase
     target: int
     root: int
     strategy: str
@@ -141,7 +145,7 @@ class Plan:
         }
 
 
-def find_strategy(kb, iri: str | None) -> Strategy:
+def find_strategy(kb: KnowledgeBase, iri: str | None) -> Strategy:
     """The named strategy, or the only strategy individual (``pl:AgendaStrategy`` or
     ``oag:Strategy``) in the knowledge base."""
     cands = strategy_individuals(kb)
@@ -162,7 +166,7 @@ def find_strategy(kb, iri: str | None) -> Strategy:
 
 
 @deep
-def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str | None = None,
+def plan(kb: KnowledgeBase, target: str, *, root: str | None = None, strategy: Strategy | str | None = None,
          reasoner_options: Options | None = None, planner_options: PlannerOptions | None = None,
          max_steps: int | None = None, exclude=()) -> Plan:
     tb = kb.tbox  # compiled once after loading; not part of the plan time
@@ -263,7 +267,7 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
     return result
 
 
-def default_max_steps(kb) -> int:
+def default_max_steps(kb: KnowledgeBase) -> int:
     """The step limit when none is given: a safety net against a runaway agenda that grows with
     the product (a plan takes a few steps per part, a part takes several triples)."""
     return max(DEFAULT_MAX_STEPS, len(kb.store))
@@ -276,7 +280,7 @@ DEFAULT_MAX_STEPS = 10000
 MAX_ATTEMPTS = 16
 
 
-def _tentatively(kb, fn) -> tuple[Plan | None, list]:
+def _tentatively(kb: KnowledgeBase, fn) -> tuple[Plan | None, list]:
     """Run a planning attempt in a transaction: keep it when it completes (or stops at the step
     limit); otherwise roll every change back and return the choices it made, in order."""
     box: list = []
@@ -306,7 +310,7 @@ def _choices(p: Plan) -> list[tuple[int, int]]:
     return list(out)
 
 
-def _check_root(kb, r, model, root_id: int, target_cls) -> None:
+def _check_root(kb: KnowledgeBase, r, model, root_id: int, target_cls) -> None:
     """``--root`` must name an individual that can become an instance of the target: one the
     knowledge base knows, that is not a part, an affordance or a connection, and whose types
     are not disjoint with the target."""
@@ -334,7 +338,7 @@ def _check_root(kb, r, model, root_id: int, target_cls) -> None:
                             f"{tname} is not a sub-class of its type; name an assemblage of a super-class of {tname}")
 
 
-def _assemblage_over_existing_connection(kb, r, model, target_cls, t0, strat):
+def _assemblage_over_existing_connection(kb: KnowledgeBase, r, model, target_cls, t0, strat):
     """The parts may already be connected without an assemblage saying so (a part sitting on its
     holder in the initial scene): if an established connection that no assemblage uses makes a new
     instance of the target fully specified, record that assemblage instead of planning a second
@@ -374,7 +378,7 @@ class _Undo(Exception):
     pass
 
 
-def _explain_incomplete(kb, r, model, planner, root, step_limit: bool = False,
+def _explain_incomplete(kb: KnowledgeBase, r, model, planner, root, step_limit: bool = False,
                         max_steps: int = 0) -> list[Unsatisfied]:
     out: list[Unsatisfied] = []
     todo, seen = [root], set()

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ..belief.pose import Pose
 from ..classexpr import Named, inv
@@ -29,6 +30,9 @@ from ..errors import OwlAssemblyError
 from ..reasoning.notation import explanation_str, expr_json, expr_str
 from .actions import ActionPlanner, AssembleAction, Grasp
 from .model import AssemblyModel
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 class QueryError(OwlAssemblyError, ValueError):
@@ -41,7 +45,7 @@ def _planner(model: AssemblyModel, established: Iterable[int] = ()) -> ActionPla
     return ap
 
 
-def _sorted(kb, xs: Iterable[int]) -> list[int]:
+def _sorted(kb: KnowledgeBase, xs: Iterable[int]) -> list[int]:
     return sorted(dict.fromkeys(xs), key=kb.text)
 
 
@@ -76,11 +80,11 @@ class PartsAnswer:
     recursive: bool
     parts: tuple[int, ...]
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         return {"query": "parts", "assemblage": kb.text(self.assemblage), "recursive": self.recursive,
                 "parts": [kb.text(p) for p in self.parts]}
 
-    def lines(self, kb) -> list[str]:
+    def lines(self, kb: KnowledgeBase) -> list[str]:
         how = "directly or through its sub-assemblages" if self.recursive else "directly"
         head = f"{kb.name(self.assemblage)} contains {len(self.parts)} part(s) {how}"
         return [head + (":" if self.parts else "")] + [f"  {kb.name(p)}" for p in self.parts]
@@ -105,11 +109,11 @@ class ConnectedAnswer:
     parts: tuple[int, ...]
     connections: tuple[int, ...]    # the established connections that were followed
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         return {"query": "connected", "part": kb.text(self.part), "through_fixtures": self.through_fixtures,
                 "parts": [kb.text(p) for p in self.parts], "connections": [kb.text(c) for c in self.connections]}
 
-    def lines(self, kb) -> list[str]:
+    def lines(self, kb: KnowledgeBase) -> list[str]:
         how = " (also through fixtures)" if self.through_fixtures else ""
         if not self.parts:
             return [f"{kb.name(self.part)} is connected to no other part{how}"]
@@ -172,14 +176,14 @@ class TransformAnswer:
     path: tuple[TransformHop, ...]
     source: str = "connections"     # or "belief frames": no chain of connection transforms exists
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         return {"query": "transform", "from": kb.text(self.a), "to": kb.text(self.b), "source": self.source,
                 "translation": list(self.pose.translation), "quaternion_xyzw": list(self.pose.quaternion),
                 "path": [{"connection": kb.text(h.connection), "reference": kb.text(h.reference),
                           "placed": kb.text(h.placed), "translation": list(h.pose.translation),
                           "quaternion_xyzw": list(h.pose.quaternion)} for h in self.path]}
 
-    def lines(self, kb) -> list[str]:
+    def lines(self, kb: KnowledgeBase) -> list[str]:
         t, q = self.pose.translation, self.pose.quaternion
         out = [f"pose of {kb.name(self.b)} in the frame of {kb.name(self.a)}:",
                "  translation " + " ".join(f"{v:.6g}" for v in t),
@@ -303,7 +307,7 @@ class AffordancesAnswer:
     recursive: bool
     affordances: tuple[UsedAffordance, ...]
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         def t(x):
             return kb.text(x) if x is not None else None
         return {"query": "affordances", "assemblage": kb.text(self.assemblage), "recursive": self.recursive,
@@ -311,7 +315,7 @@ class AffordancesAnswer:
                                  "part": t(u.part), "connection": kb.text(u.connection),
                                  "assemblage": kb.text(u.assemblage)} for u in self.affordances]}
 
-    def lines(self, kb) -> list[str]:
+    def lines(self, kb: KnowledgeBase) -> list[str]:
         if not self.affordances:
             return [f"{kb.name(self.assemblage)} uses no assembly affordance (no connection yet)"]
         out = [f"assembly affordances used in {kb.name(self.assemblage)}:"]
@@ -361,13 +365,13 @@ class IncompleteAnswer:
     specified: bool
     incomplete: tuple[IncompleteAssemblage, ...]
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         return {"query": "incomplete", "assemblage": kb.text(self.assemblage), "specified": self.specified,
                 "incomplete": [{"assemblage": kb.text(i.assemblage), "depth": i.depth,
                                 "parent": kb.text(i.parent) if i.parent is not None else None,
                                 "underspecified": i.underspecified} for i in self.incomplete]}
 
-    def lines(self, kb) -> list[str]:
+    def lines(self, kb: KnowledgeBase) -> list[str]:
         if not self.incomplete:
             return [f"{kb.name(self.assemblage)} is fully specified: no incomplete sub-assemblage"]
         out = [f"incomplete assemblages in {kb.name(self.assemblage)}:"]
@@ -414,14 +418,14 @@ class WhyAnswer:
     specified: bool
     reasons: tuple[UnsatisfiedReason, ...]
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         return {"query": "why", "assemblage": kb.text(self.assemblage), "specified": self.specified,
                 "reasons": [{"assemblage": kb.text(r.assemblage), "individual": kb.text(r.individual),
                              "restriction": expr_json(kb, r.restriction), "text": expr_str(kb, r.restriction),
                              "specializable": r.specializable,
                              "statements": [explanation_str(kb, s) for s in r.statements]} for r in self.reasons]}
 
-    def lines(self, kb) -> list[str]:
+    def lines(self, kb: KnowledgeBase) -> list[str]:
         if self.specified:
             return [f"{kb.name(self.assemblage)} is fully specified"]
         out = [f"{kb.name(self.assemblage)} is incomplete:"]
@@ -474,7 +478,7 @@ class GraspAnswer:
     def possible(self) -> bool:
         return bool(self.grasps)
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         def t(x):
             return kb.text(x) if x is not None else None
         return {"query": "grasp", "part": kb.text(self.part), "connection": kb.text(self.connection),
@@ -486,7 +490,7 @@ class GraspAnswer:
                 "release_from_fixtures": [{"connection": kb.text(c), "fixture": kb.text(f)}
                                           for c, f in self.fixture_links]}
 
-    def lines(self, kb) -> list[str]:
+    def lines(self, kb: KnowledgeBase) -> list[str]:
         p, c = kb.name(self.part), kb.name(self.connection)
         if self.possible:
             out = [f"{p} can be grasped for {c}:"]

@@ -4,8 +4,12 @@ project's own. Nothing else in the engine names these IRIs."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from .. import vocab as V
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 @dataclass(frozen=True)
@@ -62,7 +66,7 @@ OWLASSEMBLY = AssemblyVocabulary(
 )
 
 
-def detect(kb) -> AssemblyVocabulary:
+def detect(kb: KnowledgeBase) -> AssemblyVocabulary:
     """The vocabulary a loaded knowledge base uses (the project's own wins when both are present)."""
     if kb.terms.find_iri(OWLASSEMBLY.usesConnection) is not None and \
             any(True for _ in kb.store.match(kb.terms.find_iri(OWLASSEMBLY.usesConnection), None, None)):

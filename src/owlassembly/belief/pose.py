@@ -80,7 +80,7 @@ class Pose:
     def from_pq(cls, pq: npt.ArrayLike) -> Pose:
         """From pytransform3d's position-quaternion ``(x, y, z, qw, qx, qy, qz)``."""
         pq = pt.check_pq(pq)
-        return cls(tuple(pq[:3]), tuple(pr.quaternion_xyzw_from_wxyz(pq[3:])))  # type: ignore[arg-type]
+        return cls(tuple(pq[:3]), tuple(pr.quaternion_xyzw_from_wxyz(pq[3:])))
 
     @classmethod
     def from_matrix(cls, matrix: npt.ArrayLike) -> Pose:
@@ -91,7 +91,7 @@ class Pose:
     def _from_valid_matrix(cls, matrix: npt.NDArray[np.float64]) -> Pose:
         """From a product of valid transforms (skips pytransform3d's costly full check)."""
         q_wxyz = pr.quaternion_from_matrix(matrix[:3, :3], strict_check=False)
-        return cls(tuple(matrix[:3, 3]), tuple(pr.quaternion_xyzw_from_wxyz(q_wxyz)))  # type: ignore[arg-type]
+        return cls(tuple(matrix[:3, 3]), tuple(pr.quaternion_xyzw_from_wxyz(q_wxyz)))
 
     # -- conversions -------------------------------------------------------------------------
     def to_pq(self) -> npt.NDArray[np.float64]:

@@ -10,6 +10,9 @@ sub-class, and requires at least one affordance through ``hasAffordance exactly 
 restrictions; generic ``some`` restrictions (``hasAffordance some AssemblyAffordance``, inherited
 from the upper ontology) are met by those and add no individual. A distractor part of type C is a fresh individual with
 
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
+
     part rdf:type C, owl:NamedIndividual
     for every required affordance X, n times:
         aff  rdf:type X, owl:NamedIndividual
@@ -29,9 +32,13 @@ import gc
 import random
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..assembly.vocabulary import detect
 from ..classexpr import Card, Named
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 #: IRIs of generated individuals start with this
 DISTRACTOR_NS = "http://owlassembly.org/bench/distractors#"
@@ -70,7 +77,7 @@ def _namespace(iri: str) -> str:
     return iri
 
 
-def part_types(kb, namespace: str | None = None) -> list[PartType]:
+def part_types(kb: KnowledgeBase, namespace: str | None = None) -> list[PartType]:
     """The concrete part types of the loaded product (in TBox order), optionally only those whose
     IRI starts with ``namespace``."""
     tb = kb.tbox
@@ -104,7 +111,7 @@ def part_types(kb, namespace: str | None = None) -> list[PartType]:
     return out
 
 
-def add_distractors(kb, n: int, seed: int, types: list[PartType] | None = None,
+def add_distractors(kb: KnowledgeBase, n: int, seed: int, types: list[PartType] | None = None,
                     namespace: str | None = None, freeze_gc: bool = False) -> DistractorReport:
     """Assert n random parts (types drawn uniformly with ``random.Random(seed)``) with their
     affordances into kb's store, all or nothing. Returns what was added.

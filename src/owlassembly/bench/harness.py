@@ -18,11 +18,15 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..classexpr import Named
 from ..models import KNOWROB_PLANE_FILE, KNOWROB_PLANE_NS, KNOWROB_PLANE_TARGET, PRODUCTS
 from ..models.sources import load_source
 from ..ontology import locations
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 KNOWROB_FILE, KNOWROB_TARGET, KNOWROB_NS = KNOWROB_PLANE_FILE, KNOWROB_PLANE_TARGET, KNOWROB_PLANE_NS
 BUNDLED = ("plane",)
@@ -118,7 +122,7 @@ def run_distractors_once(model: str, n: int, seed: int, knowrob=None, freeze_gc:
     return rec
 
 
-def goal_classes(kb, namespace: str) -> list[str]:
+def goal_classes(kb: KnowledgeBase, namespace: str) -> list[str]:
     """The goal classes of a product: named assemblage classes in its namespace whose
     ``usesConnection`` restrictions name a connection more specific than the generic one
     (the grouping classes only say ``usesConnection exactly 1 AssemblyConnection``)."""

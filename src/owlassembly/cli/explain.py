@@ -6,12 +6,16 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import TYPE_CHECKING
 
 from ..classexpr import Named
 from ..reasoning import Reasoner
 from ..reasoning.explain import Classify, Detach, Specify
 from ..reasoning.notation import explanation_str, expr_json, expr_str
 from .common import Command, add_common_load_args, load_kb_from_args
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 def _setup(parser: argparse.ArgumentParser) -> None:
@@ -21,7 +25,7 @@ def _setup(parser: argparse.ArgumentParser) -> None:
                         help="explain against this named class instead of the individual's own types")
 
 
-def explain(kb, individual: str, cls: str | None = None) -> list[dict]:
+def explain(kb: KnowledgeBase, individual: str, cls: str | None = None) -> list[dict]:
     r = Reasoner(kb)
     x = kb.iri(individual)
     targets = [Named(kb.iri(cls))] if cls else list(r.unsatisfied_restrictions(x))
@@ -35,7 +39,7 @@ def explain(kb, individual: str, cls: str | None = None) -> list[dict]:
     return out
 
 
-def _stmt_json(kb, e) -> dict:
+def _stmt_json(kb: KnowledgeBase, e) -> dict:
     if type(e) is Classify:
         return {"kind": "classify", "subject": kb.text(e.subject), "class": expr_json(kb, e.cls)}
     if type(e) is Specify:

@@ -12,8 +12,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import TYPE_CHECKING
 
 from .common import EXIT_OK, Command, add_common_load_args, load_kb_from_args
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 EXIT_LINT_ERRORS = 3
 
@@ -23,7 +27,7 @@ def _setup_lint(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "exit status: 0 no errors (warnings allowed), 3 errors found, 1 bad input, 2 usage error"
 
 
-def _subject(kb, iri: str) -> str:
+def _subject(kb: KnowledgeBase, iri: str) -> str:
     tid = kb.terms.find_iri(iri)
     return kb.qname(tid) if tid is not None else iri
 

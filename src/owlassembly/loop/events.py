@@ -21,8 +21,13 @@ unknown strategy IRI) naming the event, the term and the rule, before anything i
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..classexpr import Named
 from ..errors import BeliefConflictError, OwlAssemblyError, UnknownTermError
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 #: kind -> (required fields, optional fields); ``kind`` itself is always there
 FIELDS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
@@ -232,7 +237,7 @@ def _numbers(what: str, xs, n: int) -> None:
         raise PerceptionError(f"{what} must be {n} finite numbers, got {xs!r}"[:300])
 
 
-def check_strategy(kb, iri) -> None:
+def check_strategy(kb: KnowledgeBase, iri) -> None:
     """Raise :class:`PerceptionError` unless ``iri`` names a strategy individual (of
     ``oag:Strategy`` or ``pl:AgendaStrategy``)."""
     from ..agenda.strategy import strategy_individuals

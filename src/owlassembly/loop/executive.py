@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..agenda import load_strategy
 from ..assembly.actions import ActionPlanner, AssembleAction, plan_actions
@@ -29,6 +30,9 @@ from .failures import (
     reason_words,
 )
 
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
+
 
 class _NoAlternative(Exception):
     """Raised inside a store transaction to take back a tentative replanning."""
@@ -42,7 +46,7 @@ class ActionRequest:
     action: AssembleAction | DetachAction
     attempt: int
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         return {"id": self.id, "attempt": self.attempt, **self.action.to_json(kb)}
 
 
@@ -83,7 +87,7 @@ class AssemblyTask:
     avoided only when it is suspect (``suspect_after`` failures with every grasp) and an equivalent
     part can take its place."""
 
-    def __init__(self, kb, target: str, *, strategy: str | None = None, root: str | None = None,
+    def __init__(self, kb: KnowledgeBase, target: str, *, strategy: str | None = None, root: str | None = None,
                  max_retries: int = MAX_RETRIES, retry_budget: int = RETRY_BUDGET,
                  suspect_after: int = SUSPECT_AFTER) -> None:
         self.kb = kb

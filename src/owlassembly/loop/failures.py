@@ -23,6 +23,10 @@ those), last established first, and replans with a spare once the part is free.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 #: retries of one action (the same assemblage with the same part) before the executive gives up on it
 MAX_RETRIES = 10
@@ -85,7 +89,7 @@ class DetachAction:
     def fixed(self) -> tuple[int, ...]:
         return self.others
 
-    def designator(self, kb) -> str:
+    def designator(self, kb: KnowledgeBase) -> str:
         def obj(x, t=None):
             return f"[an, object, [type: '{kb.name(t)}'], [name: '{kb.name(x)}']]" if t is not None else \
                 f"[an, object, [name: '{kb.name(x)}']]"
@@ -95,12 +99,12 @@ class DetachAction:
                      f"[name: '{kb.name(self.connection)}']]]")
         return "[an, action, " + ", ".join(parts) + "]"
 
-    def summary(self, kb) -> str:
+    def summary(self, kb: KnowledgeBase) -> str:
         return (f"{self.index}. Detach {kb.name(self.part)} from {', '.join(kb.name(x) for x in self.others)}"
                 f" ({kb.name(self.connection_type)} {kb.name(self.connection)} of {kb.name(self.assemblage)});"
                 f" {self.why}")
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         return {"index": self.index, "type": "Detach", "assemblage": kb.text(self.assemblage),
                 "connection": kb.text(self.connection), "connection_type": kb.text(self.connection_type),
                 "part": kb.text(self.part), "part_type": kb.text(self.part_type),

@@ -10,10 +10,14 @@ from __future__ import annotations
 import random
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..errors import OwlAssemblyError
 from .executive import ActionRequest, AssemblyTask, NoAction
 from .failures import DetachAction
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 FAULT_KEYS = ("slip", "missing", "variant", "appear", "vanish", "retype", "defective", "detach", "move", "spare",
               "delay")
@@ -151,7 +155,7 @@ class FaultSpec:
             klass(f"spare={c}", c)
 
 
-def _pairs(kb, p: int):
+def _pairs(kb: KnowledgeBase, p: int):
     for s, _p, o in kb.store.match(None, p, None):
         yield s, o
 

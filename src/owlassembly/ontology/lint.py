@@ -28,12 +28,16 @@ on the raw triples for property declarations and literal values:
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 from .. import vocab as V
 from ..classexpr import And, Card, Named, Not, Only, Or, Some, Value, inv
 from ..reasoning.notation import expr_str
 from ..terms import IRI, Literal
 from ..vocab import OWL, RDF, RDFS, XSD
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 SEVERITIES = ("error", "warning")
 CODES = ("datatype-range", "disjoint-superclasses", "filler-kind", "non-simple-cardinality", "property-kind")
@@ -110,7 +114,7 @@ def datatype_fits(lit_dt: str, lang: str | None, range_dt: str, lexical: str = "
 
 
 class _Linter:
-    def __init__(self, kb) -> None:
+    def __init__(self, kb: KnowledgeBase) -> None:
         self.kb = kb
         self.tb = kb.tbox
         self.terms = kb.terms
@@ -440,7 +444,7 @@ class _Linter:
         return sorted(set(self.findings), key=lambda f: (f.code, f.subject, f.message))
 
 
-def lint(kb) -> list[Finding]:
+def lint(kb: KnowledgeBase) -> list[Finding]:
     """Lint the TBox (and the literal values of the ABox) of a loaded knowledge base.
 
     Findings are sorted by code, then subject IRI, then message.

@@ -7,11 +7,15 @@ ABox-dependent results are cached per store version.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv, is_restriction, or_of
+from ..classexpr import And, Card, ClassExpr, Named, Not, OneOf, Only, Or, Some, Value, inv, is_restriction, or_of
 from ..terms import Literal
 from ..vocab import OWL, RDFS
 from .explain import Classify, Detach, Individual, Individuals, Specify
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 _RDFS_LITERAL = RDFS + "Literal"
 _MAX_DEPTH = 40
@@ -61,7 +65,7 @@ class _Caches:
 class Reasoner:
     """Reasoning over one knowledge base. Create it after loading (it compiles the TBox)."""
 
-    def __init__(self, kb, options: Options | None = None) -> None:
+    def __init__(self, kb: KnowledgeBase, options: Options | None = None) -> None:
         self.kb = kb
         self.tbox = kb.tbox
         self.store = kb.store
@@ -794,7 +798,7 @@ class Reasoner:
 
     def _some_both_ends(self, s: int, d: Some):
         steps: list[int] = []
-        f = d
+        f: ClassExpr = d
         while type(f) is Some:
             if self._told_chain(f.prop):
                 return None

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..classexpr import ClassExpr
+
 
 @dataclass(frozen=True, slots=True)
 class Classify:
     subject: int
-    cls: object
+    cls: ClassExpr
 
     def __post_init__(self) -> None:
         if self.cls is None:
@@ -22,7 +24,7 @@ class Specify:
 
     subject: int
     prop: int
-    domain: object
+    domain: ClassExpr | Individual
     count: int
 
     def __post_init__(self) -> None:
@@ -34,7 +36,7 @@ class Specify:
 class Detach:
     subject: int
     prop: int
-    value: object  # an individual id wrapped as Individual, or a class expression
+    value: Individual | ClassExpr  # an individual id wrapped as Individual, or a class expression
     count: int
 
     def __post_init__(self) -> None:
@@ -53,7 +55,7 @@ class Individual:
 class Individuals:
     """A list of individuals as an item domain (decision sharing with cardinality > 1)."""
 
-    ids: tuple
+    ids: tuple[int, ...]
 
 
 Explanation = Classify | Specify | Detach

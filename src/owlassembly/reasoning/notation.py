@@ -3,16 +3,20 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv
 from .explain import Classify, Detach, Individual, Individuals, Specify
 
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
-def prop_str(kb, p: int) -> str:
+
+def prop_str(kb: KnowledgeBase, p: int) -> str:
     return kb.name(p) if p >= 0 else kb.name(inv(p)) + "⁻"
 
 
-def expr_str(kb, e, top: bool = True, *, name: Callable[[int], str] | None = None,
+def expr_str(kb: KnowledgeBase, e, top: bool = True, *, name: Callable[[int], str] | None = None,
              prop: Callable[[int], str] | None = None) -> str:
     """A class expression in the paper's (Manchester-like) notation. ``name`` prints a term
     (default ``kb.name``), ``prop`` a property, ``~p`` being the inverse of ``p`` (default
@@ -58,7 +62,7 @@ def expr_str(kb, e, top: bool = True, *, name: Callable[[int], str] | None = Non
     return go(e, top)
 
 
-def explanation_str(kb, x) -> str:
+def explanation_str(kb: KnowledgeBase, x) -> str:
     t = type(x)
     if t is Classify:
         return f"classify({kb.name(x.subject)}, {expr_str(kb, x.cls)})"
@@ -69,7 +73,7 @@ def explanation_str(kb, x) -> str:
     return str(x)
 
 
-def expr_json(kb, e):
+def expr_json(kb: KnowledgeBase, e):
     """A JSON-able structure for a class expression (IRIs as full strings)."""
     t = type(e)
     if t is Named:

@@ -27,6 +27,7 @@ import threading
 import uuid
 from collections import Counter, OrderedDict
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from .. import limits
 from ..errors import BeliefConflictError, LoadError, OwlAssemblyError
@@ -38,6 +39,9 @@ from ..ontology.locations import default_package_paths
 from ..store import Op
 from ..terms import IRI, BNode, Literal
 from .journal import CorruptRecord, Journal, JournalError, Operation, now
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 class TaskNotFound(OwlAssemblyError, KeyError):
@@ -84,7 +88,7 @@ def engine_version() -> str:
 
 
 # ====================================================================================== digest
-def _nt(kb, tid: int) -> str:
+def _nt(kb: KnowledgeBase, tid: int) -> str:
     t = kb.terms.term(tid)
     if type(t) is IRI:
         return f"<{t.value}>"
@@ -98,17 +102,17 @@ def _nt(kb, tid: int) -> str:
     return str(t)  # pragma: no cover
 
 
-def triple_text(kb, triple) -> list[str]:
+def triple_text(kb: KnowledgeBase, triple) -> list[str]:
     return [_nt(kb, x) for x in triple]
 
 
-def store_delta(kb, base: frozenset) -> tuple[list, list]:
+def store_delta(kb: KnowledgeBase, base: frozenset) -> tuple[list, list]:
     """Triples added to and removed from the store since ``base`` (a snapshot of it)."""
     current = set(kb.store.match())
     return [t for t in current if t not in base], [t for t in base if t not in current]
 
 
-def belief_digest(kb, base: frozenset) -> str:
+def belief_digest(kb: KnowledgeBase, base: frozenset) -> str:
     added, removed = store_delta(kb, base)
     lines = sorted(["+ " + " ".join(triple_text(kb, t)) + " ." for t in added]
                    + ["- " + " ".join(triple_text(kb, t)) + " ." for t in removed])
@@ -119,7 +123,7 @@ def belief_digest(kb, base: frozenset) -> str:
     return h.hexdigest()
 
 
-def sources_digest(kb, policy: FilePolicy | None = None) -> tuple[str, list[str]]:
+def sources_digest(kb: KnowledgeBase, policy: FilePolicy | None = None) -> tuple[str, list[str]]:
     """sha256 over the bytes of every file the knowledge base was loaded from, in load order."""
     files = [f for r in kb.reports for f in r.files]
     h = hashlib.sha256()
@@ -456,7 +460,7 @@ class TaskManager:
         return live
 
     @staticmethod
-    def _change(kb, c) -> list:
+    def _change(kb: KnowledgeBase, c) -> list:
         return ["+" if c.op is Op.ASSERT else "-", *triple_text(kb, c.triple)]
 
     # ------------------------------------------------------------------ operate
