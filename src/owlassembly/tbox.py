@@ -13,7 +13,7 @@ from functools import lru_cache
 from . import vocab as V
 from .classexpr import INF, And, Card, Named, Not, OneOf, Only, Or, Some, Value, and_of, inv, is_restriction, or_of
 from .store import TripleStore
-from .terms import TermTable
+from .terms import Literal, TermTable
 
 _CACHED: list[str] = []
 
@@ -142,9 +142,12 @@ class TBox:
                 v = get(node, ids[key])
                 if v is None:
                     continue
+                term = self.terms.term(v)
                 try:
-                    n = int(self.terms.term(v).lexical.strip())
-                except (AttributeError, ValueError):
+                    if type(term) is not Literal:
+                        raise ValueError("not a literal")
+                    n = int(term.lexical.strip())
+                except ValueError:
                     self.problems.append(f"cardinality {self.terms.text(v)} of restriction "
                                          f"{self.terms.text(node)} is not a number")
                     n = 0
@@ -239,10 +242,11 @@ class TBox:
         self.inverse_functional = set(st.subjects(self.RDF_TYPE, ids["InverseFunctional"]))
         self.transitive = set(st.subjects(self.RDF_TYPE, ids["Transitive"]))
         self.symmetric = set(st.subjects(self.RDF_TYPE, ids["Symmetric"]))
-        for k, n in (("FunctionalProperty", self.functional), ("InverseFunctionalProperty", self.inverse_functional),
-                     ("TransitiveProperty", self.transitive), ("SymmetricProperty", self.symmetric)):
-            if n:
-                self.profile[k] = len(n)
+        for k, members in (("FunctionalProperty", self.functional),
+                           ("InverseFunctionalProperty", self.inverse_functional),
+                           ("TransitiveProperty", self.transitive), ("SymmetricProperty", self.symmetric)):
+            if members:
+                self.profile[k] = len(members)
         # named inverses (both directions); blank inverse nodes are handled by prop_ref
         self._inverses: dict[int, list[int]] = {}
         for s, _, o in st.match(None, self.INVERSE_OF, None):

@@ -146,7 +146,10 @@ def read_strategy(kb: KnowledgeBase, iri: str | int, voc: StrategyVocabulary) ->
         pr = st.first_object(c, P(voc.priority))
         if pr is None:
             raise PlanningError(f"selection criterion {kb.qname(c)} has no priority ({voc.priority})")
-        prio = float(kb.terms.term(pr).lexical)
+        lit = kb.literal(pr)
+        if lit is None:
+            raise PlanningError(f"selection criterion {kb.qname(c)}: the priority {kb.text(pr)} is not a literal")
+        prio = float(lit.lexical)
         if "InhibitionSelection" in types:
             sel.append(Criterion(CriterionKind.INHIBITION, prio, name=kb.name(c)))
         elif "ContinuitySelection" in types:

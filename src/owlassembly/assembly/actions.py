@@ -252,7 +252,7 @@ class ActionPlanner:
                         # two parts of the reference type (paper §2.2's limitation): the one that
                         # stays fixed is the reference
                         others = [p for p in refs if p != mobile]
-                        ref = (others or refs or [None])[0]
+                        ref = next(iter(others or refs), None)
         def floats(p):
             o = self.kb.store.first_object(tr, p)
             lit = self.kb.literal(o) if o is not None else None

@@ -229,7 +229,8 @@ class AssemblyBeliefs:
         anchor = ref if ref is not None and ref != action.mobile and ref in action.fixed else action.fixed[0]
         if action.transform is None:
             return self.ensure_object(anchor), None
-        t = Pose(action.transform[0], action.transform[1])
+        # Pose checks the lengths (ValueError), the transform's numbers are read unchecked
+        t = Pose(action.transform[0], action.transform[1])  # type: ignore[arg-type]
         if ref == action.mobile:       # the transform places the other part relative to the mobile one
             t = t.inverse()
         return self.ensure_object(anchor), t

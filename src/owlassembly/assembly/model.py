@@ -4,6 +4,7 @@ connections, fixtures and blocked affordances."""
 
 from __future__ import annotations
 
+from collections.abc import Set as AbstractSet
 from typing import TYPE_CHECKING
 
 from ..classexpr import And, Card, Named, Some, inv
@@ -287,7 +288,7 @@ class AssemblyModel:
             return False
         return self._joined_by_kind(owner, set(self.r.most_specific_types(conn)), conn)
 
-    def _joined_by_kind(self, part: int, kinds: set, conn: int) -> bool:
+    def _joined_by_kind(self, part: int, kinds: AbstractSet[int], conn: int) -> bool:
         """Is ``part`` joined by a connection other than ``conn`` of one of these kinds?"""
         return any(kinds & set(self.r.most_specific_types(c2))
                    for pa in self.r.values(part, self.hasAffordance)

@@ -449,6 +449,10 @@ class Y:
             raise self.error(f"expected {what} as {n} numbers, got {len(items)}")
         return tuple(items)
 
+    def vector3(self, what: str) -> tuple[float, float, float]:
+        x, y, z = self.vector(3, what)  # vector checks the length
+        return x, y, z
+
     def quaternion(self) -> tuple[float, float, float, float]:
         q = self.vector(4, "a quaternion 'qx qy qz qw'")
         norm = math.sqrt(sum(x * x for x in q))
@@ -703,7 +707,7 @@ class _Reader:
             tf = ty.map("a transform {reference, translation, quaternion}")
             check_keys(ty, tf, ("reference", "translation", "quaternion"), ("reference",))
             transform = Transform(tf["reference"].name("reference part type"),
-                                  tf["translation"].vector(3, "a translation 'x y z'") if "translation" in tf
+                                  tf["translation"].vector3("a translation 'x y z'") if "translation" in tf
                                   else (0.0, 0.0, 0.0),
                                   tf["quaternion"].quaternion() if "quaternion" in tf else (0.0, 0.0, 0.0, 1.0),
                                   tf["reference"].where)

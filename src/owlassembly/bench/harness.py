@@ -130,12 +130,15 @@ def goal_classes(kb: KnowledgeBase, namespace: str) -> list[str]:
     tb = kb.tbox
     v = detect(kb)
     asm, uses, conn = (kb.terms.find_iri(x) for x in (v.Assemblage, v.usesConnection, v.AssemblyConnection))
-    out = []
+    out: list[str] = []
+    if asm is None:
+        return out  # no assemblage class: no goal
+    not_goals = (None, tb.THING) if conn is None else (None, tb.THING, Named(conn))
     for c in tb.named_subclasses(asm):
         if c == asm or not kb.text(c).startswith(namespace):
             continue
         for res in tb.restrictions(Named(c)):
-            if res.prop == uses and getattr(res, "filler", None) not in (None, tb.THING, Named(conn)):
+            if res.prop == uses and getattr(res, "filler", None) not in not_goals:
                 out.append(kb.text(c))
                 break
     return out

@@ -108,7 +108,7 @@ def build_problem(structure: dict, parts: list[tuple[str, str]]):
         pb.add_fluent(f, default_initial_value=False)
     pb.add_action(bind)
     pb.add_action(connect)
-    types = {}
+    types: dict[str, object] = {}
     for _n, ty in parts:
         types.setdefault(ty, S.Object(f"t_{ty}", PType))
     for ty in structure["slots"].values():
@@ -156,7 +156,7 @@ def run_pddl_once(model: str, n: int, seed: int, knowrob=None, structure: dict |
     t1 = time.perf_counter()
     pb = build_problem(structure, parts)
     t2 = time.perf_counter()
-    rec = {"bench": "pddl", "model": model, "n": n, "seed": seed, "parts": len(parts),
+    rec: dict = {"bench": "pddl", "model": model, "n": n, "seed": seed, "parts": len(parts),
            "slots": len(structure["slots"]), "connections": len(structure["needs"]),
            "prepare_s": t1 - t0, "build_s": t2 - t1}
     rec.update(solve(pb, timeout))

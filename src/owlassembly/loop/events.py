@@ -219,14 +219,14 @@ def check_event(task, event) -> None:
             if not isinstance(name, str) or not name.strip():
                 raise PerceptionError(f"connected: 'connection' must be an IRI, got {name!r}")
             try:
-                c = task.kb.iri(name)
+                known: int | None = task.kb.iri(name)
             except UnknownTermError:
-                c = None  # a new connection individual
-            if c is not None:
-                if not T.is_connection(c):
-                    raise PerceptionError(f"connected: connection {name} is {T.what(c)}, not a connection; name a "
-                                          "new IRI or an existing connection")
-                T.consistent(kind, name, cls, [t for t in task.kb.store.objects(c, task.kb.RDF_TYPE)
+                known = None  # a new connection individual
+            if known is not None:
+                if not T.is_connection(known):
+                    raise PerceptionError(f"connected: connection {name} is {T.what(known)}, not a connection; "
+                                          "name a new IRI or an existing connection")
+                T.consistent(kind, name, cls, [t for t in task.kb.store.objects(known, task.kb.RDF_TYPE)
                                                if t in T.tb.named_classes])
 
 

@@ -775,7 +775,7 @@ class AssemblyTask:
         try:
             t = tuple(float(x) for x in pose["translation"])
             q = tuple(float(x) for x in pose.get("quaternion", (0, 0, 0, 1)))
-            new = Pose(t, q)
+            new = Pose(t, q)  # type: ignore[arg-type]  # Pose checks the lengths (ValueError, caught below)
         except (TypeError, ValueError) as e:
             raise BeliefConflictError(f"malformed pose: {e}") from None
         name = self.beliefs.ensure_object(part)

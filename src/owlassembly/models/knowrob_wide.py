@@ -107,7 +107,7 @@ def _transform(name: str, translation: str, quaternion: str = "0.0 0.0 0.0 1.0",
             f"    knowrob:translation {_s(translation)} .\n")
 
 
-def _part_individual(name: str, cls: str, affordances: list[str], pose: str) -> list[str]:
+def _part_individual(name: str, cls: str, affordances: list[tuple[str, str]], pose: str) -> list[str]:
     out = [f"w:{a} a w:{t} , owl:NamedIndividual .\n" for a, t in affordances]
     out.append(_transform(f"{name}InitialTransform", pose))
     affs = " ,\n        ".join(f"w:{a}" for a, _ in affordances)

@@ -30,8 +30,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING
 
-from .. import vocab as V
-from ..classexpr import And, Card, Named, Not, Only, Or, Some, Value, inv
+from ..classexpr import And, Card, Named, Not, Only, Or, Restriction, Some, Value, inv
 from ..reasoning.notation import expr_str
 from ..terms import IRI, Literal
 from ..vocab import OWL, RDF, RDFS, XSD
@@ -121,16 +120,17 @@ class _Linter:
         self.store = kb.store
         self.findings: list[Finding] = []
         t = self.terms
-        self.type_id = t.find_iri(V.RDF_TYPE)
+        self.type_id = kb.RDF_TYPE  # interned by every knowledge base
         self.datatype_class = t.find_iri(RDFS + "Datatype")
-        self.annotation_props = set(self.store.subjects(self.type_id, t.find_iri(OWL + "AnnotationProperty"))) \
-            if t.find_iri(OWL + "AnnotationProperty") is not None else set()
+        annotation_property = t.find_iri(OWL + "AnnotationProperty")
+        self.annotation_props = set(self.store.subjects(self.type_id, annotation_property)) \
+            if annotation_property is not None else set()
         # symmetric disjointness map over class expressions
         self.disjoint: dict[object, set] = {}
         for a, b in self.tb.disjoint_pairs:
             self.disjoint.setdefault(a, set()).add(b)
             self.disjoint.setdefault(b, set()).add(a)
-        self._stated = None
+        self._stated: list[tuple[int, Restriction]] | None = None
 
     # ---------------------------------------------------------------- naming
     def q(self, tid: int) -> str:
@@ -179,13 +179,13 @@ class _Linter:
                         return x, y
         return None
 
-    def stated(self) -> list[tuple[int, object]]:
+    def stated(self) -> list[tuple[int, Restriction]]:
         """(named class, restriction) for every restriction a named class states directly
         (through rdfs:subClassOf / owl:equivalentClass, inside intersections/unions and nested fillers)."""
         if self._stated is not None:
             return self._stated
         tb, st = self.tb, self.store
-        out: dict[tuple[int, object], None] = {}
+        out: dict[tuple[int, Restriction], None] = {}
 
         def walk(c: int, e, seen: set) -> None:
             if e in seen:
@@ -270,7 +270,7 @@ class _Linter:
     def check_filler_kind(self) -> None:
         tb = self.tb
         for c, r in self.stated():
-            if type(r) not in (Some, Only, Card):
+            if isinstance(r, Value):  # stated() holds Some, Only, Card and Value restrictions
                 continue
             x = r.filler
             if x == tb.THING or self.is_datatype(x):
@@ -300,8 +300,7 @@ class _Linter:
         res_use: dict[int, list[str]] = {}
         for c, r in self.stated():
             p = r.prop if r.prop >= 0 else inv(r.prop)
-            t = type(r)
-            if t is Value:
+            if isinstance(r, Value):
                 is_lit = self.terms.is_literal(r.value)
                 (lit_use if is_lit else res_use).setdefault(p, []).append(self.q(c))
             elif r.filler != tb.THING:

@@ -6,6 +6,7 @@ ABox-dependent results are cached per store version.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -99,7 +100,7 @@ class Reasoner:
         #: domain hook ``no_new_value(s, p) -> bool``: s is an individual that can take no further
         #: value of p, whatever the cardinalities say (an affordance a connection already consumes
         #: cannot be needed by another connection). Set by :class:`~owlassembly.assembly.AssemblyModel`.
-        self.no_new_value = None
+        self.no_new_value: Callable[[int, int], bool] | None = None
         #: explore alternative values of a nested existential last-first (a second planning attempt
         #: takes the other way: see :func:`owlassembly.assembly.planning.plan`)
         self.reverse_alternatives = False
@@ -812,14 +813,15 @@ class Reasoner:
         """Has a chain property on p's way told values of its own (``linksAssemblage`` triples
         asserted beside the chain)? Then only :meth:`values` sees them all."""
         tb = self.tbox
-        if not tb.chain(p):
+        chain = tb.chain(p)
+        if not chain:
             return False
         subjects_of = self.store.subjects_of_property
         for form in tb.equivalent_forms(p):
             for q in tb.subprops(form):
                 if next(iter(subjects_of(q if q >= 0 else inv(q))), None) is not None:
                     return True
-        return any(self._told_chain(st) for st in tb.chain(p))
+        return any(self._told_chain(st) for st in chain)
 
     def _chain_some(self, s: int, steps: list, filler: Named):
         """``s : p1 some (p2 some … (pk some filler))`` (a chain existential, or nested ones),
