@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 from ..agenda import Planner, PlannerOptions, Strategy, load_strategy, strategy_individuals
 from ..agenda.items import ItemKind
 from ..agenda.planner import Outcome, Step, fresh_individual
-from ..classexpr import Named
+from ..classexpr import ClassExpr, Named
 from ..deepstack import deep
 from ..errors import PlanningError, UnknownTermError
 from ..reasoning import Options, Reasoner
@@ -27,7 +27,7 @@ if TYPE_CHECKING:
 @dataclass(frozen=True)
 class Unsatisfied:
     individual: int
-    restriction: object
+    restriction: ClassExpr
     reason: str
 
 

@@ -133,7 +133,8 @@ class Writer:
 
 # ---------------------------------------------------------------------------------- compiler
 def compile_turtle(model: Model, *, include_scene: bool = True) -> str:
-    ix: Index = model.index
+    ix = model.index
+    assert ix is not None, "compile a validated model (validate sets its index)"
     m = model
     L = lambda name: f"{m.prefix}:{name}"
     w = Writer()
@@ -162,7 +163,7 @@ def compile_turtle(model: Model, *, include_scene: bool = True) -> str:
     # -- part types ---------------------------------------------------------------------------
     w.comment("Part types")
     for p in m.parts.values():
-        supers = [f"oa:{q}" if q not in m.parts else L(q) for q in p.parents]
+        supers: list[str | B] = [f"oa:{q}" if q not in m.parts else L(q) for q in p.parents]
         for o in p.offers:
             supers.append(exactly("oa:hasAffordance", o.count, L(o.affordance)))
         if p.offers and not any(m.parts[a].offers for a in ix.part_ancestors(p.name)[1:]):
@@ -184,7 +185,7 @@ def compile_turtle(model: Model, *, include_scene: bool = True) -> str:
     # -- affordance types ---------------------------------------------------------------------
     w.comment("Affordance types")
     for a in m.affordances.values():
-        supers: list = [f"oa:{k}" for k in a.assembly_kinds] + [f"oa:{k}" for k in a.grasp_kinds]
+        supers = [f"oa:{k}" for k in (*a.assembly_kinds, *a.grasp_kinds)]
         if a.parent:
             supers.append(L(a.parent))
         for owner in ix.declaring_parts(a.name):
@@ -230,24 +231,25 @@ def compile_turtle(model: Model, *, include_scene: bool = True) -> str:
 
     # -- assemblage types ---------------------------------------------------------------------
     w.comment("Assemblage types")
-    for a in m.assemblages.values():
-        supers = [L(a.extends)] if a.extends else ["oa:Assemblage"]
-        if a.connection is not None:
-            conn = L(a.connection)
+    for asm in m.assemblages.values():
+        supers = [L(asm.extends)] if asm.extends else ["oa:Assemblage"]
+        if asm.connection is not None:
+            conn = L(asm.connection)
             supers.append(only("oa:usesConnection", conn))
-            children = [some("oa:linksAssemblage", L(r)) for r, _ in a.requires]
+            children = [some("oa:linksAssemblage", L(r)) for r, _ in asm.requires]
             supers.append(exactly("oa:usesConnection", 1, intersection([conn, *children])))
-        if a.extends is None:
-            parts = a.parts if a.parts is not None else ix.default_parts(a.connection)
+        if asm.extends is None:
+            assert asm.connection is not None, "validated: a type that extends none names its connection"
+            parts = asm.parts if asm.parts is not None else ix.default_parts(asm.connection)
             supers += [exactly("oa:hasAtomicPart", r.count, L(r.part)) for r in parts]
             supers.append(only("oa:hasAtomicPart", union([L(r.part) for r in parts])))
-        elif a.parts is not None:
+        elif asm.parts is not None:
             # refinements of inherited parts (variants): the refined part list replaces the general types
-            supers += [exactly("oa:hasAtomicPart", r.count, L(r.part)) for r in a.parts]
+            supers += [exactly("oa:hasAtomicPart", r.count, L(r.part)) for r in asm.parts]
             supers.append(only("oa:hasAtomicPart",
-                               union([L(x) for x in dict.fromkeys(r.part for r in ix.parts_of(a.name))])))
-        supers += [exactly("oa:linkedByAssemblage", 1, L(r)) for r, _ in a.parents]
-        w.subject(L(a.name), [("a", "owl:Class")] + annotations(a.name, a.label, a.comment)
+                               union([L(x) for x in dict.fromkeys(r.part for r in ix.parts_of(asm.name))])))
+        supers += [exactly("oa:linkedByAssemblage", 1, L(r)) for r, _ in asm.parents]
+        w.subject(L(asm.name), [("a", "owl:Class")] + annotations(asm.name, asm.label, asm.comment)
                   + [("rdfs:subClassOf", s) for s in supers])
 
     if include_scene and m.scene is not None:
@@ -257,6 +259,7 @@ def compile_turtle(model: Model, *, include_scene: bool = True) -> str:
 
 def _scene(w: Writer, m: Model, ix: Index, L) -> None:
     sc = m.scene
+    assert sc is not None, "the caller checks for a scene"
     w.comment("Scene: parts and their affordances")
     for sp in sc.parts.values():
         affs = ix.scene_affordances(sp.name)

@@ -42,12 +42,16 @@ import difflib
 import math
 import re
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import yaml
 
 from .. import limits
 from ..errors import LoadError
 from ..vocab import PROJECT_ONTOLOGIES
+
+if TYPE_CHECKING:
+    from .validate import Index
 
 # ---------------------------------------------------------------------------------- vocabulary
 #: YAML affordance type names -> local names of classes in the assembly ontology (oa:).
@@ -247,7 +251,7 @@ class Model:
     target: str
     scene: Scene | None
     source: str
-    index: object = None   # the validate.Index computed when the model was validated
+    index: Index | None = None   # the validate.Index computed when the model was validated
 
 
 # ---------------------------------------------------------------------------------- YAML nodes
@@ -579,7 +583,7 @@ class _Reader:
                      f["pose"].vector(7, "a grasp pose 'x y z qx qy qz qw'") if "pose" in f else None,
                      y.where)
 
-    def define_affordance(self, table: dict[str, AffordanceType], name: str, y: Y, *, key_line: int,
+    def define_affordance(self, table: dict[str, AffordanceType], name: str, y: Y, *, key_line: int | None,
                           fields: dict[str, Y] | None = None, name_y: Y | None = None) -> AffordanceType:
         if fields is None:
             fields = y.map("an affordance type {type, grasp, parent}")
@@ -730,7 +734,7 @@ class _Reader:
             if "extends" in f and "requires" in f:
                 raise f["requires"].error("an extending assemblage inherits its connection and requirements; "
                                           "add parents or define a new assemblage type instead")
-            parts = None
+            parts: list[PartRef] | None = None
             if "parts" in f:
                 parts = []
                 for py in f["parts"].seq("a list of part types"):

@@ -518,7 +518,7 @@ class AssemblyTask:
         handlers = {"part-appeared": self._appeared, "part-vanished": self._vanished, "retyped": self._retyped,
                     "pose-changed": self._pose, "connected": self._connected, "detached": self._detached,
                     "part-defective": self._defective}
-        h = handlers.get(kind)
+        h = handlers.get(kind) if isinstance(kind, str) else None
         if h is None:
             raise BeliefConflictError(f"unknown perception kind {kind!r}; one of {', '.join(handlers)}")
         with kb.store.transaction() as ch:
@@ -889,7 +889,7 @@ class AssemblyTask:
         classes: dict[int, list[int]] = {}
         for u in self.plan.unsatisfied:
             res = u.restriction
-            if type(res) in (Card, Some) and type(res.filler) is Named and res.prop >= 0 \
+            if (type(res) is Card or type(res) is Some) and type(res.filler) is Named and res.prop >= 0 \
                     and tb.is_subproperty(res.prop, m.hasPart):
                 classes.setdefault(res.filler.id, []).append(u.individual)
         out = []
