@@ -84,7 +84,8 @@ class Index:
     # -- affordances --------------------------------------------------------------------------
     def aff_ancestors(self, a: str) -> list[str]:
         if a not in self._aff_anc:
-            out, x = [], a
+            out: list[str] = []
+            x: str | None = a
             while x is not None and x in self.m.affordances and x not in out:
                 out.append(x)
                 x = self.m.affordances[x].parent
@@ -132,7 +133,8 @@ class Index:
 
     # -- assemblages --------------------------------------------------------------------------
     def assemblage_chain(self, a: str) -> list[str]:
-        out, x = [], a
+        out: list[str] = []
+        x: str | None = a
         while x is not None and x in self.m.assemblages and x not in out:
             out.append(x)
             x = self.m.assemblages[x].extends
@@ -152,6 +154,7 @@ class Index:
         extending type inherits them, with the sub-types it lists replacing the general ones."""
         at = self.m.assemblages[a]
         if at.extends is None:
+            assert at.connection is not None, "the reader requires 'connection' or 'extends'"
             return at.parts if at.parts is not None else self.default_parts(at.connection)
         base = self.parts_of(at.extends)
         if at.parts is None:
@@ -185,6 +188,7 @@ class Index:
 
     # -- scene --------------------------------------------------------------------------------
     def scene_affordances(self, part: str) -> list[SceneAffordance]:
+        assert self.m.scene is not None, "asked for the scene of a product that has one"
         sp = self.m.scene.parts[part]
         return [SceneAffordance(f"{part}_{aff}_{i}", aff, part)
                 for aff, n in self.offers(sp.type) for i in range(1, n + 1)]
@@ -214,7 +218,8 @@ def _check_affordances(m: Model, ix: Index) -> None:
         if a.parent is not None:
             if a.parent not in m.affordances:
                 raise unknown(a.parent_where or a.where, "parent affordance type", a.parent, m.affordances)
-            chain, x = [a.name], a.parent
+            chain: list[str] = [a.name]
+            x: str | None = a.parent
             while x is not None:
                 if x in chain:
                     raise (a.parent_where or a.where).error(
@@ -237,7 +242,8 @@ def _check_parts(m: Model, ix: Index) -> None:
                 raise (p.parent_where or p.where).error(f"part type {p.name!r} cannot be its own parent")
     for p in m.parts.values():
         # cycle check over user-defined parents
-        stack, seen = [(p.name, (p.name,))], set()
+        stack: list[tuple[str, tuple[str, ...]]] = [(p.name, (p.name,))]
+        seen: set[str] = set()
         while stack:
             x, path = stack.pop()
             for q in m.parts[x].parents:
@@ -317,7 +323,8 @@ def _check_assemblages(m: Model, ix: Index) -> None:
         if a.extends is not None:
             if a.extends not in m.assemblages:
                 raise unknown(a.extends_where or a.where, "assemblage type", a.extends, m.assemblages)
-            chain, x = [a.name], a.extends
+            chain: list[str] = [a.name]
+            x: str | None = a.extends
             while x is not None:
                 if x in chain:
                     raise (a.extends_where or a.where).error(
@@ -325,9 +332,11 @@ def _check_assemblages(m: Model, ix: Index) -> None:
                 chain.append(x)
                 x = m.assemblages[x].extends
         elif a.connection not in m.connections:
+            assert a.connection is not None, "the reader requires 'connection' or 'extends'"
             raise unknown(a.connection_where or a.where, "connection type", a.connection, m.connections)
     for a in m.assemblages.values():
         conn = ix.connection_of(a.name)
+        assert conn is not None, "checked above: every assemblage type has a connection type"
         c = m.connections[conn]
         if a.parts is None and a.extends is None:
             for cons, owners in zip(c.consumes, ix.owner_sets(conn), strict=True):
@@ -377,14 +386,17 @@ def _check_assemblages(m: Model, ix: Index) -> None:
     # satisfiability of each link: the two connections must share a part (reference §6.2 #3)
     for a in m.assemblages.values():
         conn = ix.connection_of(a.name)
+        assert conn is not None, "checked above: every assemblage type has a connection type"
         for r, where in a.requires:
             child_conn = ix.connection_of(r)
+            assert child_conn is not None
             if ix.shared_part(conn, child_conn) is None:
                 raise where.error(f"{a.name!r} cannot require {r!r}: connection {conn!r} consumes no affordance "
                                   f"of a part that the connection of {r!r} ({child_conn!r}) also connects, so "
                                   f"'linksAssemblage some {r}' can never hold")
         for r, where in a.parents:
             parent_conn = ix.connection_of(r)
+            assert parent_conn is not None
             if ix.shared_part(parent_conn, conn) is None:
                 raise where.error(f"{r!r} cannot be a parent of {a.name!r}: its connection {parent_conn!r} "
                                   f"shares no part with {conn!r}, so 'linkedByAssemblage exactly 1 {r}' can "
@@ -423,6 +435,7 @@ def _check_scene(m: Model, ix: Index) -> None:
     from .. import limits
 
     sc = m.scene
+    assert sc is not None, "the caller checks for a scene"
     total = 0
     for sp in sc.parts.values():
         if sp.type not in m.parts:
@@ -442,7 +455,8 @@ def _check_scene(m: Model, ix: Index) -> None:
             continue
         if sp.pose.relative_to not in sc.parts:
             raise unknown(sp.pose.where, "scene part", sp.pose.relative_to, sc.parts)
-        chain, x = [sp.name], sp.pose.relative_to
+        chain: list[str] = [sp.name]
+        x: str | None = sp.pose.relative_to
         while x is not None:
             if x in chain:
                 raise sp.pose.where.error("poses are relative to each other in a cycle: " + " → ".join([*chain, x]))
@@ -494,7 +508,7 @@ def _check_scene(m: Model, ix: Index) -> None:
                                                         f"{want!r}, but {a.connection!r} is a {have!r}")
         parts = list(dict.fromkeys(sa.part for _, sa in ix._consumed[a.connection]))
         for ref in ix.parts_of(a.type):
-            n = sum(1 for p in parts if ix.part_sub(sc.parts[p].type, ref.part))
+            n: int = sum(1 for p in parts if ix.part_sub(sc.parts[p].type, ref.part))
             if n != ref.count:
                 raise a.where.error(f"assemblage type {a.type!r} needs exactly {ref.count} {ref.part!r} as "
                                     f"direct part, connection {a.connection!r} links {n}")
@@ -531,15 +545,15 @@ def _check_names(m: Model, ix: Index) -> None:
         claim(a.name, "affordance type", a.where)
     for c in m.connections.values():
         claim(c.name, "connection type", c.where)
-    for a in m.assemblages.values():
-        claim(a.name, "assemblage type", a.where)
+    for at in m.assemblages.values():
+        claim(at.name, "assemblage type", at.where)
     if m.scene is not None:
         for sp in m.scene.parts.values():
             claim(sp.name, "scene part", sp.where)
-        for c in m.scene.connections.values():
-            claim(c.name, "scene connection", c.where)
-        for a in m.scene.assemblages.values():
-            claim(a.name, "scene assemblage", a.where)
+        for sc in m.scene.connections.values():
+            claim(sc.name, "scene connection", sc.where)
+        for scene_asm in m.scene.assemblages.values():
+            claim(scene_asm.name, "scene assemblage", scene_asm.where)
 
 
 def group_class(part: str) -> str:
