@@ -903,9 +903,9 @@ class _Validator:
         for a in p.actions:
             for t in (a.assemblage, a.connection, a.part, *a.with_parts, *a.releases):
                 need(t, f"action {a.index}")
-            for t in (a.grasp_part, a.grasp_affordance, a.grasp_via):
-                if t is not None:
-                    need(t, f"action {a.index} grasp")
+            for g in (a.grasp_part, a.grasp_affordance, a.grasp_via):
+                if g is not None:
+                    need(g, f"action {a.index} grasp")
 
     def _final_state(self) -> Graph:
         p = self.plan
@@ -1185,8 +1185,8 @@ class _Validator:
     def check_actions(self, required: list[str], sub_of: dict[str, dict[str, None]]) -> None:
         w, v, acts = self.w, self.v, self.plan.actions
         by_asm: dict[str, list[int]] = {}
-        for k, a in enumerate(acts):
-            by_asm.setdefault(a.assemblage, []).append(k)
+        for k, action in enumerate(acts):
+            by_asm.setdefault(action.assemblage, []).append(k)
         req_set = set(required)
         for a in required:
             if a in self.established0:

@@ -22,10 +22,16 @@ import argparse
 import json
 import sys
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..errors import PlanningError, UnknownTermError
 from ..models.sources import require_target
 from .common import EXIT_OK, EXIT_USAGE, Command, add_source_args, load_from_args
+
+if TYPE_CHECKING:
+    from ..assembly.model import AssemblyModel
+    from ..assembly.planning import Plan
+    from ..kb import KnowledgeBase
 
 EXIT_INCOMPLETE = 3
 ROOT = "@root"
@@ -33,9 +39,9 @@ ROOT = "@root"
 
 @dataclass
 class State:
-    kb: object
-    model: object
-    plan: object | None = None
+    kb: KnowledgeBase
+    model: AssemblyModel
+    plan: Plan | None = None
     actions: list = field(default_factory=list)
 
     @property
@@ -144,6 +150,7 @@ def _run_query(args: argparse.Namespace) -> int:
     def ind(attr: str) -> int:
         return resolve(st, getattr(args, attr), args.plan)
 
+    ans: object  # one of the query answers (each has to_json and text)
     if kind == "parts":
         ans = Q.parts(m, ind("assemblage"), recursive=args.recursive)
     elif kind == "connected":
@@ -179,6 +186,7 @@ def _run_actions(args: argparse.Namespace) -> int:
     """Plan a target and print the action designators in execution order (Figure 6 notation)."""
     st = prepare(args, do_plan=True)
     kb, p = st.kb, st.plan
+    assert p is not None, "prepare(do_plan=True) plans"
     if args.format == "json":
         json.dump({**st.info(), "actions": [a.to_json(kb) for a in st.actions]}, sys.stdout, indent=2)
         sys.stdout.write("\n")
@@ -215,6 +223,7 @@ def _run_graph(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     check_output_dir(args.output)  # before planning: the directory is not created
     st = prepare(args, do_plan=True)
+    assert st.plan is not None, "prepare(do_plan=True) plans"
     path = draw_plan(st.plan, args.output, st.actions, title=args.title)
     if args.format == "json":
         json.dump({**st.info(), "output": path}, sys.stdout, indent=2)

@@ -92,7 +92,7 @@ def _run(args: argparse.Namespace) -> int:
         print("error: the token is empty", file=sys.stderr)
         return 2
     generated = token is None
-    if generated:
+    if token is None:
         token = secrets.token_urlsafe(32)
     try:
         import uvicorn

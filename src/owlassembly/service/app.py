@@ -19,6 +19,7 @@ import logging
 import os
 import secrets
 from contextlib import asynccontextmanager
+from types import ModuleType
 from typing import Annotated, ClassVar, Literal
 
 from fastapi import APIRouter, Depends, FastAPI, Header, HTTPException, Query, Request
@@ -44,6 +45,7 @@ MAX_ITEMS = 256          # files, package paths, affordances
 Text = Annotated[str, Field(min_length=1, max_length=MAX_TEXT)]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 
+_queries: ModuleType | None
 try:  # the belief-state queries (optional: exposed when the module is there)
     from ..assembly import queries as _queries
 except ImportError:  # pragma: no cover
@@ -403,11 +405,11 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
                 live = current or live
                 evs = live.events
                 while cursor < len(evs):
-                    e = evs[cursor]
+                    ev = evs[cursor]
                     cursor += 1
-                    if wanted and e["kind"] not in wanted:
+                    if wanted and ev["kind"] not in wanted:
                         continue
-                    yield f"id: {e['index']}\nevent: timeline\ndata: {json.dumps(e)}\n\n"
+                    yield f"id: {ev['index']}\nevent: timeline\ndata: {json.dumps(ev)}\n\n"
                     sent += 1
                     if limit and sent >= limit:
                         yield f"event: end\ndata: {json.dumps({'reason': 'limit', 'sent': sent})}\n\n"
@@ -438,6 +440,7 @@ def _add_queries(api: APIRouter, manager: TaskManager) -> None:
     """Belief-state queries (paper §3, §7) over a task's current beliefs (``state=beliefs``) or the
     state after executing the current plan (``state=planned``)."""
     Q = _queries
+    assert Q is not None, "added only when the module is there"
     from ..assembly.actions import plan_actions
 
     STATE = Query("beliefs", description="beliefs: what is established now; planned: after the plan's actions")

@@ -19,6 +19,7 @@ costs one pass over the store plus the size of the change.
 
 from __future__ import annotations
 
+import builtins
 import copy
 import hashlib
 import json
@@ -237,11 +238,11 @@ def apply_operation(task: AssemblyTask, op: str, args: dict) -> tuple[dict, dict
     """Run one operation on the task: ``(answer JSON, result recorded in the journal)``."""
     kb = task.kb
     if op == "next_action":
-        r = task.next_action()
-        if isinstance(r, ActionRequest):
-            return r.to_json(kb), {"id": r.id, "attempt": r.attempt, "assemblage": kb.text(r.action.assemblage)}
-        assert isinstance(r, NoAction)
-        return {"done": r.done, "reason": r.reason}, {"done": r.done, "reason": r.reason}
+        na = task.next_action()
+        if isinstance(na, ActionRequest):
+            return na.to_json(kb), {"id": na.id, "attempt": na.attempt, "assemblage": kb.text(na.action.assemblage)}
+        assert isinstance(na, NoAction)
+        return {"done": na.done, "reason": na.reason}, {"done": na.done, "reason": na.reason}
     if op == "report":
         r = task.report(args["action_id"], bool(args["success"]), args.get("details") or {})
     elif op == "perceive":
@@ -296,7 +297,9 @@ class LiveTask:
         return self.task.kb
 
     def state(self) -> dict:
-        t, kb = self.task, self.task.kb
+        t = self.task
+        assert t is not None and self.spec is not None, "the state of a live (not evicted) task"
+        kb = t.kb
         return {
             "id": self.id, "created_at": self.created_at, "spec": self.spec.to_json(),
             "target": kb.text(t.plan.target), "root": kb.text(t.root), "strategy": t.strategy.name,
@@ -399,7 +402,7 @@ class TaskManager:
         with self._lock:
             if len(self._live) <= self.max_live:
                 return
-            victims = []
+            victims: list[str] = []
             for tid, live in self._live.items():
                 if len(self._live) - len(victims) <= self.max_live:
                     break
@@ -460,7 +463,7 @@ class TaskManager:
         return live
 
     @staticmethod
-    def _change(kb: KnowledgeBase, c) -> list:
+    def _change(kb: KnowledgeBase, c) -> builtins.list[str]:
         return ["+" if c.op is Op.ASSERT else "-", *triple_text(kb, c.triple)]
 
     # ------------------------------------------------------------------ operate
