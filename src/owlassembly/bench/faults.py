@@ -12,23 +12,27 @@ from __future__ import annotations
 import statistics
 import sys
 import time
+from typing import TYPE_CHECKING
 
 from ..classexpr import Named
 from ..models import PRODUCTS as _BUNDLED
-from ..models.sources import load_source
+from ..models.sources import load_source, require_target
+
+if TYPE_CHECKING:
+    from ..loop import AssemblyTask
 
 PRODUCTS = tuple(_BUNDLED)
 POINTS = ("start", "middle", "late")
 REPLACE_KINDS = ("vanish", "defective")
 
 
-def _task(product: str, **kw):
+def _task(product: str, **kw) -> AssemblyTask:
     from ..loop import AssemblyTask
     loaded = load_source(product=product)
-    return AssemblyTask(loaded.kb, loaded.target, strategy=loaded.strategy, **kw)
+    return AssemblyTask(loaded.kb, require_target(loaded), strategy=loaded.strategy, **kw)
 
 
-def run_one(product: str, faults: str, seed: int, max_actions: int = 400, **kw) -> tuple[dict, object]:
+def run_one(product: str, faults: str, seed: int, max_actions: int = 400, **kw) -> tuple[dict, AssemblyTask]:
     from ..loop import simulate
     t = _task(product, **kw)
     cells: list = []

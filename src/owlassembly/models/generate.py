@@ -46,6 +46,7 @@ import os
 import random
 import tempfile
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -178,7 +179,8 @@ def _legs(b: _Builder, m: int, host: str, prev: str | None, k: int, bolted: bool
     top = b.offer(leg, f"{leg}TopM", aff_kind)
     hole = b.offer(leg, f"{leg}BoltHoleF", "ScrewAffordanceF") if bolted else None
     bolt = b.fastener("Bolt") if bolted else None
-    units, slides = [], []
+    units: list[tuple[str, str | None]] = []
+    slides: list[str] = []
     for i in range(1, k + 1):
         sock = b.offer(host, f"{host}{leg}Socket{i}F", "ScrewAffordanceF" if kind == "screw" else "SlideInAffordanceF")
         c = b.connect(f"{leg}{i}In{host}", kind, [top, sock], host)
@@ -190,7 +192,7 @@ def _legs(b: _Builder, m: int, host: str, prev: str | None, k: int, bolted: bool
         else:
             units.append((c, None))
     last = None
-    for i, (c, cb) in enumerate(units, 1):
+    for i, (c, bolt_conn) in enumerate(units, 1):
         final = i == k
         reqs = [prev] if i == 1 else []
         if final and not bolted:
@@ -198,14 +200,16 @@ def _legs(b: _Builder, m: int, host: str, prev: str | None, k: int, bolted: bool
         b.assemble(slides[i - 1], c, reqs)
         if bolted:
             name = f"{host}With{leg}{i}Fixed"
-            reqs = [slides[i - 1]] + ([f"{host}With{leg}{j}Fixed" for j in range(1, k)] if final else [])
-            b.assemble(name, cb, reqs)
+            reqs = [slides[i - 1], *([f"{host}With{leg}{j}Fixed" for j in range(1, k)] if final else [])]
+            assert bolt_conn is not None  # a bolted unit has its bolt connection
+            b.assemble(name, bolt_conn, reqs)
             last = name
         else:
             last = slides[i - 1]
     b.need(leg, k)
     if bolted:
         b.need("Bolt", k)
+    assert last is not None  # k >= 1 units
     return last, [host]
 
 
@@ -220,21 +224,23 @@ def _chain(b: _Builder, m: int, host: str, prev: str | None, d: int, identical: 
         onblock = b.connect(f"{blk}On{blk}", "slide", [bottom, top], blk) if d > 1 else None
         prev_a = b.assemble(f"M{m}Stack1", first, [prev])
         for j in range(2, d + 1):
+            assert onblock is not None  # made when d > 1
             prev_a = b.assemble(f"M{m}Stack{j}", onblock, [prev_a], parts=[{"type": blk, "count": 2}])
         b.need(blk, d)
         return prev_a, ([host] if d == 1 else [])
-    below, below_aff, prev_a = host, sock, prev
+    below, below_aff, stack = host, sock, prev
     for j in range(1, d + 1):
         blk = b.part(f"M{m}Block{j}")
         bottom = b.offer(blk, f"{blk}BottomM", "SlideInAffordanceM")
         c = b.connect(f"{blk}On{below}", "slide", [bottom, below_aff], below)
-        prev_a = b.assemble(f"M{m}Stack{j}", c, [prev_a])
+        stack = b.assemble(f"M{m}Stack{j}", c, [stack])
         if j < d:
             below_aff = b.offer(blk, f"{blk}TopF", "SlideInAffordanceF")
         b.need(blk)
         last_pair = [blk, below]
         below = blk
-    return prev_a, last_pair
+    assert stack is not None  # d >= 1 blocks
+    return stack, last_pair
 
 
 def _diamond(b: _Builder, m: int, host: str, prev: str | None, _size: int, identical: bool) -> tuple[str, list[str]]:
@@ -287,7 +293,7 @@ def _cover(b: _Builder, m: int, host: str, prev: str | None, s: int, three_part:
     shared = None
     if shared_holes and not three_part:
         shared = b.offer(cover, f"{cover}ThreadF", "ScrewAffordanceF", count=s)
-    names = []
+    names: list[str] = []
     for i in range(1, s + 1):
         if three_part:
             hole = b.offer(cover, f"{cover}Hole{i}F", "ScrewAffordanceF")
@@ -312,7 +318,7 @@ def _wheels(b: _Builder, m: int, host: str, prev: str | None, a: int, _variant: 
     bore = b.offer(wheel, f"{wheel}BoreF", "SnapInAffordanceF")
     left = b.assemble(f"{axle}WithLeftWheel", b.connect(f"{wheel}OnLeftOf{axle}", "snap", [al, bore], axle))
     both = b.assemble(f"{axle}WithWheels", b.connect(f"{wheel}OnRightOf{axle}", "snap", [ar, bore], axle), [left])
-    names = []
+    names: list[str] = []
     for i in range(1, a + 1):
         sock = b.offer(host, f"{host}{axle}Socket{i}F", "SnapInAffordanceF")
         c = b.connect(f"{axle}{i}In{host}", "snap", [mount, sock], host)
@@ -324,7 +330,7 @@ def _wheels(b: _Builder, m: int, host: str, prev: str | None, a: int, _variant: 
     return names[-1], [host]
 
 
-_MODULES = {"legs": _legs, "chain": _chain, "diamond": _diamond, "cover": _cover, "wheels": _wheels}
+_MODULES: dict[str, Callable[..., tuple[str, list[str]]]] = {"legs": _legs, "chain": _chain, "diamond": _diamond, "cover": _cover, "wheels": _wheels}
 
 
 # ---------------------------------------------------------------------------------- assembling a spec
@@ -561,6 +567,7 @@ def random_product(rng: random.Random, *, max_parts: int = 12, min_parts: int = 
         scene["connections"] = scene_conns
     if scene_assems:
         scene["assemblages"] = scene_assems
+    assert target is not None  # at least one module
     spec = _spec(b, target, scene)
     return GeneratedProduct(spec, list(modules), dict(b.needed), miss is None,
                             f"{miss[0]}_{miss[1]}" if miss else None, miss[0] if miss else None,
