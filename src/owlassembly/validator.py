@@ -85,9 +85,13 @@ import os
 import re
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from .errors import OwlAssemblyError
 from .vocab import ASSEMBLY_NS, OWL, RDF, RDFS, XSD
+
+if TYPE_CHECKING:
+    from .kb import KnowledgeBase
 
 RDF_TYPE = RDF + "type"
 RDF_FIRST, RDF_REST, RDF_NIL = RDF + "first", RDF + "rest", RDF + "nil"
@@ -290,7 +294,7 @@ class Graph:
         return out
 
 
-def graph_from_kb(kb) -> Graph:
+def graph_from_kb(kb: KnowledgeBase) -> Graph:
     """All triples of a knowledge base as strings (IRIs by value, blank nodes ``_:label``,
     literals in N-Triples-like form)."""
     text = kb.terms.text
@@ -840,7 +844,7 @@ def _parse_plan(data: object) -> _Plan:
             releases += [_need_str(x.get("connection"), f"{what} {key} connection") for x in lst]
         g = grasp or {}
 
-        def optional(key: str) -> str | None:
+        def optional(key: str, g: dict = g, what: str = what) -> str | None:
             value = g.get(key)
             return None if value is None else _need_str(value, f"{what} grasp {key!r}")
 
@@ -899,9 +903,9 @@ class _Validator:
         for a in p.actions:
             for t in (a.assemblage, a.connection, a.part, *a.with_parts, *a.releases):
                 need(t, f"action {a.index}")
-            for t in (a.grasp_part, a.grasp_affordance, a.grasp_via):
-                if t is not None:
-                    need(t, f"action {a.index} grasp")
+            for g in (a.grasp_part, a.grasp_affordance, a.grasp_via):
+                if g is not None:
+                    need(g, f"action {a.index} grasp")
 
     def _final_state(self) -> Graph:
         p = self.plan
@@ -1181,8 +1185,8 @@ class _Validator:
     def check_actions(self, required: list[str], sub_of: dict[str, dict[str, None]]) -> None:
         w, v, acts = self.w, self.v, self.plan.actions
         by_asm: dict[str, list[int]] = {}
-        for k, a in enumerate(acts):
-            by_asm.setdefault(a.assemblage, []).append(k)
+        for k, action in enumerate(acts):
+            by_asm.setdefault(action.assemblage, []).append(k)
         req_set = set(required)
         for a in required:
             if a in self.established0:
@@ -1316,14 +1320,14 @@ class _Validator:
         return Report(valid, list(self.violations), complete, self.notes)
 
 
-def validate_plan(kb, plan_json: dict) -> Report:
+def validate_plan(kb: KnowledgeBase, plan_json: dict) -> Report:
     """Validate a plan (``owlassembly plan --format json`` output, as parsed JSON) against ``kb``
     in its initial state. Raises :class:`PlanInputError` on malformed plans or plans that refer to
     IRIs the knowledge base lacks; never modifies ``kb``."""
     return _Validator(graph_from_kb(kb), plan_json).run()
 
 
-def validate_final(kb, plan_json: dict) -> Report:
+def validate_final(kb: KnowledgeBase, plan_json: dict) -> Report:
     """:func:`validate_plan` for a knowledge base in its *final* state, right after planning (as
     ``owlassembly plan`` does): the initial state is recovered by undoing the plan's steps, last
     step first (retract what each step asserted, restore what it retracted)."""
@@ -1368,7 +1372,7 @@ def read_plan_file(path: str | os.PathLike) -> dict:
     return data
 
 
-def validate_plan_file(kb, path: str | os.PathLike) -> Report:
+def validate_plan_file(kb: KnowledgeBase, path: str | os.PathLike) -> Report:
     """:func:`validate_plan` on a JSON file."""
     return validate_plan(kb, read_plan_file(path))
 

@@ -4,13 +4,19 @@ connections, fixtures and blocked affordances."""
 
 from __future__ import annotations
 
+from collections.abc import Set as AbstractSet
+from typing import TYPE_CHECKING
+
 from ..classexpr import And, Card, Named, Some, inv
 from ..reasoning.core import Reasoner
 from .vocabulary import AssemblyVocabulary, detect
 
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
+
 
 class AssemblyModel:
-    def __init__(self, kb, reasoner: Reasoner | None = None, vocabulary: AssemblyVocabulary | None = None) -> None:
+    def __init__(self, kb: KnowledgeBase, reasoner: Reasoner | None = None, vocabulary: AssemblyVocabulary | None = None) -> None:
         self.kb = kb
         self.r = reasoner or Reasoner(kb)
         self.v = vocabulary or detect(kb)
@@ -282,7 +288,7 @@ class AssemblyModel:
             return False
         return self._joined_by_kind(owner, set(self.r.most_specific_types(conn)), conn)
 
-    def _joined_by_kind(self, part: int, kinds: set, conn: int) -> bool:
+    def _joined_by_kind(self, part: int, kinds: AbstractSet[int], conn: int) -> bool:
         """Is ``part`` joined by a connection other than ``conn`` of one of these kinds?"""
         return any(kinds & set(self.r.most_specific_types(c2))
                    for pa in self.r.values(part, self.hasAffordance)
@@ -370,10 +376,7 @@ class AssemblyModel:
 
     # ------------------------------------------------------------------ blocking / fixtures
     def blocked_by_established(self, aff: int) -> bool:
-        for c in self.r.values(aff, inv(self.blocks)):
-            if self.connection_established(c):
-                return True
-        return False
+        return any(self.connection_established(c) for c in self.r.values(aff, inv(self.blocks)))
 
     def is_fixed_part(self, p: int) -> bool:
         return self.r.is_instance(p, self.FIXED)

@@ -42,12 +42,16 @@ import difflib
 import math
 import re
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import yaml
 
 from .. import limits
 from ..errors import LoadError
 from ..vocab import PROJECT_ONTOLOGIES
+
+if TYPE_CHECKING:
+    from .validate import Index
 
 # ---------------------------------------------------------------------------------- vocabulary
 #: YAML affordance type names -> local names of classes in the assembly ontology (oa:).
@@ -247,7 +251,7 @@ class Model:
     target: str
     scene: Scene | None
     source: str
-    index: object = None   # the validate.Index computed when the model was validated
+    index: Index | None = None   # the validate.Index computed when the model was validated
 
 
 # ---------------------------------------------------------------------------------- YAML nodes
@@ -327,7 +331,7 @@ class Y:
         try:
             return _CONSTRUCTOR.construct_object(self.node)
         except (yaml.YAMLError, ValueError, OverflowError) as e:
-            raise self.error(f"cannot read the value {self.node.value[:40]!r}: {getattr(e, 'problem', None) or e}")
+            raise self.error(f"cannot read the value {self.node.value[:40]!r}: {getattr(e, 'problem', None) or e}") from e
 
     def is_map(self) -> bool:
         return isinstance(self.node, yaml.MappingNode)
@@ -448,6 +452,10 @@ class Y:
         if len(items) != n:
             raise self.error(f"expected {what} as {n} numbers, got {len(items)}")
         return tuple(items)
+
+    def vector3(self, what: str) -> tuple[float, float, float]:
+        x, y, z = self.vector(3, what)  # vector checks the length
+        return x, y, z
 
     def quaternion(self) -> tuple[float, float, float, float]:
         q = self.vector(4, "a quaternion 'qx qy qz qw'")
@@ -575,7 +583,7 @@ class _Reader:
                      f["pose"].vector(7, "a grasp pose 'x y z qx qy qz qw'") if "pose" in f else None,
                      y.where)
 
-    def define_affordance(self, table: dict[str, AffordanceType], name: str, y: Y, *, key_line: int,
+    def define_affordance(self, table: dict[str, AffordanceType], name: str, y: Y, *, key_line: int | None,
                           fields: dict[str, Y] | None = None, name_y: Y | None = None) -> AffordanceType:
         if fields is None:
             fields = y.map("an affordance type {type, grasp, parent}")
@@ -661,7 +669,7 @@ class _Reader:
                 if any(o.affordance == aname for o in part.offers):
                     raise af["name"].error(f"part type {pname!r} lists affordance {aname!r} twice; use count")
                 part.offers.append(Offer(aname, count, ay.where))
-        for part, ny, aname in pending:
+        for _part, ny, aname in pending:
             if aname not in affordances:
                 raise unknown(ny, "affordance type", aname, affordances)
         return out
@@ -703,7 +711,7 @@ class _Reader:
             tf = ty.map("a transform {reference, translation, quaternion}")
             check_keys(ty, tf, ("reference", "translation", "quaternion"), ("reference",))
             transform = Transform(tf["reference"].name("reference part type"),
-                                  tf["translation"].vector(3, "a translation 'x y z'") if "translation" in tf
+                                  tf["translation"].vector3("a translation 'x y z'") if "translation" in tf
                                   else (0.0, 0.0, 0.0),
                                   tf["quaternion"].quaternion() if "quaternion" in tf else (0.0, 0.0, 0.0, 1.0),
                                   tf["reference"].where)
@@ -726,7 +734,7 @@ class _Reader:
             if "extends" in f and "requires" in f:
                 raise f["requires"].error("an extending assemblage inherits its connection and requirements; "
                                           "add parents or define a new assemblage type instead")
-            parts = None
+            parts: list[PartRef] | None = None
             if "parts" in f:
                 parts = []
                 for py in f["parts"].seq("a list of part types"):

@@ -18,15 +18,19 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..classexpr import Named
 from ..models import KNOWROB_PLANE_FILE, KNOWROB_PLANE_NS, KNOWROB_PLANE_TARGET, PRODUCTS
 from ..models.sources import load_source
 from ..ontology import locations
 
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
+
 KNOWROB_FILE, KNOWROB_TARGET, KNOWROB_NS = KNOWROB_PLANE_FILE, KNOWROB_PLANE_TARGET, KNOWROB_PLANE_NS
 BUNDLED = ("plane",)
-MODELS = ("knowrob",) + BUNDLED
+MODELS = ("knowrob", *BUNDLED)
 
 
 # ---------------------------------------------------------------------------------- loading
@@ -118,7 +122,7 @@ def run_distractors_once(model: str, n: int, seed: int, knowrob=None, freeze_gc:
     return rec
 
 
-def goal_classes(kb, namespace: str) -> list[str]:
+def goal_classes(kb: KnowledgeBase, namespace: str) -> list[str]:
     """The goal classes of a product: named assemblage classes in its namespace whose
     ``usesConnection`` restrictions name a connection more specific than the generic one
     (the grouping classes only say ``usesConnection exactly 1 AssemblyConnection``)."""
@@ -126,12 +130,15 @@ def goal_classes(kb, namespace: str) -> list[str]:
     tb = kb.tbox
     v = detect(kb)
     asm, uses, conn = (kb.terms.find_iri(x) for x in (v.Assemblage, v.usesConnection, v.AssemblyConnection))
-    out = []
+    out: list[str] = []
+    if asm is None:
+        return out  # no assemblage class: no goal
+    not_goals = (None, tb.THING) if conn is None else (None, tb.THING, Named(conn))
     for c in tb.named_subclasses(asm):
         if c == asm or not kb.text(c).startswith(namespace):
             continue
         for res in tb.restrictions(Named(c)):
-            if res.prop == uses and getattr(res, "filler", None) not in (None, tb.THING, Named(conn)):
+            if res.prop == uses and getattr(res, "filler", None) not in not_goals:
                 out.append(kb.text(c))
                 break
     return out

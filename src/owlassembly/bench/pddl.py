@@ -44,7 +44,7 @@ def product_structure(model: str, knowrob=None) -> dict:
     kb, target, strategy, _ns = load_model(model, knowrob)
     p = plan(kb, target, strategy=strategy)
     m = p.model
-    conns = [a for a in dict.fromkeys(list(p.created) + [p.root]) if m.is_assemblage(a)]
+    conns = [a for a in dict.fromkeys([*p.created, p.root]) if m.is_assemblage(a)]
     slots: dict[int, str] = {}
     needs: dict[str, list[str]] = {}
     before: list[tuple[str, str]] = []
@@ -108,7 +108,7 @@ def build_problem(structure: dict, parts: list[tuple[str, str]]):
         pb.add_fluent(f, default_initial_value=False)
     pb.add_action(bind)
     pb.add_action(connect)
-    types = {}
+    types: dict[str, object] = {}
     for _n, ty in parts:
         types.setdefault(ty, S.Object(f"t_{ty}", PType))
     for ty in structure["slots"].values():
@@ -156,7 +156,7 @@ def run_pddl_once(model: str, n: int, seed: int, knowrob=None, structure: dict |
     t1 = time.perf_counter()
     pb = build_problem(structure, parts)
     t2 = time.perf_counter()
-    rec = {"bench": "pddl", "model": model, "n": n, "seed": seed, "parts": len(parts),
+    rec: dict = {"bench": "pddl", "model": model, "n": n, "seed": seed, "parts": len(parts),
            "slots": len(structure["slots"]), "connections": len(structure["needs"]),
            "prepare_s": t1 - t0, "build_s": t2 - t1}
     rec.update(solve(pb, timeout))
@@ -196,7 +196,8 @@ def pddl_table(records: list[dict]) -> str:
     lines = ["| model | n | runs | parts | median build s | median solve s | median total s | plan length | solved |",
              "|---|---|---|---|---|---|---|---|---|"]
     for (m, n), rs in rows.items():
-        med = lambda k: statistics.median(x[k] for x in rs)
+        def med(k: str, rs: list[dict] = rs) -> float:
+            return statistics.median(x[k] for x in rs)
         lines.append(f"| {m} | {n} | {len(rs)} | {rs[0]['parts']} | {med('build_s'):.2f} | {med('solve_s'):.2f} | "
                      f"{med('total_s'):.2f} | {rs[0]['plan_length']} | {sum(x['solved'] for x in rs)}/{len(rs)} |")
     return "\n".join(lines)

@@ -21,8 +21,13 @@ unknown strategy IRI) naming the event, the term and the rule, before anything i
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..classexpr import Named
 from ..errors import BeliefConflictError, OwlAssemblyError, UnknownTermError
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 #: kind -> (required fields, optional fields); ``kind`` itself is always there
 FIELDS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
@@ -214,14 +219,14 @@ def check_event(task, event) -> None:
             if not isinstance(name, str) or not name.strip():
                 raise PerceptionError(f"connected: 'connection' must be an IRI, got {name!r}")
             try:
-                c = task.kb.iri(name)
+                known: int | None = task.kb.iri(name)
             except UnknownTermError:
-                c = None  # a new connection individual
-            if c is not None:
-                if not T.is_connection(c):
-                    raise PerceptionError(f"connected: connection {name} is {T.what(c)}, not a connection; name a "
-                                          "new IRI or an existing connection")
-                T.consistent(kind, name, cls, [t for t in task.kb.store.objects(c, task.kb.RDF_TYPE)
+                known = None  # a new connection individual
+            if known is not None:
+                if not T.is_connection(known):
+                    raise PerceptionError(f"connected: connection {name} is {T.what(known)}, not a connection; "
+                                          "name a new IRI or an existing connection")
+                T.consistent(kind, name, cls, [t for t in task.kb.store.objects(known, task.kb.RDF_TYPE)
                                                if t in T.tb.named_classes])
 
 
@@ -232,7 +237,7 @@ def _numbers(what: str, xs, n: int) -> None:
         raise PerceptionError(f"{what} must be {n} finite numbers, got {xs!r}"[:300])
 
 
-def check_strategy(kb, iri) -> None:
+def check_strategy(kb: KnowledgeBase, iri) -> None:
     """Raise :class:`PerceptionError` unless ``iri`` names a strategy individual (of
     ``oag:Strategy`` or ``pl:AgendaStrategy``)."""
     from ..agenda.strategy import strategy_individuals

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..agenda import load_strategy
 from ..assembly.actions import ActionPlanner, AssembleAction, plan_actions
@@ -29,6 +30,9 @@ from .failures import (
     reason_words,
 )
 
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
+
 
 class _NoAlternative(Exception):
     """Raised inside a store transaction to take back a tentative replanning."""
@@ -42,7 +46,7 @@ class ActionRequest:
     action: AssembleAction | DetachAction
     attempt: int
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         return {"id": self.id, "attempt": self.attempt, **self.action.to_json(kb)}
 
 
@@ -83,7 +87,7 @@ class AssemblyTask:
     avoided only when it is suspect (``suspect_after`` failures with every grasp) and an equivalent
     part can take its place."""
 
-    def __init__(self, kb, target: str, *, strategy: str | None = None, root: str | None = None,
+    def __init__(self, kb: KnowledgeBase, target: str, *, strategy: str | None = None, root: str | None = None,
                  max_retries: int = MAX_RETRIES, retry_budget: int = RETRY_BUDGET,
                  suspect_after: int = SUSPECT_AFTER) -> None:
         self.kb = kb
@@ -136,7 +140,7 @@ class AssemblyTask:
     def _refresh(self, initial: bool = False) -> None:
         m = self.plan.model
         self.created.update(dict.fromkeys(self.plan.created))
-        for a in [self.root] + list(self.plan.created):
+        for a in [self.root, *self.plan.created]:
             if m.is_assemblage(a):
                 self.scope[a] = None
         self.order = [a.assemblage for a in plan_actions(self.plan)] if self.plan.steps or not initial else []
@@ -367,10 +371,10 @@ class AssemblyTask:
                             f"budget is spent ({total} failed attempts, --retry-budget {self.retry_budget})")
             self._log("gave-up", self.gave_up)
             return ReportResult(True, False, self.gave_up)
-        if n >= min(self.suspect_after, self.max_retries + 1) and self._suspect(act, part):
-            if self._exchange(part, f"{reason_words(reason, n)} with every grasp"):
-                return ReportResult(True, True, f"{kb.name(part)} avoided after {plural(n, 'failure')}; "
-                                                f"replanned with another {self._type_name(part)}")
+        if (n >= min(self.suspect_after, self.max_retries + 1) and self._suspect(act, part)
+                and self._exchange(part, f"{reason_words(reason, n)} with every grasp")):
+            return ReportResult(True, True, f"{kb.name(part)} avoided after {plural(n, 'failure')}; "
+                                            f"replanned with another {self._type_name(part)}")
         if n > self.max_retries:
             kinds = {r: self.part_failures[(part, r)] for r in FAILURE_REASONS if self.part_failures[(part, r)]}
             self.gave_up = gave_up_text(kb.name(part), self._type_name(part), kinds,
@@ -514,7 +518,7 @@ class AssemblyTask:
         handlers = {"part-appeared": self._appeared, "part-vanished": self._vanished, "retyped": self._retyped,
                     "pose-changed": self._pose, "connected": self._connected, "detached": self._detached,
                     "part-defective": self._defective}
-        h = handlers.get(kind)
+        h = handlers.get(kind) if isinstance(kind, str) else None
         if h is None:
             raise BeliefConflictError(f"unknown perception kind {kind!r}; one of {', '.join(handlers)}")
         with kb.store.transaction() as ch:
@@ -542,7 +546,7 @@ class AssemblyTask:
         return c
 
     def _appeared(self, ev: dict):
-        kb, m = self.kb, self.model
+        kb = self.kb
         cls = self._class(ev.get("type", ""))
         name = ev.get("part")
         if not name:
@@ -584,7 +588,7 @@ class AssemblyTask:
 
     def _free_part_decisions(self, part: int) -> int:
         """Retract planned (not established) consumptions of the part's affordances."""
-        m, st = self.model, self.kb.store
+        m = self.model
         n = 0
         for aff in m.r.values(part, m.hasAffordance):
             for c in list(m.r.values(aff, inv(m.consumes))):
@@ -659,7 +663,7 @@ class AssemblyTask:
             self._erase(c)
         est = kb.terms.iri(m.v.assemblageEstablished)
         broken = []
-        for x in [part] + affs:
+        for x in [part, *affs]:
             for s, p, o in list(st.match(x, None, None)) + list(st.match(None, None, x)):
                 if s in affs or o in affs:
                     # a connection that used this part is contradicted: its assemblages are no longer built
@@ -771,7 +775,7 @@ class AssemblyTask:
         try:
             t = tuple(float(x) for x in pose["translation"])
             q = tuple(float(x) for x in pose.get("quaternion", (0, 0, 0, 1)))
-            new = Pose(t, q)
+            new = Pose(t, q)  # type: ignore[arg-type]  # Pose checks the lengths (ValueError, caught below)
         except (TypeError, ValueError) as e:
             raise BeliefConflictError(f"malformed pose: {e}") from None
         name = self.beliefs.ensure_object(part)
@@ -885,7 +889,7 @@ class AssemblyTask:
         classes: dict[int, list[int]] = {}
         for u in self.plan.unsatisfied:
             res = u.restriction
-            if type(res) in (Card, Some) and type(res.filler) is Named and res.prop >= 0 \
+            if (type(res) is Card or type(res) is Some) and type(res.filler) is Named and res.prop >= 0 \
                     and tb.is_subproperty(res.prop, m.hasPart):
                 classes.setdefault(res.filler.id, []).append(u.individual)
         out = []

@@ -10,10 +10,14 @@ from __future__ import annotations
 import random
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..errors import OwlAssemblyError
 from .executive import ActionRequest, AssemblyTask, NoAction
 from .failures import DetachAction
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 FAULT_KEYS = ("slip", "missing", "variant", "appear", "vanish", "retype", "defective", "detach", "move", "spare",
               "delay")
@@ -151,7 +155,7 @@ class FaultSpec:
             klass(f"spare={c}", c)
 
 
-def _pairs(kb, p: int):
+def _pairs(kb: KnowledgeBase, p: int):
     for s, _p, o in kb.store.match(None, p, None):
         yield s, o
 
@@ -236,7 +240,7 @@ class SimulatedCell:
             except OwlAssemblyError:
                 cur = (0.0, 0.0, 0.0)
             self.queue.append((at, {"kind": "pose-changed", "part": self._text(p),
-                                    "pose": {"translation": [c + x for c, x in zip(cur, d)],
+                                    "pose": {"translation": [c + x for c, x in zip(cur, d, strict=True)],
                                              "quaternion": [0.0, 0.0, 0.0, 1.0]}}))
         due = [q for q in self.queue if q[0] <= self.executed]
         self.queue = [q for q in self.queue if q[0] > self.executed]

@@ -6,12 +6,17 @@ ABox-dependent results are cached per store version.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv, is_restriction, or_of
+from ..classexpr import And, Card, ClassExpr, Named, Not, OneOf, Only, Or, Some, Value, inv, is_restriction, or_of
 from ..terms import Literal
 from ..vocab import OWL, RDFS
 from .explain import Classify, Detach, Individual, Individuals, Specify
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 _RDFS_LITERAL = RDFS + "Literal"
 _MAX_DEPTH = 40
@@ -61,7 +66,7 @@ class _Caches:
 class Reasoner:
     """Reasoning over one knowledge base. Create it after loading (it compiles the TBox)."""
 
-    def __init__(self, kb, options: Options | None = None) -> None:
+    def __init__(self, kb: KnowledgeBase, options: Options | None = None) -> None:
         self.kb = kb
         self.tbox = kb.tbox
         self.store = kb.store
@@ -95,7 +100,7 @@ class Reasoner:
         #: domain hook ``no_new_value(s, p) -> bool``: s is an individual that can take no further
         #: value of p, whatever the cardinalities say (an affordance a connection already consumes
         #: cannot be needed by another connection). Set by :class:`~owlassembly.assembly.AssemblyModel`.
-        self.no_new_value = None
+        self.no_new_value: Callable[[int, int], bool] | None = None
         #: explore alternative values of a nested existential last-first (a second planning attempt
         #: takes the other way: see :func:`owlassembly.assembly.planning.plan`)
         self.reverse_alternatives = False
@@ -290,10 +295,7 @@ class Reasoner:
                 if self.is_instance(x, sup):
                     return True
             range_supers = tb.range_supers
-            for s, p in self.store.incoming(x):
-                if cls in range_supers(p):
-                    return True
-            return False
+            return any(cls in range_supers(p) for _s, p in self.store.incoming(x))
         if t is And:
             return all(self.is_instance(x, m) for m in cls.members)
         if t is Or:
@@ -702,10 +704,7 @@ class Reasoner:
         for r in self.ranges(s, p):
             if r != self.THING and not self.specializable(f, r):
                 return False
-        for r in self.range_on_class(f, inv(p)):
-            if r != self.THING and not self.specializable(s, r):
-                return False
-        return True
+        return not any(r != self.THING and not self.specializable(s, r) for r in self.range_on_class(f, inv(p)))
 
     def _spec_named(self, s, d: Named) -> bool:
         tb = self.tbox
@@ -800,7 +799,7 @@ class Reasoner:
 
     def _some_both_ends(self, s: int, d: Some):
         steps: list[int] = []
-        f = d
+        f: ClassExpr = d
         while type(f) is Some:
             if self._told_chain(f.prop):
                 return None
@@ -814,14 +813,15 @@ class Reasoner:
         """Has a chain property on p's way told values of its own (``linksAssemblage`` triples
         asserted beside the chain)? Then only :meth:`values` sees them all."""
         tb = self.tbox
-        if not tb.chain(p):
+        chain = tb.chain(p)
+        if not chain:
             return False
         subjects_of = self.store.subjects_of_property
         for form in tb.equivalent_forms(p):
             for q in tb.subprops(form):
                 if next(iter(subjects_of(q if q >= 0 else inv(q))), None) is not None:
                     return True
-        return any(self._told_chain(st) for st in tb.chain(p))
+        return any(self._told_chain(st) for st in chain)
 
     def _chain_some(self, s: int, steps: list, filler: Named):
         """``s : p1 some (p2 some … (pk some filler))`` (a chain existential, or nested ones),

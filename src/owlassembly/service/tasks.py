@@ -19,6 +19,7 @@ costs one pass over the store plus the size of the change.
 
 from __future__ import annotations
 
+import builtins
 import copy
 import hashlib
 import json
@@ -27,6 +28,7 @@ import threading
 import uuid
 from collections import Counter, OrderedDict
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from .. import limits
 from ..errors import BeliefConflictError, LoadError, OwlAssemblyError
@@ -38,6 +40,9 @@ from ..ontology.locations import default_package_paths
 from ..store import Op
 from ..terms import IRI, BNode, Literal
 from .journal import CorruptRecord, Journal, JournalError, Operation, now
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 class TaskNotFound(OwlAssemblyError, KeyError):
@@ -84,7 +89,7 @@ def engine_version() -> str:
 
 
 # ====================================================================================== digest
-def _nt(kb, tid: int) -> str:
+def _nt(kb: KnowledgeBase, tid: int) -> str:
     t = kb.terms.term(tid)
     if type(t) is IRI:
         return f"<{t.value}>"
@@ -98,17 +103,17 @@ def _nt(kb, tid: int) -> str:
     return str(t)  # pragma: no cover
 
 
-def triple_text(kb, triple) -> list[str]:
+def triple_text(kb: KnowledgeBase, triple) -> list[str]:
     return [_nt(kb, x) for x in triple]
 
 
-def store_delta(kb, base: frozenset) -> tuple[list, list]:
+def store_delta(kb: KnowledgeBase, base: frozenset) -> tuple[list, list]:
     """Triples added to and removed from the store since ``base`` (a snapshot of it)."""
     current = set(kb.store.match())
     return [t for t in current if t not in base], [t for t in base if t not in current]
 
 
-def belief_digest(kb, base: frozenset) -> str:
+def belief_digest(kb: KnowledgeBase, base: frozenset) -> str:
     added, removed = store_delta(kb, base)
     lines = sorted(["+ " + " ".join(triple_text(kb, t)) + " ." for t in added]
                    + ["- " + " ".join(triple_text(kb, t)) + " ." for t in removed])
@@ -119,7 +124,7 @@ def belief_digest(kb, base: frozenset) -> str:
     return h.hexdigest()
 
 
-def sources_digest(kb, policy: FilePolicy | None = None) -> tuple[str, list[str]]:
+def sources_digest(kb: KnowledgeBase, policy: FilePolicy | None = None) -> tuple[str, list[str]]:
     """sha256 over the bytes of every file the knowledge base was loaded from, in load order."""
     files = [f for r in kb.reports for f in r.files]
     h = hashlib.sha256()
@@ -233,11 +238,11 @@ def apply_operation(task: AssemblyTask, op: str, args: dict) -> tuple[dict, dict
     """Run one operation on the task: ``(answer JSON, result recorded in the journal)``."""
     kb = task.kb
     if op == "next_action":
-        r = task.next_action()
-        if isinstance(r, ActionRequest):
-            return r.to_json(kb), {"id": r.id, "attempt": r.attempt, "assemblage": kb.text(r.action.assemblage)}
-        assert isinstance(r, NoAction)
-        return {"done": r.done, "reason": r.reason}, {"done": r.done, "reason": r.reason}
+        na = task.next_action()
+        if isinstance(na, ActionRequest):
+            return na.to_json(kb), {"id": na.id, "attempt": na.attempt, "assemblage": kb.text(na.action.assemblage)}
+        assert isinstance(na, NoAction)
+        return {"done": na.done, "reason": na.reason}, {"done": na.done, "reason": na.reason}
     if op == "report":
         r = task.report(args["action_id"], bool(args["success"]), args.get("details") or {})
     elif op == "perceive":
@@ -292,7 +297,9 @@ class LiveTask:
         return self.task.kb
 
     def state(self) -> dict:
-        t, kb = self.task, self.task.kb
+        t = self.task
+        assert t is not None and self.spec is not None, "the state of a live (not evicted) task"
+        kb = t.kb
         return {
             "id": self.id, "created_at": self.created_at, "spec": self.spec.to_json(),
             "target": kb.text(t.plan.target), "root": kb.text(t.root), "strategy": t.strategy.name,
@@ -395,7 +402,7 @@ class TaskManager:
         with self._lock:
             if len(self._live) <= self.max_live:
                 return
-            victims = []
+            victims: list[str] = []
             for tid, live in self._live.items():
                 if len(self._live) - len(victims) <= self.max_live:
                     break
@@ -456,7 +463,7 @@ class TaskManager:
         return live
 
     @staticmethod
-    def _change(kb, c) -> list:
+    def _change(kb: KnowledgeBase, c) -> builtins.list[str]:
         return ["+" if c.op is Op.ASSERT else "-", *triple_text(kb, c.triple)]
 
     # ------------------------------------------------------------------ operate
