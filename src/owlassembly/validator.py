@@ -88,6 +88,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from .errors import OwlAssemblyError
+from .limits import MAX_PLAN_BYTES, MiB, reject_constant
 from .vocab import ASSEMBLY_NS, OWL, RDF, RDFS, XSD
 
 if TYPE_CHECKING:
@@ -1346,7 +1347,6 @@ def validate_final(kb: KnowledgeBase, plan_json: dict) -> Report:
 
 
 def read_plan_file(path: str | os.PathLike) -> dict:
-    from .limits import MAX_PLAN_BYTES, MiB, reject_constant
 
     path = os.fspath(path)
     try:

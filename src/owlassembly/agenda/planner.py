@@ -20,6 +20,7 @@ from ..reasoning.core import Reasoner
 from ..reasoning.explain import Classify, Individual, Individuals, Specify
 from ..reasoning.notation import expr_str
 from .items import Agenda, Desc, Item, ItemKind, is_individual_domain, order_of
+from .specification import Defer, Pick, Restrict, resolve
 from .strategy import CriterionKind, Pattern, Strategy
 
 if TYPE_CHECKING:
@@ -134,7 +135,6 @@ class Planner:
         self._expr_text: dict = {}  # restriction -> its text in causes (see _cause_str)
         self._cands: dict = {}  # (property, domain) -> candidates (see _integrate_candidates)
         self.RDF_TYPE = kb.RDF_TYPE
-        from .specification import resolve
         self._methods = [(pat, resolve(name)) for pat, name in strategy.perform]
 
     # ------------------------------------------------------------------ items
@@ -655,7 +655,6 @@ class Planner:
         for pat, method in self._methods:
             if is_individual_domain(dom) or not self.matches(item, pat, item.subject):
                 continue
-            from .specification import Defer, Pick, Restrict
             d = method(self, item, p_inf, dom, [])
             if type(d) is Pick:
                 dom = Individual(d.individual)

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 from ..belief import BeliefFrames, FrameKind, Pose, PoseEvent
 from ..errors import OwlAssemblyError
-from .actions import AssembleAction, Grasp
+from .actions import AssembleAction, Grasp, plan_actions
 from .model import AssemblyModel
 
 
@@ -285,7 +285,6 @@ class _Cycle(Exception):
 
 def beliefs_after(plan, actions: Iterable[AssembleAction] | None = None, **kwargs) -> AssemblyBeliefs:
     """The belief frames of a plan's knowledge base after executing its actions in order."""
-    from .actions import plan_actions
 
     b = AssemblyBeliefs(plan.model, **kwargs)
     b.apply_actions(plan_actions(plan) if actions is None else actions)

@@ -18,7 +18,9 @@ from typing import TYPE_CHECKING
 
 import networkx as nx
 
+from ..classexpr import Named
 from ..errors import OwlAssemblyError
+from .actions import plan_actions
 
 if TYPE_CHECKING:
     from ..kb import KnowledgeBase
@@ -38,8 +40,6 @@ def hierarchy(plan, actions: Iterable | None = None) -> nx.DiGraph:
     action index, ``None`` for an assemblage no action makes), ``established``, ``specified`` and
     ``root``. Edges go from a sub-assemblage to its parent.
     """
-    from ..classexpr import Named
-    from .actions import plan_actions
 
     kb, m = plan.kb, plan.model
     acts = list(plan_actions(plan) if actions is None else actions)
@@ -233,7 +233,6 @@ def action_lines(kb: KnowledgeBase, actions) -> list[str]:
 def draw_plan(plan, path: str | os.PathLike, actions: Iterable | None = None, *, title: str | None = None,
               fmt: str | None = None) -> str:
     """Draw a plan's hierarchy and action order to ``path``."""
-    from .actions import plan_actions
 
     acts = list(plan_actions(plan) if actions is None else actions)
     g = hierarchy(plan, acts)

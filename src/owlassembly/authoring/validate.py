@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .. import limits
 from .schema import Model, PartRef, Where, unknown
 
 
@@ -432,7 +433,6 @@ def _find_cycle(m: Model, edges: dict[str, list[tuple[str, Where]]]) -> None:
 
 
 def _check_scene(m: Model, ix: Index) -> None:
-    from .. import limits
 
     sc = m.scene
     assert sc is not None, "the caller checks for a scene"

@@ -15,8 +15,10 @@ import time
 from typing import TYPE_CHECKING
 
 from ..classexpr import Named
+from ..loop import AssemblyTask, simulate
 from ..models import PRODUCTS as _BUNDLED
 from ..models.sources import load_source, require_target
+from ..validator import validate_plan
 
 if TYPE_CHECKING:
     from ..loop import AssemblyTask
@@ -27,13 +29,11 @@ REPLACE_KINDS = ("vanish", "defective")
 
 
 def _task(product: str, **kw) -> AssemblyTask:
-    from ..loop import AssemblyTask
     loaded = load_source(product=product)
     return AssemblyTask(loaded.kb, require_target(loaded), strategy=loaded.strategy, **kw)
 
 
 def run_one(product: str, faults: str, seed: int, max_actions: int = 400, **kw) -> tuple[dict, AssemblyTask]:
-    from ..loop import simulate
     t = _task(product, **kw)
     cells: list = []
     t0 = time.perf_counter()
@@ -107,7 +107,6 @@ def product_parts(product: str) -> tuple[list[tuple[str, str]], int]:
 
 
 def replace_suite(products, kinds=REPLACE_KINDS, progress: bool = True) -> list[dict]:
-    from ..validator import validate_plan
     out = []
     for product in products:
         parts, n = product_parts(product)

@@ -28,6 +28,14 @@ import sys
 import time
 from pathlib import Path
 
+from ..assembly.actions import designators_json
+from ..assembly.planning import plan
+from ..models import generate as G
+from ..models.generate import to_knowledge_base
+from ..models.knowrob_wide import knowrob_wide, load_text
+from ..validator import validate_final
+from .harness import _median, peak_rss_mb
+
 SHAPES = ("wide", "deep", "mixed", "wide-knowrob")
 #: Shapes whose product is KnowRob OWL text rather than an authoring spec.
 KNOWROB_SHAPES = ("wide-knowrob",)
@@ -36,9 +44,7 @@ KNOWROB_SHAPES = ("wide-knowrob",)
 def make_spec(shape: str, n: int, seed: int = 1) -> dict:
     """The product of one run: an authoring spec, or for a KnowRob shape ``{"knowrob": text,
     "name": ..., "target": IRI, "strategy": IRI}``."""
-    from ..models import generate as G
     if shape == "wide-knowrob":
-        from ..models.knowrob_wide import knowrob_wide
         text, target, strategy = knowrob_wide(n)
         return {"knowrob": text, "name": f"knowrob_wide_{n}", "target": target, "strategy": strategy}
     if shape == "wide":
@@ -52,14 +58,10 @@ def make_spec(shape: str, n: int, seed: int = 1) -> dict:
 
 def run_once(shape: str, n: int, seed: int = 1) -> dict:
     """Generate, load and plan one product in this process: one record."""
-    from ..assembly.planning import plan
-    from ..models.generate import to_knowledge_base
-    from .harness import peak_rss_mb
 
     t0 = time.perf_counter()
     spec = make_spec(shape, n, seed)
     if "knowrob" in spec:
-        from ..models.knowrob_wide import load_text
         kb, target, strategy = load_text(spec["knowrob"], spec["name"]), spec["target"], spec["strategy"]
     else:
         kb, target, strategy = to_knowledge_base(spec)
@@ -74,8 +76,6 @@ def run_once(shape: str, n: int, seed: int = 1) -> dict:
     validate_s = None
     if p.complete:
         # "complete" counts only when the independent validator agrees (not timed as planning)
-        from ..assembly.actions import designators_json
-        from ..validator import validate_final
         v0 = time.perf_counter()
         data = p.to_json()
         data["actions"] = designators_json(p)
@@ -123,7 +123,6 @@ def growth_suite(shapes, sizes, repeat: int = 1, seed: int = 1, timeout: float |
 
 
 def summarize(records: list[dict]) -> list[dict]:
-    from .harness import _median
     rows: dict[tuple, list[dict]] = {}
     for r in records:
         rows.setdefault((r["shape"], r["n"]), []).append(r)

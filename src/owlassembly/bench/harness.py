@@ -20,10 +20,13 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..assembly.planning import plan
+from ..assembly.vocabulary import detect
 from ..classexpr import Named
 from ..models import KNOWROB_PLANE_FILE, KNOWROB_PLANE_NS, KNOWROB_PLANE_TARGET, PRODUCTS
 from ..models.sources import load_source
 from ..ontology import locations
+from .distractors import add_distractors, part_types
 
 if TYPE_CHECKING:
     from ..kb import KnowledgeBase
@@ -103,8 +106,6 @@ def _plan_fields(p) -> dict:
 # ---------------------------------------------------------------------------------- one run
 def run_distractors_once(model: str, n: int, seed: int, knowrob=None, freeze_gc: bool = True) -> dict:
     """Load the model, add n distractors, plan its target: one record."""
-    from ..assembly.planning import plan
-    from .distractors import add_distractors, part_types
 
     t0 = time.perf_counter()
     kb, target, strategy, ns = load_model(model, knowrob)
@@ -126,7 +127,6 @@ def goal_classes(kb: KnowledgeBase, namespace: str) -> list[str]:
     """The goal classes of a product: named assemblage classes in its namespace whose
     ``usesConnection`` restrictions name a connection more specific than the generic one
     (the grouping classes only say ``usesConnection exactly 1 AssemblyConnection``)."""
-    from ..assembly.vocabulary import detect
     tb = kb.tbox
     v = detect(kb)
     asm, uses, conn = (kb.terms.find_iri(x) for x in (v.Assemblage, v.usesConnection, v.AssemblyConnection))
@@ -145,7 +145,6 @@ def goal_classes(kb: KnowledgeBase, namespace: str) -> list[str]:
 
 
 def run_goal_once(model: str, goal: str, knowrob=None) -> dict:
-    from ..assembly.planning import plan
     kb, _target, strategy, _ns = load_model(model, knowrob)
     p = plan(kb, goal, strategy=strategy)
     rec = {"bench": "goals", "model": model, "goal": kb.name(kb.iri(goal)), "n": 0}

@@ -25,6 +25,10 @@ from __future__ import annotations
 import sys
 import time
 
+from ..assembly.planning import plan
+from .distractors import add_distractors, part_types
+from .harness import Progress, _type_name, load_model
+
 
 def _require():
     try:
@@ -39,8 +43,6 @@ def _require():
 def product_structure(model: str, knowrob=None) -> dict:
     """Slots (part type per used part), connections (their slots) and precedences, from our plan
     of the model's target with no distractors."""
-    from ..assembly.planning import plan
-    from .harness import _type_name, load_model
     kb, target, strategy, _ns = load_model(model, knowrob)
     p = plan(kb, target, strategy=strategy)
     m = p.model
@@ -63,8 +65,6 @@ def product_structure(model: str, knowrob=None) -> dict:
 
 def part_objects(model: str, n: int, seed: int, knowrob=None) -> list[tuple[str, str]]:
     """(part name, part type) of every part of a concrete type: the initial state's and n distractors."""
-    from .distractors import add_distractors, part_types
-    from .harness import load_model
     kb, _t, _s, ns = load_model(model, knowrob)
     types = part_types(kb, ns)
     add_distractors(kb, n, seed, types)
@@ -166,7 +166,6 @@ def run_pddl_once(model: str, n: int, seed: int, knowrob=None, structure: dict |
 
 def pddl_suite(models, sizes, repeat: int, seed: int, knowrob=None, timeout: float | None = 300.0,
                progress: bool = True) -> list[dict]:
-    from .harness import Progress
     _require()
     jobs = [(m, n, r) for m in models for n in sizes for r in range(repeat)]
     bar = Progress(len(jobs), "pddl") if progress else None

@@ -17,6 +17,7 @@ import contextlib
 import os
 import sys
 
+from .. import __version__
 from ..errors import OwlAssemblyError
 from ..models.sources import NoTargetError
 from . import bench, explain, lint, load, plan, query, serve, simulate, validate
@@ -43,7 +44,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _version() -> str:
-    from .. import __version__
     return __version__
 
 

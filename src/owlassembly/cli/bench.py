@@ -16,6 +16,10 @@ import argparse
 import json
 import sys
 
+from ..bench import faults, growth, pddl
+from ..bench import harness as H
+from ..bench.harness import MODELS, machine
+from ..bench.plot import plot_figure7
 from .common import EXIT_OK, Command
 
 DEFAULT_SIZES = "0,100,1000,10000,38000,100000,500000"
@@ -42,7 +46,6 @@ def _probabilities(text: str) -> list[float]:
 
 
 def _models(text: str) -> list[str]:
-    from ..bench.harness import MODELS
     if text == "all":
         return list(MODELS)
     out = [m for m in text.split(",") if m]
@@ -133,7 +136,6 @@ def read_records(path: str) -> list[dict]:
 def _meta(args) -> dict:
     import datetime
 
-    from ..bench.harness import machine
     return {"command": "owlassembly " + " ".join(sys.argv[1:]) if sys.argv and sys.argv[0].endswith("owlassembly")
             else None, "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
             "machine": machine()}
@@ -143,7 +145,6 @@ def _finish(args, records: list[dict]) -> int:
     if args.json:
         _write_json(args.json, records, _meta(args))
     if args.plot:
-        from ..bench.plot import plot_figure7
         extra = [r for f in args.with_json for r in read_records(f)]
         plot_figure7(records + extra, args.plot)
         print(f"plot written to {args.plot}", file=sys.stderr)
@@ -152,13 +153,11 @@ def _finish(args, records: list[dict]) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     """Benchmarks of the paper's Figure 7 (distractors, goals), a PDDL baseline and the plot."""
-    from ..bench import harness as H
     cmd = args.bench_command
     if cmd is None:
         print("usage: owlassembly bench {distractors,goals,pddl,growth,faults,plot} ... (see --help)", file=sys.stderr)
         return 2
     if cmd == "plot":
-        from ..bench.plot import plot_figure7
         plot_figure7([r for f in args.files for r in read_records(f)], args.out)
         print(f"plot written to {args.out}", file=sys.stderr)
         return EXIT_OK
@@ -174,7 +173,6 @@ def _run(args: argparse.Namespace) -> int:
         print(H.goal_table(H.summarize_goals(recs)))
         return _finish(args, recs)
     if cmd == "growth":
-        from ..bench import growth
         shapes = [x for x in args.shape.split(",") if x]
         bad = [x for x in shapes if x not in growth.SHAPES]
         if bad:
@@ -190,7 +188,6 @@ def _run(args: argparse.Namespace) -> int:
             print(f"plot written to {args.plot}", file=sys.stderr)
         return EXIT_OK
     if cmd == "faults":
-        from ..bench import faults
         products = [x for x in args.product.split(",") if x]
         bad = [x for x in products if x not in faults.PRODUCTS]
         if bad:
@@ -212,7 +209,6 @@ def _run(args: argparse.Namespace) -> int:
             _write_json(args.json, recs, _meta(args))
         return EXIT_OK
     if cmd == "pddl":
-        from ..bench import pddl
         recs = pddl.pddl_suite(args.model, args.sizes, args.repeat, args.seed, args.knowrob,
                                timeout=args.timeout, progress=not args.quiet)
         print(pddl.pddl_table(recs))

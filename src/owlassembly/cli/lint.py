@@ -14,6 +14,7 @@ import json
 import sys
 from typing import TYPE_CHECKING
 
+from ..ontology.lint import count_by_severity, lint
 from .common import EXIT_OK, Command, add_common_load_args, load_kb_from_args
 
 if TYPE_CHECKING:
@@ -34,7 +35,6 @@ def _subject(kb: KnowledgeBase, iri: str) -> str:
 
 def _run_lint(args: argparse.Namespace) -> int:
     """Lint the TBox: disjoint super-classes, wrong filler kinds, property kinds, datatype ranges, non-simple cardinalities."""
-    from ..ontology.lint import count_by_severity, lint
 
     kb = load_kb_from_args(args)
     findings = lint(kb)

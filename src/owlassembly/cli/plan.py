@@ -8,7 +8,10 @@ import json
 import sys
 import time
 
+from ..assembly.actions import designators_json, designators_text
+from ..assembly.planning import plan
 from ..models.sources import require_target
+from ..validator import validate_final
 from .common import Command, add_source_args, load_from_args
 
 EXIT_UNREACHABLE = 3
@@ -26,7 +29,6 @@ def _setup_plan(parser: argparse.ArgumentParser) -> None:
 
 def _run_plan(args: argparse.Namespace) -> int:
     """Plan a target assemblage class: steps in the paper's notation, then the verdict."""
-    from ..assembly.planning import plan
 
     t0 = time.perf_counter()
     loaded = load_from_args(args)
@@ -38,13 +40,11 @@ def _run_plan(args: argparse.Namespace) -> int:
                   "--catalog FILE; `owlassembly load` lists what was loaded)", file=sys.stderr)
     result = plan(kb, target, root=args.root, strategy=strategy, max_steps=args.max_steps)
     result.timing["load_s"] = load_s
-    from ..assembly.actions import designators_json
     data = result.to_json()
     data["actions"] = designators_json(result)
     report = None
     if result.complete:
         # the verdict "complete" must be certified by the independent validator
-        from ..validator import validate_final
         t1 = time.perf_counter()
         report = validate_final(result.kb, data)
         data["validation"] = report.to_json()
@@ -58,7 +58,6 @@ def _run_plan(args: argparse.Namespace) -> int:
         if args.steps:
             for line in result.lines():
                 print(line)
-        from ..assembly.actions import designators_text
         acts = designators_text(result)
         if acts:
             print(f"actions ({len(acts)}):")

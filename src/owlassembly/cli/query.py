@@ -24,6 +24,12 @@ import sys
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from ..assembly import AssemblyModel
+from ..assembly import queries as Q
+from ..assembly.actions import plan_actions
+from ..assembly.beliefs import AssemblyBeliefs
+from ..assembly.planning import plan
+from ..assembly.queries import final_state_established
 from ..errors import PlanningError, UnknownTermError
 from ..models.sources import require_target
 from .common import EXIT_OK, EXIT_USAGE, Command, add_source_args, load_from_args
@@ -46,7 +52,6 @@ class State:
 
     @property
     def established(self) -> frozenset[int]:
-        from ..assembly.queries import final_state_established
         return final_state_established(self.actions)
 
     def info(self) -> dict:
@@ -58,8 +63,6 @@ class State:
 
 
 def _plan(args, kb, target, strategy):
-    from ..assembly.actions import plan_actions
-    from ..assembly.planning import plan
 
     p = plan(kb, target, strategy=strategy, max_steps=args.max_steps)
     try:
@@ -73,7 +76,6 @@ def prepare(args: argparse.Namespace, *, do_plan: bool) -> State:
     loaded = load_from_args(args)
     kb = loaded.kb
     if not do_plan:
-        from ..assembly import AssemblyModel
         return State(kb, AssemblyModel(kb))
     target, strategy = require_target(loaded), loaded.strategy
     p, acts = _plan(args, kb, target, strategy)
@@ -142,7 +144,6 @@ def _setup_query(parser: argparse.ArgumentParser) -> None:
 
 def _run_query(args: argparse.Namespace) -> int:
     """Belief-state queries (paper §3): parts, connected, transform, affordances, incomplete, why, grasp."""
-    from ..assembly import queries as Q
 
     st = prepare(args, do_plan=args.plan)
     m, kind = st.model, args.kind
@@ -156,7 +157,6 @@ def _run_query(args: argparse.Namespace) -> int:
     elif kind == "connected":
         ans = Q.connected_parts(m, ind("part"), through_fixtures=args.through_fixtures, established=st.established)
     elif kind == "transform":
-        from ..assembly.beliefs import AssemblyBeliefs
         beliefs = AssemblyBeliefs(m)
         beliefs.apply_actions(st.actions)
         ans = Q.part_transform(m, ind("part"), ind("other"), established=st.established, actions=st.actions,

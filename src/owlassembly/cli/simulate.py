@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 
+from ..loop import AssemblyTask, FaultSpec, simulate
 from ..loop.failures import MAX_RETRIES, RETRY_BUDGET
 from ..loop.simulation import FAULT_HELP
 from ..models.sources import require_target
@@ -41,7 +42,6 @@ def _setup(parser: argparse.ArgumentParser) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     """Run an assembly in the simulated cell (seeded faults) and print the timeline."""
-    from ..loop import AssemblyTask, FaultSpec, simulate
 
     try:
         spec = FaultSpec.parse(args.faults)

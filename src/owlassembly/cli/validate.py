@@ -11,6 +11,7 @@ import sys
 
 from ..models import PRODUCTS
 from ..models.sources import load_source
+from ..validator import PlanInputError, read_plan_file, short, validate_plan
 from .common import Command, add_common_load_args, add_product_arg, load_from_args
 
 EXIT_VALID, EXIT_INVALID = 0, 3
@@ -25,7 +26,6 @@ def _setup_validate(parser: argparse.ArgumentParser) -> None:
 
 def _guess_product(plan: dict) -> str:
     """The bundled product whose namespace holds the plan's target."""
-    from ..validator import PlanInputError
     target = plan.get("target")
     for name, ns in PRODUCTS.items():
         if isinstance(target, str) and target.startswith(ns):
@@ -36,7 +36,6 @@ def _guess_product(plan: dict) -> str:
 
 def _run_validate(args: argparse.Namespace) -> int:
     """Validate a plan (JSON from `owlassembly plan`) against the ontology: exit 0 valid, 3 invalid."""
-    from ..validator import read_plan_file, validate_plan
 
     data = read_plan_file(args.plan)
     if args.files:
@@ -53,7 +52,6 @@ def _run_validate(args: argparse.Namespace) -> int:
     else:
         target = data.get("target", "?")
         root = data.get("root", "?")
-        from ..validator import short
         print(f"plan {args.plan}: target {short(str(target))}, root {short(str(root))}, "
               f"{len(data.get('steps') or [])} steps, {len(data.get('actions') or [])} actions")
         for line in report.lines():

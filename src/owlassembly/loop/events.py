@@ -23,8 +23,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from ..agenda.strategy import strategy_individuals
 from ..classexpr import Named
 from ..errors import BeliefConflictError, OwlAssemblyError, UnknownTermError
+from ..reasoning.notation import expr_str
 
 if TYPE_CHECKING:
     from ..kb import KnowledgeBase
@@ -140,7 +142,6 @@ class _Terms:
     def consistent(self, ev_kind: str, x_text: str, c: int, others: list[int]) -> None:
         hit = self.disjoint_with(c, others)
         if hit is not None:
-            from ..reasoning.notation import expr_str
             a, b = hit
             raise PerceptionError(f"{ev_kind}: {x_text} cannot be a {self.label(c)}: {self.label(c)} is a "
                                   f"{expr_str(self.kb, a)}, which is disjoint with {expr_str(self.kb, b)} "
@@ -240,7 +241,6 @@ def _numbers(what: str, xs, n: int) -> None:
 def check_strategy(kb: KnowledgeBase, iri) -> None:
     """Raise :class:`PerceptionError` unless ``iri`` names a strategy individual (of
     ``oag:Strategy`` or ``pl:AgendaStrategy``)."""
-    from ..agenda.strategy import strategy_individuals
 
     if not isinstance(iri, str) or not iri.strip():
         raise StrategyError(f"strategy: the IRI must be a non-empty text, got {iri!r}")

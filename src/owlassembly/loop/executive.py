@@ -14,10 +14,14 @@ from typing import TYPE_CHECKING
 
 from ..agenda import load_strategy
 from ..assembly.actions import ActionPlanner, AssembleAction, plan_actions
-from ..assembly.planning import Plan, find_strategy, plan
+from ..assembly.beliefs import AssemblyBeliefs
+from ..assembly.planning import Plan, _explain_incomplete, find_strategy, plan
+from ..belief import Pose
 from ..classexpr import Card, Named, Some, inv
 from ..errors import BeliefConflictError, OwlAssemblyError, UnknownTermError
+from ..reasoning.notation import expr_str
 from ..vocab import XSD_BOOLEAN
+from .events import check_event, check_strategy
 from .failures import (
     BACK_OFF_AFTER,
     FAILURE_REASONS,
@@ -128,7 +132,6 @@ class AssemblyTask:
         self.created: dict[int, None] = {}
         self._refresh(initial=True)
         # the belief state's frames (paper §3): poses in the frame each object is fixed in
-        from ..assembly.beliefs import AssemblyBeliefs
         self.beliefs = AssemblyBeliefs(self.plan.model)
         self.pose_events: list = list(self.beliefs.events)
 
@@ -195,7 +198,6 @@ class AssemblyTask:
 
     def switch_strategy(self, iri: str) -> None:
         """Strategies can be switched mid-task (paper §5.2); the next replanning uses it."""
-        from .events import check_strategy  # the IRI must name a strategy individual (issue 11)
         check_strategy(self.kb, iri)
         self.strategy = load_strategy(self.kb, iri)
         self._log("strategy", f"switched to {self.strategy.name}")
@@ -279,8 +281,6 @@ class AssemblyTask:
 
     def why_waiting(self, waiting: list[int]) -> str:
         """Why the remaining assemblages cannot be built: each open restriction with its reason."""
-        from ..assembly.planning import _explain_incomplete
-        from ..reasoning.notation import expr_str
 
         kb = self.kb
         lines = ["no action is possible: " + (", ".join(kb.name(a) for a in waiting) or "nothing")
@@ -511,7 +511,6 @@ class AssemblyTask:
     def perceive(self, event: dict) -> ReportResult:
         """Beliefs change: parts appear or vanish, are retyped, poses change, someone else connects
         or detaches parts. Planning continues from the new beliefs."""
-        from .events import check_event  # terms of the right kind, consistent with the TBox (issue 11)
         check_event(self, event)
         kind = event.get("kind")
         kb = self.kb
@@ -766,7 +765,6 @@ class AssemblyTask:
             f"; {len(taken)} planned assemblage(s) taken back" if taken else ""), True
 
     def _pose(self, ev: dict):
-        from ..belief import Pose
 
         part = self._individual(ev.get("part", ""))
         pose = ev.get("pose")

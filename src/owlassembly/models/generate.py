@@ -52,6 +52,12 @@ from typing import NamedTuple
 
 import yaml
 
+from ..authoring import reading, schema
+from ..authoring.compiler import compile_turtle
+from ..authoring.validate import validate
+from ..kb import KnowledgeBase
+from . import DEFAULT_STRATEGY, ontology_catalog, ontology_path
+
 __all__ = [
     "MODULE_KINDS",
     "GeneratedProduct",
@@ -622,8 +628,6 @@ def model_of(spec: dict):
     pure-Python composer, which takes most of the time for large products); the nodes then go
     through the same reader and validator as a file.
     """
-    from ..authoring import reading, schema
-    from ..authoring.validate import validate
 
     text = to_yaml(spec)
     file = f"<generated {spec.get('product', {}).get('name', 'product')}>"
@@ -637,14 +641,11 @@ def model_of(spec: dict):
 
 def compile_spec(spec: dict, *, include_scene: bool = True) -> str:
     """The Turtle of a spec, through the authoring reader, validator and compiler."""
-    from ..authoring.compiler import compile_turtle
     return compile_turtle(model_of(spec), include_scene=include_scene)
 
 
 def to_knowledge_base(spec: dict):
     """Compile a spec and load it with the project's ontologies: ``(kb, target IRI, strategy IRI)``."""
-    from ..kb import KnowledgeBase
-    from . import DEFAULT_STRATEGY, ontology_catalog, ontology_path
 
     ttl = compile_spec(spec)
     with tempfile.TemporaryDirectory(prefix="owlassembly-gen-") as d:

@@ -41,6 +41,11 @@ import os
 import tempfile
 from pathlib import Path
 
+from ..errors import LoadError
+from ..kb import KnowledgeBase
+from ..ontology.locations import knowrob_root
+from . import KNOWROB_PLANE_FILE
+
 __all__ = ["IMPORTS", "STRATEGY", "knowrob_wide", "knowrob_wide_kb", "load_text", "namespace"]
 
 #: The KnowRob plane world the product is loaded next to (imported by the generated ontology).
@@ -210,13 +215,9 @@ def load_text(text: str, name: str = "knowrob_wide", knowrob: str | os.PathLike 
     (``battat_airplane_test.owl``; ``package://`` IRIs resolved under the KnowRob package root,
     default :func:`owlassembly.ontology.locations.knowrob_root`), as ``load_model("knowrob")`` loads the
     plane. Returns the knowledge base."""
-    from ..kb import KnowledgeBase
-    from ..ontology.locations import knowrob_root
-    from . import KNOWROB_PLANE_FILE
 
     root = Path(knowrob) if knowrob else knowrob_root()
     if root is None:
-        from ..errors import LoadError
         raise LoadError("the KnowRob ontologies are not found",
                         hint="set OWLASSEMBLY_KNOWROB to the directory holding knowrob_assembly/")
     with tempfile.TemporaryDirectory(prefix="owlassembly-krwide-") as d:

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from ..errors import LoadError
 from ..limits import MAX_CATALOG_BYTES
+from .loader import CLI_POLICY, read_bounded
 
 PACKAGE_PATH_ENV = "OWLASSEMBLY_PACKAGE_PATH"
 KNOWROB_ENV = "OWLASSEMBLY_KNOWROB"
@@ -59,7 +60,6 @@ def default_package_paths() -> list[str]:
 def read_catalog(path: str | os.PathLike, policy=None) -> dict[str, str]:
     """Parse a catalog file: one ``IRI <whitespace> PATH`` per line; blank lines and # comments
     skipped; relative paths are relative to the catalog file."""
-    from .loader import CLI_POLICY, read_bounded
 
     path = os.fspath(path)
     data = read_bounded(path, policy or CLI_POLICY, what="catalog file", max_bytes=MAX_CATALOG_BYTES)

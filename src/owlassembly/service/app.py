@@ -31,6 +31,7 @@ from pydantic import BaseModel, ConfigDict, Field, StrictBool, model_validator
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from .. import limits
+from ..assembly.actions import plan_actions
 from ..errors import BeliefConflictError, OwlAssemblyError
 from ..loop.executive import MAX_RETRIES
 from ..models import PRODUCTS
@@ -441,7 +442,6 @@ def _add_queries(api: APIRouter, manager: TaskManager) -> None:
     state after executing the current plan (``state=planned``)."""
     Q = _queries
     assert Q is not None, "added only when the module is there"
-    from ..assembly.actions import plan_actions
 
     STATE = Query("beliefs", description="beliefs: what is established now; planned: after the plan's actions")
 

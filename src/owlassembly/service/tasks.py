@@ -30,8 +30,9 @@ from collections import Counter, OrderedDict
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from .. import limits
+from .. import limits, models
 from ..errors import BeliefConflictError, LoadError, OwlAssemblyError
+from ..loop.events import check_strategy
 from ..loop.executive import MAX_RETRIES, ActionRequest, AssemblyTask, NoAction
 from ..models import PRODUCTS
 from ..models.sources import load_source
@@ -72,7 +73,6 @@ def service_policy(roots=None, *, read_timeout: float | None = limits.READ_TIMEO
     """What the service may read: regular files inside ``roots`` (default: the package roots,
     :func:`owlassembly.ontology.locations.default_package_paths`) and the bundled models, each at most
     ``max_bytes``, read within ``read_timeout`` seconds; errors never quote file content."""
-    from .. import models
 
     if not roots:
         roots = default_package_paths()
@@ -435,7 +435,6 @@ class TaskManager:
         try:
             kb, target, strategy = spec.load(self.policy)
             if spec.strategy:
-                from ..loop.events import check_strategy
                 check_strategy(kb, spec.strategy)
             src, _files = sources_digest(kb, self.policy)
             base = frozenset(kb.store.match())
