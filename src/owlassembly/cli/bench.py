@@ -151,6 +151,16 @@ def _finish(args, records: list[dict]) -> int:
     return EXIT_OK
 
 
+def _listed(text: str, known, what: str) -> list[str] | None:
+    """The comma-separated names of ``text``; ``None`` (after an error message) when one is unknown."""
+    names = [x for x in text.split(",") if x]
+    bad = [x for x in names if x not in known]
+    if bad:
+        print(f"error: unknown {what} {bad[0]!r}; one of {', '.join(known)}", file=sys.stderr)
+        return None
+    return names
+
+
 def _run(args: argparse.Namespace) -> int:
     """Benchmarks of the paper's Figure 7 (distractors, goals), a PDDL baseline and the plot."""
     cmd = args.bench_command
@@ -173,10 +183,8 @@ def _run(args: argparse.Namespace) -> int:
         print(H.goal_table(H.summarize_goals(recs)))
         return _finish(args, recs)
     if cmd == "growth":
-        shapes = [x for x in args.shape.split(",") if x]
-        bad = [x for x in shapes if x not in growth.SHAPES]
-        if bad:
-            print(f"error: unknown shape {bad[0]!r}; one of {', '.join(growth.SHAPES)}", file=sys.stderr)
+        shapes = _listed(args.shape, growth.SHAPES, "shape")
+        if shapes is None:
             return 2
         recs = growth.growth_suite(shapes, args.sizes, args.repeat, args.seed, args.timeout, progress=not args.quiet)
         rows = growth.summarize(recs)
@@ -188,10 +196,8 @@ def _run(args: argparse.Namespace) -> int:
             print(f"plot written to {args.plot}", file=sys.stderr)
         return EXIT_OK
     if cmd == "faults":
-        products = [x for x in args.product.split(",") if x]
-        bad = [x for x in products if x not in faults.PRODUCTS]
-        if bad:
-            print(f"error: unknown product {bad[0]!r}; one of {', '.join(faults.PRODUCTS)}", file=sys.stderr)
+        products = _listed(args.product, faults.PRODUCTS, "product")
+        if products is None:
             return 2
         if args.seeds < 1:
             print("error: --seeds must be at least 1", file=sys.stderr)
