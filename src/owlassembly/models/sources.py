@@ -11,15 +11,26 @@ bundled products (for files: the planner's own choice, see
 
 from __future__ import annotations
 
+import dataclasses
 import os
+import re
+import shutil
+import tempfile
 from collections.abc import Iterable
 from typing import NamedTuple
 
 from ..errors import LoadError, OwlAssemblyError
 from ..kb import KnowledgeBase
-from ..ontology.loader import CLI_POLICY, FilePolicy
+from ..ontology.loader import CLI_POLICY, FilePolicy, read_bounded
 from ..ontology.locations import default_package_paths, read_catalog
+from ..vocab import AGENDA_ONTOLOGY, ASSEMBLY_ONTOLOGY
 from . import ASSEMBLY_NS, DEFAULT_STRATEGY, PRODUCTS, ontology_catalog, ontology_path, product_path
+
+#: file name endings read as product models in the authoring format (compiled in memory)
+YAML_SUFFIXES = (".yaml", ".yml")
+#: ``@prefix p: <ns> .`` declarations of a Turtle file (its head is scanned for them)
+_TTL_PREFIX = re.compile(rb"^[ \t]*@prefix[ \t]+([A-Za-z][\w\-]*):[ \t]*<([^<>\s]+)>[ \t]*\.", re.M)
+_PREFIX_SCAN_BYTES = 64 * 1024
 
 #: the bundled product planned when neither a product nor files are given
 DEFAULT_PRODUCT = "plane"
@@ -54,17 +65,91 @@ def bundled_product(name: str = DEFAULT_PRODUCT) -> Loaded:
     return Loaded(kb, targets[0], DEFAULT_STRATEGY)
 
 
+def is_yaml_model(path: str | os.PathLike) -> bool:
+    """Is ``path`` a product model in the authoring format (by its name: ``.yaml``/``.yml``)?"""
+    return os.fspath(path).lower().endswith(YAML_SUFFIXES)
+
+
+def _turtle_prefixes(path: str, policy: FilePolicy) -> dict[str, str]:
+    """The ``@prefix`` declarations at the head of a Turtle file (the compiled model's own prefix
+    among them), so that ``--target prefix:Name`` works as written in the file."""
+    if not path.lower().endswith((".ttl", ".turtle")):
+        return {}
+    try:
+        policy.check(path)
+        if not os.path.isfile(path):
+            return {}   # the load itself reports the problem
+        with open(path, "rb") as fh:
+            data = fh.read(_PREFIX_SCAN_BYTES)
+    except (LoadError, OSError):
+        return {}   # the load itself reports the problem
+    out: dict[str, str] = {}
+    for m in _TTL_PREFIX.finditer(data):
+        try:
+            out.setdefault(m.group(1).decode("ascii"), m.group(2).decode("utf-8"))
+        except UnicodeDecodeError:
+            continue
+    return out
+
+
 def load_files(files: Iterable[str | os.PathLike], *, package_paths: Iterable[str] | None = None,
                catalog: str | os.PathLike | dict[str, str] | None = None, strict: bool = False,
                policy: FilePolicy | None = None) -> KnowledgeBase:
     """Ontology files and their import closure. ``package_paths`` defaults to
     :func:`~owlassembly.ontology.locations.default_package_paths`; ``catalog`` is a catalog file
-    (read within ``policy``) or an already read mapping."""
+    (read within ``policy``) or an already read mapping.
+
+    * A product model in the authoring format (``.yaml``/``.yml``) is read and compiled in memory
+      (:mod:`owlassembly.authoring`) and its Turtle loaded from a private temporary file; its
+      ``prefix:`` is registered, so ``--target prefix:Name`` works.
+    * The project's own ontologies (the assembly and agenda ontologies) resolve by IRI from the
+      installed package (:func:`~owlassembly.models.ontology_catalog`, merged under every catalog).
+    * A model in the project's vocabulary (it imports the assembly ontology) gets the agenda
+      ontology too, so the default strategy ``oag:DefaultAssemblyStrategy`` is found.
+    """
+    policy = policy if policy is not None else CLI_POLICY
     roots = list(package_paths) if package_paths else default_package_paths()
     if catalog is not None and not isinstance(catalog, dict):
         catalog = read_catalog(catalog, policy)
-    return KnowledgeBase.from_files(list(files), roots, catalog=catalog, strict=strict,
-                                    policy=policy if policy is not None else CLI_POLICY)
+    merged = {**ontology_catalog(), **(catalog or {})}
+    files = [os.fspath(f) for f in files]
+    prefixes: dict[str, str] = {}
+    tmpdir: str | None = None
+    try:
+        paths: list[str] = []
+        for f in files:
+            if not is_yaml_model(f):
+                prefixes.update({k: v for k, v in _turtle_prefixes(f, policy).items() if k not in prefixes})
+                paths.append(f)
+                continue
+            from ..authoring import compile_turtle, parse_model
+            from ..limits import MAX_PRODUCT_BYTES
+            data = read_bounded(f, policy, what="product file", max_bytes=MAX_PRODUCT_BYTES)
+            try:
+                text = data.decode("utf-8")
+            except UnicodeDecodeError as e:
+                raise LoadError(f"not UTF-8 text (byte {data[e.start]:#04x})", file=f,
+                                line=data[:e.start].count(b"\n") + 1, hint="save the file as UTF-8") from None
+            model = parse_model(text, f)
+            if tmpdir is None:
+                tmpdir = tempfile.mkdtemp(prefix="owlassembly-")
+            out = os.path.join(tmpdir, f"{len(paths)}-{os.path.basename(f)}.ttl")
+            with open(out, "w", encoding="utf-8", newline="\n") as fh:
+                fh.write(compile_turtle(model))
+            prefixes.setdefault(model.prefix, model.namespace)
+            paths.append(out)
+        load_policy = policy
+        if tmpdir is not None and policy.roots is not None:
+            load_policy = dataclasses.replace(policy, roots=policy.roots + (os.path.realpath(tmpdir),))
+        kb = KnowledgeBase.from_files(paths, roots, catalog=merged, strict=strict, policy=load_policy)
+    finally:
+        if tmpdir is not None:
+            shutil.rmtree(tmpdir, ignore_errors=True)
+    for pfx, ns in prefixes.items():
+        kb.prefixes.setdefault(pfx, ns)
+    if ASSEMBLY_ONTOLOGY in kb.ontologies and AGENDA_ONTOLOGY not in kb.ontologies:
+        kb.load([ontology_path("agenda")], roots, catalog=merged, strict=strict, policy=CLI_POLICY)
+    return kb
 
 
 def load_source(files: Iterable[str | os.PathLike] = (), *, product: str | None = None,
@@ -111,5 +196,5 @@ def require_target(loaded: Loaded) -> str:
                         "oa:targetAssemblage (name the target assemblage class: an IRI or prefix:Name)")
 
 
-__all__ = ["DEFAULT_PRODUCT", "Loaded", "NoTargetError", "bundled_product", "load_files", "load_source", "recorded_targets",
-           "require_target"]
+__all__ = ["DEFAULT_PRODUCT", "YAML_SUFFIXES", "Loaded", "NoTargetError", "bundled_product", "is_yaml_model",
+           "load_files", "load_source", "recorded_targets", "require_target"]
