@@ -34,6 +34,9 @@ MAX_YAML_DEPTH = 64
 MAX_COUNT = 10_000
 #: the counts of a product file (affordances, consumed affordances, parts) add up to at most this
 MAX_TOTAL_COUNT = 100_000
+#: counted sub-assemblies (``requires: [{type: X, count: n}]``, ``repeat: X, count: n``) make at most
+#: this many copies of assemblage types in one product file (each one an OWL class)
+MAX_ASSEMBLAGE_COPIES = 1_000
 #: the parts of a product's scene have at most this many affordances in all (each one an individual)
 MAX_SCENE_AFFORDANCES = 100_000
 #: a plan (JSON) file is at most this many bytes

@@ -41,7 +41,7 @@ from __future__ import annotations
 import difflib
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import yaml
 
@@ -183,6 +183,13 @@ class AssemblageType:
     where: Where
     connection_where: Where | None = None
     extends_where: Where | None = None
+    #: required assemblage type -> how many copies are required (``requires: [{type: X, count: n}]``);
+    #: expanded into numbered copies by :func:`owlassembly.authoring.repeat.expand_counts`
+    counts: dict[str, int] = field(default_factory=dict)
+    #: ``repeat: X, count: n``: this assemblage type is the last of n copies of X
+    repeat: tuple[str, int, Where] | None = None
+    #: the assemblage type this one was copied from (``count``/``repeat``), and which copy it is
+    copy_of: tuple[str, int] | None = None
 
 
 @dataclass
@@ -720,12 +727,30 @@ class _Reader:
                 raise LoadError(f"{ay.path}: assemblage type name {aname!r} is not a valid name", file=self.file,
                                 line=ay.keyline)
             f = ay.map("an assemblage type")
-            check_keys(ay, f, ("connection", "extends", "parts", "requires", "parents", "label", "comment"))
+            check_keys(ay, f, ("connection", "extends", "repeat", "count", "parts", "requires", "parents",
+                               "label", "comment"))
+            repeat = None
+            if "repeat" in f:
+                for k in ("connection", "extends", "parts", "requires"):
+                    if k in f:
+                        raise f[k].error(f"an assemblage with 'repeat' takes its {k} from the repeated "
+                                         "assemblage type; remove it")
+                if "count" not in f:
+                    raise f["repeat"].error("'repeat' needs a 'count' (how many copies, the last one is "
+                                            f"{aname!r} itself)")
+                repeat = (f["repeat"].name("assemblage type"), f["count"].count(), f["repeat"].where)
+                out[aname] = AssemblageType(
+                    aname, None, None, None, [], self.names(f["parents"], "assemblage type") if "parents" in f
+                    else [], f["label"].text() if "label" in f else None,
+                    f["comment"].text() if "comment" in f else None, ay.where, repeat=repeat)
+                continue
+            if "count" in f:
+                raise f["count"].error("'count' on an assemblage type goes with 'repeat: OTHER' (this type is "
+                                       "the last of count copies of OTHER); to require several copies of a "
+                                       "sub-assemblage, write requires: [{type: X, count: n}]")
             if ("connection" in f) == ("extends" in f):
-                raise ay.error("an assemblage type needs either 'connection' or 'extends' (not both)")
-            if "extends" in f and "requires" in f:
-                raise f["requires"].error("an extending assemblage inherits its connection and requirements; "
-                                          "add parents or define a new assemblage type instead")
+                raise ay.error("an assemblage type needs either 'connection' or 'extends' (not both), or "
+                               "'repeat' and 'count'")
             parts = None
             if "parts" in f:
                 parts = []
@@ -744,22 +769,34 @@ class _Reader:
                         parts.append(ref)
                 if not parts:
                     raise f["parts"].error("the list of parts is empty")
+            counts: dict[str, int] = {}
             out[aname] = AssemblageType(
                 aname, f["connection"].name("connection type") if "connection" in f else None,
                 f["extends"].name("assemblage type") if "extends" in f else None, parts,
-                self.names(f["requires"], "assemblage type") if "requires" in f else [],
+                self.names(f["requires"], "assemblage type", counts) if "requires" in f else [],
                 self.names(f["parents"], "assemblage type") if "parents" in f else [],
                 f["label"].text() if "label" in f else None, f["comment"].text() if "comment" in f else None,
                 ay.where)
             a = out[aname]
             a.connection_where = f["connection"].where if "connection" in f else None
             a.extends_where = f["extends"].where if "extends" in f else None
+            a.counts = counts
         return out
 
-    def names(self, y: Y, what: str) -> list[tuple[str, Where]]:
+    def names(self, y: Y, what: str, counts: dict[str, int] | None = None) -> list[tuple[str, Where]]:
+        """A list of names (or one name); with ``counts``, an entry may be ``{type: X, count: n}``."""
         out: list[tuple[str, Where]] = []
         for ny in y.seq_or_one():
-            n = ny.name(what)
+            if counts is not None and ny.is_map():
+                nf = ny.map()
+                check_keys(ny, nf, ("type", "count"), ("type",))
+                n = nf["type"].name(what)
+                k = nf["count"].count() if "count" in nf else 1
+                if k > 1:
+                    counts[n] = k
+                ny = nf["type"]
+            else:
+                n = ny.name(what)
             if any(n == m for m, _ in out):
                 raise ny.error(f"{what} {n!r} is listed twice")
             out.append((n, ny.where))
@@ -786,10 +823,23 @@ class _Reader:
                 raise LoadError(f"{py.path}: individual name {pname!r} is not a valid name", file=self.file,
                                 line=py.keyline)
             pf = py.map("a scene part {type, pose}")
-            check_keys(py, pf, ("type", "pose", "label"), ("type",))
+            check_keys(py, pf, ("type", "pose", "label", "count"), ("type",))
+            if "count" in pf:  # count: n -> the individuals NAME_1 ... NAME_n, all with this pose
+                n = pf["count"].count()
+                for i in range(1, n + 1):
+                    sp = ScenePart(f"{pname}_{i}", pf["type"].name("part type"),
+                                   self.pose(pf["pose"]) if "pose" in pf else None,
+                                   f"{pf['label'].text()} {i}" if "label" in pf else None, py.where)
+                    sp.type_where = pf["type"].where
+                    if sp.name in parts:
+                        raise py.error(f"scene part {sp.name!r} (copy {i} of {pname!r}) is already defined")
+                    parts[sp.name] = sp
+                continue
             sp = ScenePart(pname, pf["type"].name("part type"), self.pose(pf["pose"]) if "pose" in pf else None,
                            pf["label"].text() if "label" in pf else None, py.where)
             sp.type_where = pf["type"].where
+            if pname in parts:
+                raise py.error(f"scene part {pname!r} is already defined (a copy of a counted entry)")
             parts[pname] = sp
         conns: dict[str, SceneConnection] = {}
         for cname, cy in (f["connections"].map().items() if "connections" in f else ()):
