@@ -6,10 +6,11 @@ the line and the field) or an out-of-date output, 2 usage error."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from ..errors import LoadError
-from . import compile_model, compile_model_file
+from . import compile_turtle, read_model
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -21,11 +22,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check", action="store_true",
                     help="with -o: do not write, exit 1 if the file is missing or differs from a fresh compile")
     args = ap.parse_args(argv)
+    if args.check and not args.output:
+        ap.error("--check needs -o")
     try:
+        model = read_model(args.source)
+        for w in model.warnings:   # e.g. an affordance that no connection consumes
+            print(w, file=sys.stderr)
+        text = compile_turtle(model, include_scene=not args.no_scene)
         if args.check:
-            if not args.output:
-                ap.error("--check needs -o")
-            text = compile_model(args.source, include_scene=not args.no_scene)
             try:
                 with open(args.output, encoding="utf-8") as fh:
                     same = fh.read() == text
@@ -36,9 +40,12 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
             return 0
         if args.output:
-            compile_model_file(args.source, args.output, include_scene=not args.no_scene)
+            tmp = args.output + ".tmp"   # written only when compilation succeeded
+            with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+                fh.write(text)
+            os.replace(tmp, args.output)
         else:
-            sys.stdout.write(compile_model(args.source, include_scene=not args.no_scene))
+            sys.stdout.write(text)
     except LoadError as e:  # bad input: the message names the file, the line and the field
         print(f"error: {e}", file=sys.stderr)
         return 1

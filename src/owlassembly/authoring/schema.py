@@ -255,6 +255,8 @@ class Model:
     scene: Scene | None
     source: str
     index: object = None   # the validate.Index computed when the model was validated
+    #: warnings of the checks (file:line: path: warning: ...), e.g. affordances no connection consumes
+    warnings: list[str] = field(default_factory=list)
 
 
 # ---------------------------------------------------------------------------------- YAML nodes

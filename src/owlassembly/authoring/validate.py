@@ -201,6 +201,9 @@ def validate(model: Model, target_where: Where) -> Index:
     _check_parts(model, ix)
     _check_connections(model, ix)
     _check_assemblages(model, ix)
+    _check_connection_parts(model, ix)
+    _check_offered_in_scene(model, ix)
+    model.warnings = unconsumed_affordances(model, ix)
     if model.target not in model.assemblages:
         raise unknown(target_where, "assemblage type", model.target, model.assemblages)
     if model.scene is not None:
@@ -310,6 +313,72 @@ def _check_connections(m: Model, ix: Index) -> None:
         if len(matching) > 1 or any(s.count > 1 for s in ix.slots(c.name) if ix.compatible(s.part, ref)):
             raise c.transform.where.error(f"reference part type {ref!r} is ambiguous: the connection has "
                                           "several parts of that type (paper §2.2)")
+
+
+_SEXES = ("Male", "Female")
+
+
+def _sexed_kinds(ix: Index, aff: str) -> set[tuple[str, str]]:
+    """(sex, kind) of an affordance type's assembly classes, e.g. ("Male", "Screwing"); a generic class
+    (SlidingAffordance, AssemblyAffordance) gives ("", kind)."""
+    out = set()
+    for k in ix.assembly_kinds(aff):
+        sex = next((x for x in _SEXES if k.startswith(x)), "")
+        out.add((sex, k[len(sex):].replace("Affordance", "")))
+    return out
+
+
+def _check_connection_parts(m: Model, ix: Index) -> None:
+    """A connection joins at least two distinct parts, and its male and female affordances pair up."""
+    for c in m.connections.values():
+        owners = list(dict.fromkeys(o for s in ix.owner_sets(c.name) for o in s))
+        n_parts = sum(s.count for s in ix.slots(c.name))
+        listed = [a for a in m.assemblages.values() if a.connection == c.name and a.parts is not None]
+        if len(owners) == 1 and n_parts < 2 and not any(sum(r.count for r in a.parts or []) >= 2 for a in listed):
+            raise c.where.error(
+                f"connection {c.name!r} joins a single part: every affordance it consumes "
+                f"({', '.join(x.affordance for x in c.consumes)}) is offered by part type {owners[0]!r}, and a "
+                "connection joins at least two distinct parts",
+                hint="consume an affordance of the other part; if two parts of the same type are joined, list "
+                     f"them in the assemblage: parts: [{{type: {owners[0]}, count: 2}}]")
+        sexed = [_sexed_kinds(ix, x.affordance) for x in c.consumes]
+        if any(not k or any(sex == "" for sex, _ in k) for k in sexed):
+            continue  # a generic affordance (no male/female) pairs with anything
+        kinds = {kind for k in sexed for _, kind in k}
+        if not any({("Male", kind), ("Female", kind)} <= set().union(*sexed) for kind in kinds):
+            shown = ", ".join(f"{x.affordance} ({'/'.join(s + k for s, k in sorted(ks))})"
+                              for x, ks in zip(c.consumes, sexed))
+            raise c.where.error(
+                f"connection {c.name!r} has no male and female affordance of the same kind to pair: {shown}",
+                hint="a connection joins a male affordance (…AffordanceM) with a female one (…AffordanceF) "
+                     "of the same kind (slide, screw or snap); use the generic type (e.g. SlideInAffordance) "
+                     "for an affordance without a sex")
+
+
+def _check_offered_in_scene(m: Model, ix: Index) -> None:
+    """Every consumed affordance is offered by a part type that can be in the scene (not abstract)."""
+    concrete = [p for p in m.parts if not m.parts[p].abstract]
+    for c in m.connections.values():
+        for cons in c.consumes:
+            if not any(ix.offered_count(p, cons.affordance) for p in concrete):
+                raise cons.where.error(
+                    f"affordance type {cons.affordance!r} is offered only by abstract part types "
+                    f"({', '.join(ix.declaring_parts(cons.affordance))}), which cannot be in the scene, so "
+                    "the connection could never be made", hint="offer it on a concrete part type too")
+
+
+def unconsumed_affordances(m: Model, ix: Index) -> list[str]:
+    """Warnings: assembly affordances that a part type offers but no connection consumes."""
+    out = []
+    for p in m.parts.values():
+        for o in p.offers:
+            if not ix.assembly_kinds(o.affordance):
+                continue  # grasp affordances are used by the robot's hand, not by connections
+            if not any(ix.aff_related(o.affordance, x.affordance) for c in m.connections.values()
+                       for x in c.consumes):
+                out.append(f"{o.where.file}:{o.where.line}: {o.where.path}: warning: affordance "
+                           f"{o.affordance!r} of part type {p.name!r} is consumed by no connection")
+    return out
 
 
 def _check_assemblages(m: Model, ix: Index) -> None:

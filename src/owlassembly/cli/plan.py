@@ -33,6 +33,9 @@ def _run_plan(args: argparse.Namespace) -> int:
     kb, target, strategy = loaded.kb, require_target(loaded), loaded.strategy
     load_s = time.perf_counter() - t0
     for r in kb.reports:  # what `owlassembly load` reports as warnings, here too
+        for w in r.warnings:
+            if not w.startswith("unresolved import"):   # printed below, with what to do
+                print(w if ": warning: " in w else f"warning: {w}", file=sys.stderr)
         for iri, importer in r.unresolved_imports:
             print(f"warning: {importer}: owl:imports {iri} is not resolved (add --package-path DIR or "
                   "--catalog FILE; `owlassembly load` lists what was loaded)", file=sys.stderr)

@@ -114,6 +114,8 @@ def load_files(files: Iterable[str | os.PathLike], *, package_paths: Iterable[st
     merged = {**ontology_catalog(), **(catalog or {})}
     files = [os.fspath(f) for f in files]
     prefixes: dict[str, str] = {}
+    sources: dict[str, str] = {}     # compiled temporary file -> the product file it came from
+    warnings: list[str] = []
     tmpdir: str | None = None
     try:
         paths: list[str] = []
@@ -137,6 +139,8 @@ def load_files(files: Iterable[str | os.PathLike], *, package_paths: Iterable[st
             with open(out, "w", encoding="utf-8", newline="\n") as fh:
                 fh.write(compile_turtle(model))
             prefixes.setdefault(model.prefix, model.namespace)
+            sources[out] = f
+            warnings += model.warnings
             paths.append(out)
         load_policy = policy
         if tmpdir is not None and policy.roots is not None:
@@ -147,8 +151,17 @@ def load_files(files: Iterable[str | os.PathLike], *, package_paths: Iterable[st
             shutil.rmtree(tmpdir, ignore_errors=True)
     for pfx, ns in prefixes.items():
         kb.prefixes.setdefault(pfx, ns)
+    if sources:   # report the product file, not the temporary file it was compiled to
+        for r in kb.reports:
+            r.files = [sources.get(x, x) for x in r.files]
+            r.ontologies = {k: sources.get(v, v) for k, v in r.ontologies.items()}
+            r.unresolved_imports = [(i, sources.get(x, x)) for i, x in r.unresolved_imports]
+        kb.ontologies.update({k: sources.get(v, v) for k, v in kb.ontologies.items()})
+        kb.reports[0].warnings[:0] = warnings
     if ASSEMBLY_ONTOLOGY in kb.ontologies and AGENDA_ONTOLOGY not in kb.ontologies:
-        kb.load([ontology_path("agenda")], roots, catalog=merged, strict=strict, policy=CLI_POLICY)
+        # what is loaded already is not read again (an import of a known ontology is skipped)
+        kb.load([ontology_path("agenda")], roots, strict=strict, policy=CLI_POLICY,
+                catalog={k: v for k, v in merged.items() if k not in kb.ontologies})
     return kb
 
 
