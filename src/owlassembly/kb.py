@@ -108,9 +108,29 @@ class KnowledgeBase:
         if tid is None or not (any(True for _ in self.store.match(tid, None, None)) or
                                any(True for _ in self.store.match(None, None, tid)) or
                                any(True for _ in self.store.match(None, tid, None))):
-            raise UnknownTermError(name, "IRI", hint="check the spelling or the prefix; "
-                                   "`owlassembly load FILE` lists what was loaded")
+            raise UnknownTermError(name, "IRI", hint=self._did_you_mean(full) + "check the spelling or the "
+                                   "prefix; `owlassembly load --list classes FILE` lists the names")
         return tid
+
+    def _did_you_mean(self, full: str) -> str:
+        """``did you mean 'p:Name'? `` for the used IRI closest to ``full`` by its local name (else '')."""
+        import difflib
+
+        local = re.split(r"[#/:]", full)[-1]
+        ns = full[:len(full) - len(local)]
+        if not local or len(self.terms) > 500_000:   # bounded work on huge knowledge bases
+            return ""
+        same: dict[str, int] = {}    # local names in the namespace asked for first, then anywhere
+        names: dict[str, int] = {}
+        for tid, t in enumerate(self.terms._terms):
+            if type(t) is IRI:
+                key = re.split(r"[#/]", t.value)[-1]
+                (same if ns and t.value.startswith(ns) else names).setdefault(key.lower(), tid)
+        for pool in (same, names):
+            close = difflib.get_close_matches(local.lower(), list(pool), n=1, cutoff=0.7)
+            if close:
+                return f"did you mean {self.qname(pool[close[0]])!r}? "
+        return ""
 
     def expand(self, name: str) -> str:
         name = name.strip()
@@ -122,14 +142,17 @@ class KnowledgeBase:
             pfx, local = name.split(":", 1)
             if pfx in self.prefixes:
                 return self.prefixes[pfx] + local
-            raise UnknownTermError(name, "prefix", hint=f"known prefixes: {', '.join(sorted(self.prefixes))}")
+            import difflib
+            close = difflib.get_close_matches(pfx, list(self.prefixes), n=1)
+            raise UnknownTermError(name, "prefix", hint=(f"did you mean '{close[0]}:{local}'? " if close else "")
+                                   + f"known prefixes: {', '.join(sorted(self.prefixes))}")
         # a bare local name: unique match among IRIs
         matches = [t.value for t in self.terms._terms if type(t) is IRI and
                    (t.value.endswith("#" + name) or t.value.endswith("/" + name))]
         if len(matches) == 1:
             return matches[0]
         if not matches:
-            raise UnknownTermError(name, "IRI", hint="use a full IRI or prefix:name")
+            raise UnknownTermError(name, "IRI", hint=self._did_you_mean(name) + "use a full IRI or prefix:name")
         raise UnknownTermError(name, "IRI", hint="ambiguous local name: " + ", ".join(matches[:5]))
 
     def name(self, tid: int) -> str:

@@ -53,14 +53,14 @@ def expand_counts(m: Model) -> None:
         """A fresh copy of assemblage type ``name`` (already expanded) and of what it requires."""
         src = check(name, where)
         if name in stack:
-            raise where.error("requires-cycle between assemblages: " + " → ".join(stack[stack.index(name):] + (name,)))
+            raise where.error("requires-cycle between assemblages: " + " → ".join((*stack[stack.index(name):], name)))
         expand(name, where, stack)
         state["copies"] += 1
         if state["copies"] > limits.MAX_ASSEMBLAGE_COPIES:
             raise where.error(f"the counts make more than {limits.MAX_ASSEMBLAGE_COPIES:,} copies of assemblage "
                               "types, the limit for one product; lower the counts")
         new, i = fresh_name(name)
-        requires = [(copy(r, w, stack + (name,)), w) for r, w in src.requires]
+        requires = [(copy(r, w, (*stack, name)), w) for r, w in src.requires]
         base = src.copy_of[0] if src.copy_of else name
         made.append(dataclasses.replace(
             src, name=new, requires=requires, parents=list(src.parents), counts={}, repeat=None,
@@ -75,8 +75,8 @@ def expand_counts(m: Model) -> None:
             return
         a = check(name, where)
         if name in stack:
-            raise where.error("requires-cycle between assemblages: " + " → ".join(stack[stack.index(name):] + (name,)))
-        stack = stack + (name,)
+            raise where.error("requires-cycle between assemblages: " + " → ".join((*stack[stack.index(name):], name)))
+        stack = (*stack, name)
         if a.repeat is not None:
             x, n, w = a.repeat
             src = check(x, w)

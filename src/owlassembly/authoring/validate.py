@@ -347,7 +347,7 @@ def _check_connection_parts(m: Model, ix: Index) -> None:
         kinds = {kind for k in sexed for _, kind in k}
         if not any({("Male", kind), ("Female", kind)} <= set().union(*sexed) for kind in kinds):
             shown = ", ".join(f"{x.affordance} ({'/'.join(s + k for s, k in sorted(ks))})"
-                              for x, ks in zip(c.consumes, sexed))
+                              for x, ks in zip(c.consumes, sexed, strict=True))
             raise c.where.error(
                 f"connection {c.name!r} has no male and female affordance of the same kind to pair: {shown}",
                 hint="a connection joins a male affordance (…AffordanceM) with a female one (…AffordanceF) "

@@ -144,7 +144,7 @@ def load_files(files: Iterable[str | os.PathLike], *, package_paths: Iterable[st
             paths.append(out)
         load_policy = policy
         if tmpdir is not None and policy.roots is not None:
-            load_policy = dataclasses.replace(policy, roots=policy.roots + (os.path.realpath(tmpdir),))
+            load_policy = dataclasses.replace(policy, roots=(*policy.roots, os.path.realpath(tmpdir)))
         kb = KnowledgeBase.from_files(paths, roots, catalog=merged, strict=strict, policy=load_policy)
     finally:
         if tmpdir is not None:
