@@ -11,11 +11,12 @@ from ..classexpr import Named
 from ..reasoning import Reasoner
 from ..reasoning.explain import Classify, Detach, Specify
 from ..reasoning.notation import explanation_str, expr_json, expr_str
-from .common import Command, add_common_load_args, load_kb_from_args
+from .common import Command, add_common_load_args, add_product_arg, load_from_args
 
 
 def _setup(parser: argparse.ArgumentParser) -> None:
-    add_common_load_args(parser)
+    add_common_load_args(parser, files_required=False)
+    add_product_arg(parser)
     parser.add_argument("--individual", required=True, metavar="IRI", help="the individual (IRI or prefix:Name)")
     parser.add_argument("--class", dest="cls", metavar="CLASS",
                         help="explain against this named class instead of the individual's own types")
@@ -52,7 +53,7 @@ def _stmt_json(kb, e) -> dict:
 
 def _run(args: argparse.Namespace) -> int:
     """Explain why an individual is not (yet) an instance of its types or of --class."""
-    kb = load_kb_from_args(args)
+    kb = load_from_args(args).kb   # FILE... or --product (default: the bundled plane)
     res = explain(kb, args.individual, args.cls)
     if args.format == "json":
         json.dump({"individual": kb.text(kb.iri(args.individual)), "explanations": [

@@ -57,11 +57,44 @@ def format_load_text(data: dict, out) -> None:
 
 def _setup_load(parser: argparse.ArgumentParser) -> None:
     add_common_load_args(parser)
+    parser.add_argument("--list", choices=("classes", "individuals"), default=None,
+                        help="print the names of the named classes or individuals instead (prefix:Name, "
+                             "one a line, sorted)")
+
+
+def list_names(kb, what: str) -> list[str]:
+    """The named classes (``owl:Class``) or named individuals (``owl:NamedIndividual`` or typed by a
+    named class) of a knowledge base, as ``prefix:Name`` where a prefix is known, sorted."""
+    from ..terms import IRI
+    from ..vocab import OWL, RDF_TYPE
+
+    rdf_type = kb.terms.find_iri(RDF_TYPE)
+    cls = kb.terms.find_iri(OWL + "Class")
+    if rdf_type is None or cls is None:
+        return []
+    classes = {s for s, _p, _o in kb.store.match(None, rdf_type, cls) if type(kb.terms.term(s)) is IRI}
+    if what == "classes":
+        return sorted(kb.qname(c) for c in classes)
+    out = set()
+    named = kb.terms.find_iri(OWL + "NamedIndividual")
+    for s, _p, o in kb.store.match(None, rdf_type, None):
+        if type(kb.terms.term(s)) is IRI and (o == named or o in classes) and s not in classes:
+            out.add(s)
+    return sorted(kb.qname(x) for x in out)
 
 
 def _run_load(args: argparse.Namespace) -> int:
     """Load ontologies and their imports; print counts, OWL profile, warnings and notes."""
     kb = load_kb_from_args(args)
+    if args.list:
+        names = list_names(kb, args.list)
+        if args.format == "json":
+            json.dump({args.list: names}, sys.stdout, indent=2)
+            sys.stdout.write("\n")
+        else:
+            for n in names:
+                print(n)
+        return EXIT_OK
     data = load_summary(kb)
     if args.format == "json":
         json.dump(data, sys.stdout, indent=2)
