@@ -149,8 +149,11 @@ def load_files(files: Iterable[str | os.PathLike], *, package_paths: Iterable[st
     finally:
         if tmpdir is not None:
             shutil.rmtree(tmpdir, ignore_errors=True)
+    # a product's own prefix (YAML prefix:, or the compiled Turtle's @prefix of its target's namespace)
+    targets = recorded_targets(kb)
     for pfx, ns in prefixes.items():
-        kb.prefixes.setdefault(pfx, ns)
+        if any(t.startswith(ns) for t in targets):
+            kb.prefixes.setdefault(pfx, ns)
     if sources:   # report the product file, not the temporary file it was compiled to
         for r in kb.reports:
             r.files = [sources.get(x, x) for x in r.files]
