@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import os
 import re
 from collections.abc import Iterable
@@ -114,7 +115,7 @@ class KnowledgeBase:
 
     def _did_you_mean(self, full: str) -> str:
         """``did you mean 'p:Name'? `` for the used IRI closest to ``full`` by its local name (else '')."""
-        import difflib
+
 
         local = re.split(r"[#/:]", full)[-1]
         ns = full[:len(full) - len(local)]
@@ -142,7 +143,7 @@ class KnowledgeBase:
             pfx, local = name.split(":", 1)
             if pfx in self.prefixes:
                 return self.prefixes[pfx] + local
-            import difflib
+
             close = difflib.get_close_matches(pfx, list(self.prefixes), n=1)
             raise UnknownTermError(name, "prefix", hint=(f"did you mean '{close[0]}:{local}'? " if close else "")
                                    + f"known prefixes: {', '.join(sorted(self.prefixes))}")

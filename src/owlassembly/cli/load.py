@@ -7,6 +7,8 @@ import json
 import sys
 
 from ..kb import KnowledgeBase
+from ..terms import IRI
+from ..vocab import OWL, RDF_TYPE
 from .common import EXIT_OK, Command, add_common_load_args, load_kb_from_args
 
 
@@ -65,8 +67,6 @@ def _setup_load(parser: argparse.ArgumentParser) -> None:
 def list_names(kb, what: str) -> list[str]:
     """The named classes (``owl:Class``) or named individuals (``owl:NamedIndividual`` or typed by a
     named class) of a knowledge base, as ``prefix:Name`` where a prefix is known, sorted."""
-    from ..terms import IRI
-    from ..vocab import OWL, RDF_TYPE
 
     rdf_type = kb.terms.find_iri(RDF_TYPE)
     cls = kb.terms.find_iri(OWL + "Class")

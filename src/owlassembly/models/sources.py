@@ -19,8 +19,10 @@ import tempfile
 from collections.abc import Iterable
 from typing import NamedTuple
 
+from ..authoring import compile_turtle, parse_model
 from ..errors import LoadError, OwlAssemblyError
 from ..kb import KnowledgeBase
+from ..limits import MAX_PRODUCT_BYTES
 from ..ontology.loader import CLI_POLICY, FilePolicy, read_bounded
 from ..ontology.locations import default_package_paths, read_catalog
 from ..vocab import AGENDA_ONTOLOGY, ASSEMBLY_ONTOLOGY
@@ -124,8 +126,6 @@ def load_files(files: Iterable[str | os.PathLike], *, package_paths: Iterable[st
                 prefixes.update({k: v for k, v in _turtle_prefixes(f, policy).items() if k not in prefixes})
                 paths.append(f)
                 continue
-            from ..authoring import compile_turtle, parse_model
-            from ..limits import MAX_PRODUCT_BYTES
             data = read_bounded(f, policy, what="product file", max_bytes=MAX_PRODUCT_BYTES)
             try:
                 text = data.decode("utf-8")

@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING
 from ..classexpr import And, Card, Named, Not, Only, Or, Restriction, Some, Value, inv
 from ..reasoning.notation import expr_str
 from ..terms import IRI, Literal
-from ..vocab import OWL, RDF, RDFS, XSD
+from ..vocab import OWL, PROJECT_ONTOLOGIES, RDF, RDFS, XSD
 
 if TYPE_CHECKING:
     from ..kb import KnowledgeBase
@@ -422,7 +422,7 @@ class _Linter:
                 continue
             base = inv(r.prop) if r.prop < 0 else r.prop
             if base not in reason_of:
-                own = self.iri(base).startswith(V.PROJECT_ONTOLOGIES)   # by design, see the module doc
+                own = self.iri(base).startswith(PROJECT_ONTOLOGIES)   # by design, see the module doc
                 reason_of[base] = "" if own else (self.non_simple_reason(r.prop) or "")
             if not reason_of[base]:
                 continue

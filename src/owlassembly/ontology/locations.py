@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from urllib.parse import unquote, urlparse
+from xml.parsers import expat
 
 from ..errors import LoadError
 from ..limits import MAX_CATALOG_BYTES
@@ -61,8 +63,6 @@ def _read_xml_catalog(data: bytes, path: str) -> dict[str, str]:
     """A Protégé / OASIS XML catalog (``catalog-v001.xml``): every ``<uri name="IRI" uri="PATH"/>``
     element, in any namespace; ``xml:base`` is not supported. Parsed with expat without a DTD: a
     document type declaration or an entity declaration is refused (no entity expansion at all)."""
-    from xml.parsers import expat
-
     base = os.path.dirname(os.path.abspath(path))
     out: dict[str, str] = {}
     parser = expat.ParserCreate(namespace_separator=" ")
@@ -79,13 +79,16 @@ def _read_xml_catalog(data: bytes, path: str) -> dict[str, str]:
             raise LoadError("a <uri> element needs the attributes name (the IRI) and uri (the file)",
                             file=path, line=parser.CurrentLineNumber)
         if target.startswith("file:"):
-            from urllib.parse import unquote, urlparse
             target = unquote(urlparse(target).path)
         out.setdefault(iri, target if os.path.isabs(target) else os.path.join(base, target))
 
     parser.StartDoctypeDeclHandler = refuse
     parser.EntityDeclHandler = refuse
-    parser.ExternalEntityRefHandler = refuse
+    def refuse_external(*_args) -> int:
+        refuse()
+        return 0
+
+    parser.ExternalEntityRefHandler = refuse_external
     parser.StartElementHandler = start
     try:
         parser.Parse(data, True)
