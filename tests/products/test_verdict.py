@@ -137,6 +137,7 @@ def test_plan_json_carries_the_validators_verdict(capsys):
 
 def test_a_complete_plan_the_validator_rejects_exits_4(monkeypatch, capsys):
     """Planner and validator disagreeing is a bug: exit 4 with both messages."""
+    import owlassembly.cli.plan as cli_plan
     import owlassembly.validator as V
 
     real = V.validate_final
@@ -146,7 +147,7 @@ def test_a_complete_plan_the_validator_rejects_exits_4(monkeypatch, capsys):
         data["actions"] = list(reversed(data["actions"]))  # parents before children
         return real(kb, data)
 
-    monkeypatch.setattr(V, "validate_final", broken)
+    monkeypatch.setattr(cli_plan, "validate_final", broken)  # the validator as `plan` calls it
     assert main(["plan"]) == 4
     err = capsys.readouterr().err
     assert "planner: complete" in err and "validator: INVALID" in err and "action-order" in err
