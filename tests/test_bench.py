@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+from optional_extras import need
 from owlassembly.bench import add_distractors, part_types
 from owlassembly.bench import harness as H
 from owlassembly.kb import KnowledgeBase
@@ -110,7 +111,7 @@ def test_cli_bench_distractors_and_goals(knowrob_dir, tmp_path, capsys):
 
 
 def test_plot_draws_both_panels(tmp_path):
-    pytest.importorskip("matplotlib")
+    need("matplotlib")
     from owlassembly.bench.plot import plot_figure7
     recs = [{"bench": "distractors", "model": "knowrob", "n": n, "plan_s": 0.03, "complete": True, "identical": True}
             for n in (0, 100)]
@@ -120,8 +121,8 @@ def test_plot_draws_both_panels(tmp_path):
 
 
 def test_pddl_baseline_solves_small():
-    pytest.importorskip("unified_planning")
-    pytest.importorskip("up_fast_downward")
+    need("unified_planning")
+    need("up_fast_downward")
     from owlassembly.bench.pddl import run_pddl_once
     rec = run_pddl_once("knowrob", 10, seed=1, timeout=120)
     assert rec["solved"] and rec["plan_length"] == rec["slots"] + rec["connections"]

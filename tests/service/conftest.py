@@ -10,8 +10,10 @@ import time
 import httpx
 import pytest
 
-uvicorn = pytest.importorskip("uvicorn")
-pytest.importorskip("fastapi")
+from optional_extras import need
+
+uvicorn = need("uvicorn")
+need("fastapi")
 
 from owlassembly.service.app import create_app
 
