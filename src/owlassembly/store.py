@@ -43,7 +43,11 @@ class TripleStore:
     """
 
     __slots__ = ("_spo", "_pos", "_osp", "_size", "version", "_log", "_tx_depth", "_positions", "node_version",
-                 "epoch", "removals")
+                 "epoch", "removals", "_base", "_promoted", "_moved", "_moved1", "_rc")
+
+    #: ``add_bulk`` outside a transaction with at least this many triples compacts the store into
+    #: array-backed indexes (:class:`_Base`); smaller bulks go into the dicts
+    COMPACT_MIN = 100_000
 
     def __init__(self) -> None:
         self._spo: dict[int, dict[int, dict[int, None]]] = {}
@@ -64,6 +68,7 @@ class TripleStore:
         #: triples removed so far (a result that only additions cannot change stays valid while
         #: this and ``epoch`` are unchanged)
         self.removals = 0
+        self._base = None
 
     def __len__(self) -> int:
         return self._size
@@ -148,67 +153,144 @@ class TripleStore:
             for k in after:  # move the keys that followed the restored one back behind it
                 d[k] = d.pop(k)
 
+    def _undo_retract(self, triple: Triple, positions) -> None:
+        self.add(*triple)
+        self._restore_positions(positions)
+
     def add_many(self, triples) -> int:
         n = 0
         for s, p, o in triples:
             n += self.add(s, p, o)
         return n
 
-    def add_bulk(self, triples) -> int:
+    def add_bulk(self, triples, *, compact: bool | None = None) -> int:
         """Add many triples as one all-or-nothing unit; returns how many were new.
 
         Inside a transaction this is :meth:`add_many` (logged, undone with the transaction).
-        Outside one it is the same additions in the same order (same index order, same version
-        count), but the undo record is a compact int array instead of the change log: if the
-        iterable raises, the triples added so far are removed again and the error propagates.
-        Meant for bulk data such as benchmark distractors (millions of triples).
+        Outside one the triples are first collected (if the iterable raises, nothing has been
+        added and the error propagates), then added in order: the result is the same as adding
+        them one by one (same enumeration order everywhere, same version count; ``epoch`` is
+        bumped instead of node versions). With ``compact`` (default: at least
+        :attr:`COMPACT_MIN` triples, numpy available) the whole store is rebuilt as array-backed
+        indexes (:class:`_Base`, about 40 bytes a triple instead of about 700) with the dicts as
+        a delta for later changes. Meant for bulk data such as benchmark distractors.
         """
         if self._tx_depth:
             return self.add_many(triples)
         from array import array
-        done = array("q")
-        push = done.extend
+        buf = array("q")
+        push = buf.extend
+        for t in triples:
+            push(t)
+        if len(buf) % 3:
+            raise ValueError("add_bulk wants (s, p, o) triples")
+        if compact is None:
+            compact = len(buf) >= 3 * self.COMPACT_MIN
+        if compact and _np() is not None and (not buf or (min(buf) >= 0 and max(buf) < 2 ** 31 - 1)):
+            return self._compact(buf)
+        layered = self._base is not None
         spo, pos, osp = self._spo, self._pos, self._osp
         n = 0
-        try:
-            for s, p, o in triples:
-                ps = spo.get(s)
-                if ps is None:
-                    ps = spo[s] = {}
-                os_ = ps.get(p)
-                if os_ is None:
-                    os_ = ps[p] = {}
-                elif o in os_:
+        it = iter(buf)
+        for s, p, o in zip(it, it, it):
+            if layered:
+                if (s, p, o) in self:
                     continue
-                os_[o] = None
-                d = pos.get(p)
-                if d is None:
-                    d = pos[p] = {}
-                e = d.get(o)
-                if e is None:
-                    d[o] = {s: None}
-                else:
-                    e[s] = None
-                d = osp.get(o)
-                if d is None:
-                    d = osp[o] = {}
-                e = d.get(s)
-                if e is None:
-                    d[s] = {p: None}
-                else:
-                    e[p] = None
-                push((s, p, o))
-                n += 1
-        except BaseException:
-            self._size += n
-            self.version += n
-            for i in range(len(done) - 3, -1, -3):
-                self.remove(done[i], done[i + 1], done[i + 2])
-            raise
+                self._promote(0, s, p)
+                self._promote(1, p, o)
+                self._promote(2, o, s)
+            ps = spo.get(s)
+            if ps is None:
+                ps = spo[s] = {}
+            os_ = ps.get(p)
+            if os_ is None:
+                os_ = ps[p] = {}
+            elif o in os_:
+                continue
+            os_[o] = None
+            d = pos.get(p)
+            if d is None:
+                d = pos[p] = {}
+            e = d.get(o)
+            if e is None:
+                d[o] = {s: None}
+            else:
+                e[s] = None
+            d = osp.get(o)
+            if d is None:
+                d = osp[o] = {}
+            e = d.get(s)
+            if e is None:
+                d[s] = {p: None}
+            else:
+                e[p] = None
+            n += 1
         self._size += n
         self.version += n
         self.epoch += 1
         return n
+
+    def compact(self) -> None:
+        """Rebuild the whole store as array-backed indexes (same content, same orders)."""
+        if self._tx_depth:
+            raise RuntimeError("compact() inside a transaction")
+        from array import array
+        self._compact(array("q"))
+
+    # -- array-backed base ---------------------------------------------------------------------
+    def _iter_perm(self, x: int):
+        """Every triple as (a, b, c) in index x's enumeration order (x: 0 spo, 1 pos, 2 osp)."""
+        top = (self._spo, self._pos, self._osp)[x]
+        for a, d in top.items():
+            for b, e in d.items():
+                for c in e:
+                    yield a, b, c
+
+    def _current_arrays(self, x: int):
+        np = _np()
+        from array import array
+        buf = array("q")
+        for t in self._iter_perm(x):
+            buf.extend(t)
+        arr = np.frombuffer(buf, dtype=np.int64).reshape(-1, 3) if buf else np.zeros((0, 3), np.int64)
+        return arr[:, 0], arr[:, 1], arr[:, 2]
+
+    def _compact(self, buf) -> int:
+        np = _np()
+        new = np.frombuffer(buf, dtype=np.int64).reshape(-1, 3) if buf else np.zeros((0, 3), np.int64)
+        cur = [self._current_arrays(x) for x in range(3)]
+        # which new triples are really new: the first occurrence of each (s, p, o) among the
+        # current content (unique) followed by the new triples
+        S = np.concatenate((cur[0][0], new[:, 0]))
+        P = np.concatenate((cur[0][1], new[:, 1]))
+        O = np.concatenate((cur[0][2], new[:, 2]))
+        m = int(max(S.max(initial=0), P.max(initial=0), O.max(initial=0))) + 1
+        keep_new = _first_occurrences(S, P, O, m)[len(cur[0][0]):]
+        n_new = int(keep_new.sum())
+        nn = new[keep_new] if n_new != len(new) else new
+        del S, P, O
+        cols = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
+        perms = []
+        for x in range(3):
+            i, j, k = cols[x]
+            a = np.concatenate((cur[x][0], nn[:, i]))
+            b = np.concatenate((cur[x][1], nn[:, j]))
+            c = np.concatenate((cur[x][2], nn[:, k]))
+            perms.append(_Perm.build(a, b, c, m, level1=(x == 0)))
+            del a, b, c
+        total = len(cur[0][0]) + n_new
+        base = _Base(perms, total)
+        self._base = base
+        self._spo, self._pos, self._osp = {}, {}, {}
+        self._promoted = (set(), set(), set())
+        self._moved = (set(), set(), set())
+        self._moved1 = set()
+        self._rc = ({}, {}, {})
+        self._size = total
+        self.version += n_new
+        self.epoch += 1
+        self.__class__ = _LayeredStore
+        return n_new
 
     @contextmanager
     def transaction(self) -> Iterator[list[Change]]:
@@ -231,8 +313,7 @@ class TripleStore:
                 if ch.op is Op.ASSERT:
                     self.remove(*ch.triple)
                 else:
-                    self.add(*ch.triple)
-                    self._restore_positions(self._positions.pop(ch.version, ()))
+                    self._undo_retract(ch.triple, self._positions.pop(ch.version, ()))
             self._tx_depth = depth
             if not depth:
                 self._positions.clear()
@@ -314,3 +395,429 @@ class TripleStore:
                 for p2, os_ in ps.items():
                     for o2 in os_:
                         yield (s2, p2, o2)
+
+
+# ---------------------------------------------------------------------------------- array-backed base
+_NP = None
+
+
+def _np():
+    """numpy, or None if it cannot be imported (then bulk data goes into the dicts)."""
+    global _NP
+    if _NP is None:
+        try:
+            import numpy
+        except ImportError:  # pragma: no cover - numpy is a dependency
+            _NP = False
+        else:
+            _NP = numpy
+    return _NP or None
+
+
+def _first_occurrences(S, P, O, m: int):
+    """Boolean mask: True where (S[i], P[i], O[i]) occurs for the first time."""
+    np = _np()
+    n = len(S)
+    keep = np.ones(n, dtype=bool)
+    if n < 2:
+        return keep
+    sp = S * m + P
+    order = np.argsort(sp, kind="stable")
+    sps = sp[order]
+    # dense group number of each (s, p) in sorted order, combined with o (fits in int64)
+    gid = np.concatenate(([0], np.cumsum(sps[1:] != sps[:-1])))
+    key = gid * m + O[order]
+    del sps, gid
+    k2 = np.sort(key)
+    if not (k2[1:] == k2[:-1]).any():
+        return keep
+    o2 = np.argsort(key, kind="stable")  # ties keep order, i.e. the insertion order
+    ks = key[o2]
+    dup = np.concatenate(([False], ks[1:] == ks[:-1]))
+    keep[order[o2[dup]]] = False
+    return keep
+
+
+class _Perm:
+    """One index (a -> b -> [c]) as int32 arrays (CSR): for each a (a dense id) its (a, b) groups
+    in first-insertion order (``key2r``), and sorted by b for lookup (``key2s``, with ``gpos`` the
+    group's position in insertion order); ``off2``/``val3``: each group's c's in insertion order."""
+
+    __slots__ = ("n1", "off1", "key2s", "gpos", "key2r", "off2", "val3", "level1", "_arrays")
+
+    @classmethod
+    def build(cls, a, b, c, m: int, level1: bool = False) -> "_Perm":
+        """From the triples (a[i], b[i], c[i]) in insertion order, without duplicates."""
+        np = _np()
+        self = cls()
+        n = len(a)
+        key = a * m + b
+        order = np.argsort(key, kind="stable")
+        ks = key[order]
+        del key
+        starts = np.flatnonzero(np.concatenate(([True], ks[1:] != ks[:-1]))) if n else np.zeros(0, np.int64)
+        del ks
+        ga = a[order[starts]]
+        gb = b[order[starts]]
+        grank = order[starts]  # stable sort: the first (earliest) triple of each group
+        sizes = np.diff(np.append(starts, n))
+        # groups in (a, first insertion) order
+        gorder = np.lexsort((grank, ga))
+        sizes_r = sizes[gorder]
+        off2 = np.zeros(len(starts) + 1, np.int64)
+        np.cumsum(sizes_r, out=off2[1:])
+        # val3 in insertion-ordered groups: gather from the (a, b)-sorted layout
+        src = np.repeat(starts[gorder] - off2[:-1], sizes_r) + np.arange(n)
+        val3 = c[order][src] if n else c[:0]
+        del src, order
+        gpos = np.empty(len(starts), np.int64)
+        gpos[gorder] = np.arange(len(starts))
+        off1 = np.searchsorted(ga, np.arange(m + 1), side="left")
+        i32 = np.int32
+        arrays = dict(off1=off1.astype(i32), key2s=gb.astype(i32), gpos=gpos.astype(i32),
+                      key2r=gb[gorder].astype(i32), off2=off2.astype(i32), val3=val3.astype(i32))
+        if level1:  # subjects in first-insertion order (for the full match)
+            u, first = np.unique(a, return_index=True)
+            arrays["level1"] = u[np.argsort(first, kind="stable")].astype(i32)
+        self._arrays = arrays
+        self.n1 = m
+        for name, arr in arrays.items():
+            setattr(self, name, memoryview(arr))
+        if not level1:
+            self.level1 = None
+        return self
+
+    def group(self, a: int, b: int):
+        """(lo, hi) of group (a, b) in ``val3``, or None."""
+        if not 0 <= a < self.n1:
+            return None
+        off1 = self.off1
+        lo = off1[a]
+        hi = off1[a + 1]
+        if lo == hi:
+            return None
+        k = self.key2s
+        i = _bisect_left(k, b, lo, hi)
+        if i < hi and k[i] == b:
+            r = self.gpos[i]
+            return self.off2[r], self.off2[r + 1]
+        return None
+
+    def keys2(self, a: int):
+        """b's of a in first-insertion order."""
+        if not 0 <= a < self.n1:
+            return ()
+        return self.key2r[self.off1[a]:self.off1[a + 1]]
+
+    def has(self, a: int) -> bool:
+        return 0 <= a < self.n1 and self.off1[a] < self.off1[a + 1]
+
+    def triples(self):
+        """(a, b, c) arrays in this index's enumeration order (a ascending)."""
+        np = _np()
+        arr = self._arrays
+        sizes2 = np.diff(arr["off2"]).astype(np.int64)
+        gsizes_a = np.diff(arr["off1"]).astype(np.int64)
+        ga = np.repeat(np.arange(self.n1, dtype=np.int64), gsizes_a)
+        a = np.repeat(ga, sizes2)
+        b = np.repeat(arr["key2r"].astype(np.int64), sizes2)
+        return a, b, arr["val3"].astype(np.int64)
+
+    def nbytes(self) -> int:
+        return sum(a.nbytes for a in self._arrays.values())
+
+
+from bisect import bisect_left as _bisect_left  # noqa: E402
+
+
+class _Base:
+    __slots__ = ("perms", "size")
+
+    def __init__(self, perms, size: int) -> None:
+        self.perms = perms
+        self.size = size
+
+
+#: base groups larger than this are returned as a view instead of a tuple, and not cached
+_VIEW_MIN = 256
+#: at most this many base lookups are kept in the read cache (then it starts again)
+_RC_MAX = 200_000
+
+
+class _BaseView:
+    """A read-only, unpromoted base group: iterable, sized, with membership (not a live view)."""
+
+    __slots__ = ("_mv", "_store", "_x", "_a", "_b")
+
+    def __init__(self, mv, store, x, a, b) -> None:
+        self._mv, self._store, self._x, self._a, self._b = mv, store, x, a, b
+
+    def __iter__(self):
+        return iter(self._mv)
+
+    def __len__(self) -> int:
+        return len(self._mv)
+
+    def __bool__(self) -> bool:
+        return len(self._mv) > 0
+
+    def __contains__(self, c) -> bool:
+        if self._x == 1:  # (p, o) -> s: ask the (s, p) group, usually small
+            g = self._store._base.perms[0].group(c, self._a)
+            if g is None:
+                return False
+            return self._b in self._store._base.perms[0].val3[g[0]:g[1]].tolist()
+        return c in self._mv.tolist()
+
+    def __repr__(self) -> str:
+        return f"_BaseView({list(self._mv)!r})"
+
+
+class _LayeredStore(TripleStore):
+    """A store whose bulk sits in array-backed indexes (``_base``) with the dicts as the delta.
+
+    Every (index, a, b) group is owned either by the base (unchanged since the compaction) or by
+    the dicts: the first write to a base group copies it into the dicts ("promotes" it; that is
+    invisible). A promoted group that becomes empty is "moved": like a deleted dict key, it
+    comes back at the end if re-added, so enumeration orders are those of the plain dict store.
+    """
+
+    __slots__ = ()
+
+    # -- reads -------------------------------------------------------------------------------
+    def _content(self, x: int, a: int, b: int):
+        rc = self._rc[x]
+        d = rc.get(a)
+        if d is not None:
+            r = d.get(b)
+            if r is not None:
+                return r
+        if (a, b) in self._promoted[x]:
+            r = ()
+        else:
+            perm = self._base.perms[x]
+            g = perm.group(a, b)
+            if g is None:
+                r = ()
+            else:
+                lo, hi = g
+                if hi - lo > _VIEW_MIN:
+                    return _BaseView(perm.val3[lo:hi], self, x, a, b)
+                r = tuple(perm.val3[lo:hi])
+        if d is None:
+            if len(rc) >= _RC_MAX:
+                rc.clear()
+            d = rc[a] = {}
+        d[b] = r
+        return r
+
+    def _get(self, x: int, a: int, b: int):
+        d = (self._spo, self._pos, self._osp)[x].get(a)
+        if d is not None:
+            g = d.get(b)
+            if g is not None:
+                return g.keys()
+        return self._content(x, a, b)
+
+    def __contains__(self, triple: Triple) -> bool:
+        s, p, o = triple
+        d = self._spo.get(s)
+        if d is not None:
+            g = d.get(p)
+            if g is not None:
+                return o in g
+        return o in self._content(0, s, p)
+
+    def objects(self, s: int, p: int):
+        d = self._spo.get(s)
+        if d is not None:
+            g = d.get(p)
+            if g is not None:
+                return g.keys()
+        return self._content(0, s, p)
+
+    def subjects(self, p: int, o: int):
+        d = self._pos.get(p)
+        if d is not None:
+            g = d.get(o)
+            if g is not None:
+                return g.keys()
+        return self._content(1, p, o)
+
+    def predicates(self, s: int, o: int):
+        d = self._osp.get(o)
+        if d is not None:
+            g = d.get(s)
+            if g is not None:
+                return g.keys()
+        return self._content(2, o, s)
+
+    def first_object(self, s: int, p: int) -> int | None:
+        for o in self.objects(s, p):
+            return o
+        return None
+
+    def _level2(self, x: int, a: int) -> list:
+        """The b's under a in index x, in the order of the plain dict store."""
+        moved = self._moved[x]
+        out = list(self._base.perms[x].keys2(a))
+        if out and moved:
+            out = [b for b in out if (a, b) not in moved]
+        ov = (self._spo, self._pos, self._osp)[x].get(a)
+        if ov:
+            if out or moved:
+                pr = self._promoted[x]
+                out.extend(b for b in ov if (a, b) not in pr or (a, b) in moved)
+            else:
+                out.extend(ov)
+        return out
+
+    def _level1_spo(self) -> list:
+        perm = self._base.perms[0]
+        moved1 = self._moved1
+        out = [s for s in perm.level1 if s not in moved1] if moved1 else list(perm.level1)
+        has = perm.has
+        out.extend(s for s in self._spo if s in moved1 or not has(s))
+        return out
+
+    def properties_of(self, s: int):
+        return self._level2(0, s)
+
+    def incoming(self, o: int) -> Iterator[tuple[int, int]]:
+        for s in self._level2(2, o):
+            for p in self._get(2, o, s):
+                yield s, p
+
+    def subjects_of_property(self, p: int) -> Iterator[int]:
+        seen: dict[int, None] = {}
+        for o in self._level2(1, p):
+            for s in self._get(1, p, o):
+                if s not in seen:
+                    seen[s] = None
+                    yield s
+
+    def match(self, s: int | None = None, p: int | None = None, o: int | None = None) -> Iterator[Triple]:
+        if s is not None:
+            if p is not None:
+                if o is not None:
+                    if (s, p, o) in self:
+                        yield (s, p, o)
+                else:
+                    for o2 in self.objects(s, p):
+                        yield (s, p, o2)
+            elif o is not None:
+                for p2 in self.predicates(s, o):
+                    yield (s, p2, o)
+            else:
+                for p2 in self._level2(0, s):
+                    for o2 in self._get(0, s, p2):
+                        yield (s, p2, o2)
+        elif p is not None:
+            if o is not None:
+                for s2 in self.subjects(p, o):
+                    yield (s2, p, o)
+            else:
+                for o2 in self._level2(1, p):
+                    for s2 in self._get(1, p, o2):
+                        yield (s2, p, o2)
+        elif o is not None:
+            for s2 in self._level2(2, o):
+                for p2 in self._get(2, o, s2):
+                    yield (s2, p2, o)
+        else:
+            for s2 in self._level1_spo():
+                for p2 in self._level2(0, s2):
+                    for o2 in self._get(0, s2, p2):
+                        yield (s2, p2, o2)
+
+    def _iter_perm(self, x: int):
+        if x == 0:
+            yield from self.match()
+            return
+        perm = self._base.perms[x]
+        top = (self._spo, self._pos, self._osp)[x]
+        keys = [a for a in range(perm.n1) if perm.has(a)]
+        keys = sorted(set(keys).union(top))
+        for a in keys:
+            for b in self._level2(x, a):
+                for c in self._get(x, a, b):
+                    yield a, b, c
+
+    def _current_arrays(self, x: int):
+        if not any(self._promoted) and not self._spo:  # untouched base: its arrays as they are
+            return self._base.perms[x].triples() if x else _spo_in_match_order(self._base.perms[0])
+        return TripleStore._current_arrays(self, x)
+
+    # -- changes -----------------------------------------------------------------------------
+    def _promote(self, x: int, a: int, b: int) -> None:
+        key = (a, b)
+        pr = self._promoted[x]
+        if key in pr:
+            return
+        perm = self._base.perms[x]
+        g = perm.group(a, b)
+        if g is None:
+            return
+        pr.add(key)
+        d = self._rc[x].get(a)
+        if d is not None:
+            d.pop(b, None)
+        top = (self._spo, self._pos, self._osp)[x]
+        d = top.get(a)
+        if d is None:
+            d = top[a] = {}
+        d[b] = dict.fromkeys(perm.val3[g[0]:g[1]].tolist())
+
+    def add(self, s: int, p: int, o: int) -> bool:
+        if (s, p, o) in self:
+            return False
+        self._promote(0, s, p)
+        self._promote(1, p, o)
+        self._promote(2, o, s)
+        return TripleStore.add(self, s, p, o)
+
+    def remove(self, s: int, p: int, o: int) -> bool:
+        if (s, p, o) not in self:
+            return False
+        self._promote(0, s, p)
+        self._promote(1, p, o)
+        self._promote(2, o, s)
+        TripleStore.remove(self, s, p, o)
+        moves = []
+        for x, a, b, top in ((0, s, p, self._spo), (1, p, o, self._pos), (2, o, s, self._osp)):
+            key = (a, b)
+            if key in self._promoted[x] and key not in self._moved[x]:
+                d = top.get(a)
+                if d is None or b not in d:
+                    self._moved[x].add(key)
+                    moves.append((x, key))
+        if s not in self._spo and s not in self._moved1 and self._base.perms[0].has(s):
+            pr = self._promoted[0]
+            if all((s, b) in pr for b in self._base.perms[0].keys2(s)):
+                self._moved1.add(s)
+                moves.append((-1, s))
+        if self._tx_depth:
+            self._positions[self.version] = (self._positions.get(self.version, []), moves)
+        return True
+
+    def _undo_retract(self, triple: Triple, info) -> None:
+        positions, moves = info if info else ([], [])
+        self.add(*triple)
+        self._restore_positions(positions)
+        for x, key in moves:
+            if x < 0:
+                self._moved1.discard(key)
+            else:
+                self._moved[x].discard(key)
+
+
+def _spo_in_match_order(perm: _Perm):
+    """The base's spo triples in full-match order (subjects in first-insertion order)."""
+    np = _np()
+    a, b, c = perm.triples()
+    if perm.level1 is None or not len(a):
+        return a, b, c
+    rank = np.empty(perm.n1, np.int64)
+    rank[np.asarray(perm.level1)] = np.arange(len(perm.level1))
+    order = np.argsort(rank[a], kind="stable")
+    return a[order], b[order], c[order]
