@@ -71,9 +71,7 @@ class KnowledgeBase:
                         added += store.add(intern(s), intern(p), intern(o))
         except BaseException:
             # the store rolled back; forget the terms this load interned (all-or-nothing)
-            for t in terms._terms[n_terms:]:
-                del terms._ids[t]
-            del terms._terms[n_terms:]
+            terms.truncate(n_terms)
             raise
         report.triples_added = added
         for ont, path in report.ontologies.items():
@@ -124,8 +122,7 @@ class KnowledgeBase:
                 return self.prefixes[pfx] + local
             raise UnknownTermError(name, "prefix", hint=f"known prefixes: {', '.join(sorted(self.prefixes))}")
         # a bare local name: unique match among IRIs
-        matches = [t.value for t in self.terms._terms if type(t) is IRI and
-                   (t.value.endswith("#" + name) or t.value.endswith("/" + name))]
+        matches = [v for v in self.terms.iri_values() if v.endswith(("#" + name, "/" + name))]
         if len(matches) == 1:
             return matches[0]
         if not matches:

@@ -174,16 +174,28 @@ class TripleStore:
         :attr:`COMPACT_MIN` triples, numpy available) the whole store is rebuilt as array-backed
         indexes (:class:`_Base`, about 40 bytes a triple instead of about 700) with the dicts as
         a delta for later changes. Meant for bulk data such as benchmark distractors.
+
+        ``triples`` may also be a flat ``array.array`` of ints (s, p, o, s, p, o, ...), the
+        cheapest form for millions of triples; a compacting call empties it (it is consumed).
         """
-        if self._tx_depth:
-            return self.add_many(triples)
         from array import array
-        buf = array("q")
-        push = buf.extend
-        for t in triples:
-            push(t)
-        if len(buf) % 3:
+        flat = type(triples) is array
+        if flat and len(triples) % 3:
             raise ValueError("add_bulk wants (s, p, o) triples")
+        if self._tx_depth:
+            if flat:
+                it = iter(triples)
+                triples = zip(it, it, it)
+            return self.add_many(triples)
+        if flat:
+            buf = triples
+        else:
+            buf = array("q")
+            push = buf.extend
+            for t in triples:
+                if len(t) != 3:
+                    raise ValueError("add_bulk wants (s, p, o) triples")
+                push(t)
         if compact is None:
             compact = len(buf) >= 3 * self.COMPACT_MIN
         if compact and _np() is not None and (not buf or (min(buf) >= 0 and max(buf) < 2 ** 31 - 1)):
@@ -257,30 +269,43 @@ class TripleStore:
 
     def _compact(self, buf) -> int:
         np = _np()
-        new = np.frombuffer(buf, dtype=np.int64).reshape(-1, 3) if buf else np.zeros((0, 3), np.int64)
+        i32 = np.int32
         cur = [self._current_arrays(x) for x in range(3)]
-        # which new triples are really new: the first occurrence of each (s, p, o) among the
-        # current content (unique) followed by the new triples
-        S = np.concatenate((cur[0][0], new[:, 0]))
-        P = np.concatenate((cur[0][1], new[:, 1]))
-        O = np.concatenate((cur[0][2], new[:, 2]))
-        m = int(max(S.max(initial=0), P.max(initial=0), O.max(initial=0))) + 1
-        keep_new = _first_occurrences(S, P, O, m)[len(cur[0][0]):]
-        n_new = int(keep_new.sum())
-        nn = new[keep_new] if n_new != len(new) else new
-        del S, P, O
-        cols = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
-        perms = []
-        for x in range(3):
-            i, j, k = cols[x]
-            a = np.concatenate((cur[x][0], nn[:, i]))
-            b = np.concatenate((cur[x][1], nn[:, j]))
-            c = np.concatenate((cur[x][2], nn[:, k]))
-            perms.append(_Perm.build(a, b, c, m, level1=(x == 0)))
+        n_cur = len(cur[0][0])
+        if len(buf):
+            new = np.frombuffer(buf, dtype=np.int64 if buf.itemsize == 8 else (np.int32 if buf.itemsize == 4 else None))
+            new = new.reshape(-1, 3)
+            cols = [np.ascontiguousarray(new[:, k], dtype=i32) for k in range(3)]
+            del new
+            try:
+                del buf[:]  # consumed: free it before the indexes are built
+            except (BufferError, TypeError):
+                pass
+        else:
+            cols = [np.zeros(0, i32) for _ in range(3)]
+        m = int(max([int(c.max()) for c in cols if len(c)] + [int(x.max()) for x in cur[0] if len(x)] + [0])) + 1
+        # the spo index first, with the duplicates of the new triples (among themselves or with
+        # the current content) found on the way
+        seq = [np.concatenate((cur[0][k].astype(i32), cols[k])) for k in range(3)]
+        perm0, dup = _Perm.build(seq[0], seq[1], seq[2], m, level1=True, dedup=True)
+        del seq
+        if dup is not None:
+            keep = ~dup[n_cur:]
+            cols = [c[keep] for c in cols]
+            seq = [np.concatenate((cur[0][k].astype(i32), cols[k])) for k in range(3)]
+            perm0, _ = _Perm.build(seq[0], seq[1], seq[2], m, level1=True)
+            del seq
+        n_new = len(cols[0])
+        perms = [perm0]
+        for x, (i, j, k) in ((1, (1, 2, 0)), (2, (2, 0, 1))):
+            a = np.concatenate((cur[x][0].astype(i32), cols[i]))
+            b = np.concatenate((cur[x][1].astype(i32), cols[j]))
+            c = np.concatenate((cur[x][2].astype(i32), cols[k]))
+            perms.append(_Perm.build(a, b, c, m)[0])
             del a, b, c
-        total = len(cur[0][0]) + n_new
-        base = _Base(perms, total)
-        self._base = base
+        del cols, cur
+        total = n_cur + n_new
+        self._base = _Base(perms, total)
         self._spo, self._pos, self._osp = {}, {}, {}
         self._promoted = (set(), set(), set())
         self._moved = (set(), set(), set())
@@ -414,30 +439,6 @@ def _np():
     return _NP or None
 
 
-def _first_occurrences(S, P, O, m: int):
-    """Boolean mask: True where (S[i], P[i], O[i]) occurs for the first time."""
-    np = _np()
-    n = len(S)
-    keep = np.ones(n, dtype=bool)
-    if n < 2:
-        return keep
-    sp = S * m + P
-    order = np.argsort(sp, kind="stable")
-    sps = sp[order]
-    # dense group number of each (s, p) in sorted order, combined with o (fits in int64)
-    gid = np.concatenate(([0], np.cumsum(sps[1:] != sps[:-1])))
-    key = gid * m + O[order]
-    del sps, gid
-    k2 = np.sort(key)
-    if not (k2[1:] == k2[:-1]).any():
-        return keep
-    o2 = np.argsort(key, kind="stable")  # ties keep order, i.e. the insertion order
-    ks = key[o2]
-    dup = np.concatenate(([False], ks[1:] == ks[:-1]))
-    keep[order[o2[dup]]] = False
-    return keep
-
-
 class _Perm:
     """One index (a -> b -> [c]) as int32 arrays (CSR): for each a (a dense id) its (a, b) groups
     in first-insertion order (``key2r``), and sorted by b for lookup (``key2s``, with ``gpos`` the
@@ -446,36 +447,65 @@ class _Perm:
     __slots__ = ("n1", "off1", "key2s", "gpos", "key2r", "off2", "val3", "level1", "_arrays")
 
     @classmethod
-    def build(cls, a, b, c, m: int, level1: bool = False) -> "_Perm":
-        """From the triples (a[i], b[i], c[i]) in insertion order, without duplicates."""
+    def build(cls, a, b, c, m: int, level1: bool = False, dedup: bool = False):
+        """From the triples (a[i], b[i], c[i]) (int32 arrays) in insertion order: ``(index,
+        None)``, or with ``dedup`` and repeated triples ``(None, mask of the repeats)``."""
         np = _np()
+        i32 = np.int32
         self = cls()
         n = len(a)
-        key = a * m + b
+        key = a.astype(np.int64)
+        key *= m
+        key += b
         order = np.argsort(key, kind="stable")
         ks = key[order]
         del key
-        starts = np.flatnonzero(np.concatenate(([True], ks[1:] != ks[:-1]))) if n else np.zeros(0, np.int64)
+        if n:
+            brk = ks[1:] != ks[:-1]
+            starts = np.flatnonzero(np.concatenate(([True], brk)))
+        else:
+            brk = np.zeros(0, bool)
+            starts = np.zeros(0, np.int64)
         del ks
-        ga = a[order[starts]]
-        gb = b[order[starts]]
+        if dedup and n > 1:
+            gid = np.zeros(n, np.int64)
+            np.cumsum(brk, out=gid[1:])
+            gid *= m
+            gid += c[order]
+            srt = np.sort(gid)
+            if (srt[1:] == srt[:-1]).any():
+                del srt
+                o2 = np.argsort(gid, kind="stable")  # ties keep insertion order
+                g2 = gid[o2]
+                rep = np.concatenate(([False], g2[1:] == g2[:-1]))
+                dup = np.zeros(n, bool)
+                dup[order[o2[rep]]] = True
+                return None, dup
+            del srt, gid
+        del brk
         grank = order[starts]  # stable sort: the first (earliest) triple of each group
+        ga = a[grank]
+        gb = b[grank]
         sizes = np.diff(np.append(starts, n))
         # groups in (a, first insertion) order
         gorder = np.lexsort((grank, ga))
+        del grank
         sizes_r = sizes[gorder]
+        del sizes
         off2 = np.zeros(len(starts) + 1, np.int64)
         np.cumsum(sizes_r, out=off2[1:])
         # val3 in insertion-ordered groups: gather from the (a, b)-sorted layout
-        src = np.repeat(starts[gorder] - off2[:-1], sizes_r) + np.arange(n)
-        val3 = c[order][src] if n else c[:0]
+        src = np.repeat(starts[gorder] - off2[:-1], sizes_r)
+        del sizes_r, starts
+        src += np.arange(n)
+        val3 = c[order[src]] if n else c[:0].astype(i32)
         del src, order
-        gpos = np.empty(len(starts), np.int64)
-        gpos[gorder] = np.arange(len(starts))
-        off1 = np.searchsorted(ga, np.arange(m + 1), side="left")
-        i32 = np.int32
-        arrays = dict(off1=off1.astype(i32), key2s=gb.astype(i32), gpos=gpos.astype(i32),
-                      key2r=gb[gorder].astype(i32), off2=off2.astype(i32), val3=val3.astype(i32))
+        gpos = np.empty(len(gorder), i32)
+        gpos[gorder] = np.arange(len(gorder), dtype=i32)
+        off1 = np.searchsorted(ga, np.arange(m + 1), side="left").astype(i32)
+        arrays = dict(off1=off1, key2s=gb.astype(i32), gpos=gpos, key2r=gb[gorder].astype(i32),
+                      off2=off2.astype(i32), val3=val3.astype(i32))
+        del gb, gorder, off2
         if level1:  # subjects in first-insertion order (for the full match)
             u, first = np.unique(a, return_index=True)
             arrays["level1"] = u[np.argsort(first, kind="stable")].astype(i32)
@@ -485,7 +515,7 @@ class _Perm:
             setattr(self, name, memoryview(arr))
         if not level1:
             self.level1 = None
-        return self
+        return self, None
 
     def group(self, a: int, b: int):
         """(lo, hi) of group (a, b) in ``val3``, or None."""

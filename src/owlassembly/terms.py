@@ -59,19 +59,26 @@ Term = IRI | BNode | Literal
 
 
 class TermTable:
-    """Bidirectional map term <-> int. Ids are dense and assigned in first-seen order."""
+    """Bidirectional map term <-> int. Ids are dense and assigned in first-seen order.
 
-    __slots__ = ("_ids", "_terms", "_bnode_counter")
+    IRIs (the bulk of the terms) are kept as their plain strings, keyed by the string (one
+    object per IRI, hashed once); :meth:`term` wraps them in :class:`IRI` on the way out.
+    Blank nodes and literals are kept as term objects."""
+
+    __slots__ = ("_iris", "_ids", "_terms", "_bnode_counter")
 
     def __init__(self) -> None:
-        self._ids: dict[Term, int] = {}
-        self._terms: list[Term] = []
+        self._iris: dict[str, int] = {}
+        self._ids: dict[Term, int] = {}  # blank nodes and literals
+        self._terms: list[str | BNode | Literal] = []
         self._bnode_counter = 0
 
     def __len__(self) -> int:
         return len(self._terms)
 
     def intern(self, term: Term) -> int:
+        if type(term) is IRI:
+            return self.iri(term.value)
         tid = self._ids.get(term)
         if tid is None:
             tid = len(self._terms)
@@ -80,7 +87,13 @@ class TermTable:
         return tid
 
     def iri(self, value: str) -> int:
-        return self.intern(IRI(value))
+        tid = self._iris.get(value)
+        if tid is None:
+            tid = len(self._terms)
+            value = str(value)
+            self._iris[value] = tid
+            self._terms.append(value)
+        return tid
 
     def bnode(self, label: str | None = None) -> int:
         if label is None:
@@ -92,16 +105,19 @@ class TermTable:
         return self.intern(Literal(lexical, datatype, language))
 
     def find(self, term: Term) -> int | None:
+        if type(term) is IRI:
+            return self._iris.get(term.value)
         return self._ids.get(term)
 
     def find_iri(self, value: str) -> int | None:
-        return self._ids.get(IRI(value))
+        return self._iris.get(value)
 
     def term(self, tid: int) -> Term:
-        return self._terms[tid]
+        t = self._terms[tid]
+        return IRI(t) if type(t) is str else t
 
     def is_iri(self, tid: int) -> bool:
-        return type(self._terms[tid]) is IRI
+        return type(self._terms[tid]) is str
 
     def is_bnode(self, tid: int) -> bool:
         return type(self._terms[tid]) is BNode
@@ -111,4 +127,17 @@ class TermTable:
 
     def text(self, tid: int) -> str:
         t = self._terms[tid]
-        return t.value if type(t) is IRI else str(t)
+        return t if type(t) is str else str(t)
+
+    def iri_values(self):
+        """Every interned IRI as a string, in id order."""
+        return (t for t in self._terms if type(t) is str)
+
+    def truncate(self, n: int) -> None:
+        """Forget every term from id n on (undoes the interning of a failed load)."""
+        for t in self._terms[n:]:
+            if type(t) is str:
+                del self._iris[t]
+            else:
+                del self._ids[t]
+        del self._terms[n:]

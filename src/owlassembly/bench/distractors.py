@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import gc
 import random
+from array import array
 from collections import Counter
 from dataclasses import dataclass, field
 
@@ -127,41 +128,42 @@ def add_distractors(kb, n: int, seed: int, types: list[PartType] | None = None,
     rdf_type = kb.RDF_TYPE
     named_ind = kb.tbox.NAMED_INDIVIDUAL
     has_aff = terms.iri(detect(kb).hasAffordance)
-    intern_iri, find_iri = terms.iri, terms.find_iri
+    intern_iri = terms.iri
     prefix = DISTRACTOR_NS + f"s{seed}_"
     parts, by_type = rep.parts, rep.by_type
-
-    def triples():
-        for i in range(n):
-            pt = types[rng.randrange(len(types))]
-            iri = f"{prefix}{pt.name}_{i}"
-            if find_iri(iri) is not None:
-                raise ValueError(f"distractor IRI {iri} exists already (same seed added twice?)")
-            part = intern_iri(iri)
-            yield part, rdf_type, pt.cls
-            yield part, rdf_type, named_ind
-            j = 0
-            for acls, _aname, k in pt.affordances:
-                for _ in range(k):
-                    j += 1
-                    aff = intern_iri(f"{prefix}a{i}_{j}")
-                    yield aff, rdf_type, acls
-                    yield aff, rdf_type, named_ind
-                    yield part, has_aff, aff
-            parts.append(part)
-            by_type[pt.name] += 1
+    # per type: (class, name, the affordance class of each affordance individual in order)
+    plans = [(pt.cls, pt.name, tuple(a for a, _name, k in pt.affordances for _ in range(k))) for pt in types]
+    n_types = len(plans)
+    draw = rng.randrange
 
     before, n_terms = len(st), len(terms)
     gc_was_on = gc.isenabled()
     if freeze_gc:
         gc.disable()
     try:
-        st.add_bulk(triples())
+        # the triples as one flat int array (s, p, o, s, p, o, ...): what add_bulk takes fastest
+        flat = array("i")
+        push = flat.extend
+        for i in range(n):
+            cls, name, affs = plans[draw(n_types)]
+            iri = f"{prefix}{name}_{i}"
+            k = len(terms)
+            part = intern_iri(iri)
+            if part != k:
+                raise ValueError(f"distractor IRI {iri} exists already (same seed added twice?)")
+            push((part, rdf_type, cls, part, rdf_type, named_ind))
+            j = 0
+            for acls in affs:
+                j += 1
+                aff = intern_iri(f"{prefix}a{i}_{j}")
+                push((aff, rdf_type, acls, aff, rdf_type, named_ind, part, has_aff, aff))
+            parts.append(part)
+            by_type[name] += 1
+        st.add_bulk(flat)
+        del flat
     except BaseException:
-        if not st._tx_depth:  # the store undid its part; forget the new terms too
-            for t in terms._terms[n_terms:]:
-                del terms._ids[t]
-            del terms._terms[n_terms:]
+        if not st._tx_depth:  # the store undid its part (or never began); forget the new terms too
+            terms.truncate(n_terms)
         parts.clear()
         by_type.clear()
         raise
