@@ -272,38 +272,41 @@ class TripleStore:
         i32 = np.int32
         cur = [self._current_arrays(x) for x in range(3)]
         n_cur = len(cur[0][0])
-        if len(buf):
-            new = np.frombuffer(buf, dtype=np.int64 if buf.itemsize == 8 else (np.int32 if buf.itemsize == 4 else None))
-            new = new.reshape(-1, 3)
-            cols = [np.ascontiguousarray(new[:, k], dtype=i32) for k in range(3)]
+        n_new = len(buf) // 3
+        # one (S, P, O) buffer: the new triples at the end; the first n_cur slots take the
+        # current content in each index's own order in turn
+        full = [np.empty(n_cur + n_new, i32) for _ in range(3)]
+        if n_new:
+            new = np.frombuffer(buf, dtype=np.int64 if buf.itemsize == 8 else np.int32).reshape(-1, 3)
+            for k in range(3):
+                full[k][n_cur:] = new[:, k]
             del new
             try:
                 del buf[:]  # consumed: free it before the indexes are built
             except (BufferError, TypeError):
                 pass
-        else:
-            cols = [np.zeros(0, i32) for _ in range(3)]
-        m = int(max([int(c.max()) for c in cols if len(c)] + [int(x.max()) for x in cur[0] if len(x)] + [0])) + 1
+        m = 1 + max([int(f[n_cur:].max()) for f in full if n_new] +
+                    [int(x.max()) for x in cur[0] if n_cur] + [0])
+
+        def fill(x):
+            i, j, k = ((0, 1, 2), (1, 2, 0), (2, 0, 1))[x]
+            for col, arr in zip((i, j, k), cur[x]):
+                full[col][:n_cur] = arr
+            return full[i], full[j], full[k]
+
         # the spo index first, with the duplicates of the new triples (among themselves or with
         # the current content) found on the way
-        seq = [np.concatenate((cur[0][k].astype(i32), cols[k])) for k in range(3)]
-        perm0, dup = _Perm.build(seq[0], seq[1], seq[2], m, level1=True, dedup=True)
-        del seq
+        perm0, dup = _Perm.build(*fill(0), m, level1=True, dedup=True)
         if dup is not None:
-            keep = ~dup[n_cur:]
-            cols = [c[keep] for c in cols]
-            seq = [np.concatenate((cur[0][k].astype(i32), cols[k])) for k in range(3)]
-            perm0, _ = _Perm.build(seq[0], seq[1], seq[2], m, level1=True)
-            del seq
-        n_new = len(cols[0])
+            keep = np.concatenate((np.ones(n_cur, bool), ~dup[n_cur:]))
+            full = [f[keep] for f in full]
+            del keep, dup
+            n_new = len(full[0]) - n_cur
+            perm0, _ = _Perm.build(*fill(0), m, level1=True)
         perms = [perm0]
-        for x, (i, j, k) in ((1, (1, 2, 0)), (2, (2, 0, 1))):
-            a = np.concatenate((cur[x][0].astype(i32), cols[i]))
-            b = np.concatenate((cur[x][1].astype(i32), cols[j]))
-            c = np.concatenate((cur[x][2].astype(i32), cols[k]))
-            perms.append(_Perm.build(a, b, c, m)[0])
-            del a, b, c
-        del cols, cur
+        for x in (1, 2):
+            perms.append(_Perm.build(*fill(x), m)[0])
+        del full, cur
         total = n_cur + n_new
         self._base = _Base(perms, total)
         self._spo, self._pos, self._osp = {}, {}, {}
@@ -440,11 +443,12 @@ def _np():
 
 
 class _Perm:
-    """One index (a -> b -> [c]) as int32 arrays (CSR): for each a (a dense id) its (a, b) groups
-    in first-insertion order (``key2r``), and sorted by b for lookup (``key2s``, with ``gpos`` the
-    group's position in insertion order); ``off2``/``val3``: each group's c's in insertion order."""
+    """One index (a -> b -> [c]) as int32 arrays (CSR). The (a, b) groups are sorted by (a, b):
+    ``off1[a]:off1[a + 1]`` are a's groups, ``key2s`` their b's (for bisection), ``off2[g]:off2[g +
+    1]`` group g's slice of ``val3``, its c's in insertion order. ``key2r`` (and ``rorder``, the
+    group numbers) lists a's groups in first-insertion order, the enumeration order."""
 
-    __slots__ = ("n1", "off1", "key2s", "gpos", "key2r", "off2", "val3", "level1", "_arrays")
+    __slots__ = ("n1", "off1", "key2s", "key2r", "rorder", "off2", "val3", "level1", "_arrays")
 
     @classmethod
     def build(cls, a, b, c, m: int, level1: bool = False, dedup: bool = False):
@@ -460,16 +464,13 @@ class _Perm:
         order = np.argsort(key, kind="stable")
         ks = key[order]
         del key
+        brk = np.empty(n, bool)
         if n:
-            brk = ks[1:] != ks[:-1]
-            starts = np.flatnonzero(np.concatenate(([True], brk)))
-        else:
-            brk = np.zeros(0, bool)
-            starts = np.zeros(0, np.int64)
+            brk[0] = True
+            np.not_equal(ks[1:], ks[:-1], out=brk[1:])
         del ks
         if dedup and n > 1:
-            gid = np.zeros(n, np.int64)
-            np.cumsum(brk, out=gid[1:])
+            gid = np.cumsum(brk, dtype=np.int64)
             gid *= m
             gid += c[order]
             srt = np.sort(gid)
@@ -482,33 +483,29 @@ class _Perm:
                 dup[order[o2[rep]]] = True
                 return None, dup
             del srt, gid
+        starts = np.flatnonzero(brk)
         del brk
-        grank = order[starts]  # stable sort: the first (earliest) triple of each group
-        ga = a[grank]
-        gb = b[grank]
-        sizes = np.diff(np.append(starts, n))
-        # groups in (a, first insertion) order
-        gorder = np.lexsort((grank, ga))
-        del grank
-        sizes_r = sizes[gorder]
-        del sizes
-        off2 = np.zeros(len(starts) + 1, np.int64)
-        np.cumsum(sizes_r, out=off2[1:])
-        # val3 in insertion-ordered groups: gather from the (a, b)-sorted layout
-        src = np.repeat(starts[gorder] - off2[:-1], sizes_r)
-        del sizes_r, starts
-        src += np.arange(n)
-        val3 = c[order[src]] if n else c[:0].astype(i32)
-        del src, order
-        gpos = np.empty(len(gorder), i32)
-        gpos[gorder] = np.arange(len(gorder), dtype=i32)
-        off1 = np.searchsorted(ga, np.arange(m + 1), side="left").astype(i32)
-        arrays = dict(off1=off1, key2s=gb.astype(i32), gpos=gpos, key2r=gb[gorder].astype(i32),
-                      off2=off2.astype(i32), val3=val3.astype(i32))
-        del gb, gorder, off2
+        # groups sorted by (a, b); each group's c's in insertion order (stable sort)
+        val3 = c[order]
+        first = order[starts]  # the earliest triple of each group
+        del order
+        ga = a[first]
+        gb = b[first].astype(i32)
+        off2 = np.empty(len(starts) + 1, i32)
+        off2[:-1] = starts
+        off2[-1] = n
+        del starts
+        # the groups of each a in first-insertion order
+        rorder = np.lexsort((first, ga)).astype(i32)
+        del first
+        off1 = np.zeros(m + 1, np.int64)
+        np.cumsum(np.bincount(ga, minlength=m), out=off1[1:])
+        arrays = dict(off1=off1.astype(i32), key2s=gb, off2=off2, val3=val3.astype(i32, copy=False),
+                      rorder=rorder, key2r=gb[rorder])
+        del ga, off1
         if level1:  # subjects in first-insertion order (for the full match)
-            u, first = np.unique(a, return_index=True)
-            arrays["level1"] = u[np.argsort(first, kind="stable")].astype(i32)
+            u, firsts = np.unique(a, return_index=True)
+            arrays["level1"] = u[np.argsort(firsts, kind="stable")].astype(i32)
         self._arrays = arrays
         self.n1 = m
         for name, arr in arrays.items():
@@ -529,8 +526,7 @@ class _Perm:
         k = self.key2s
         i = _bisect_left(k, b, lo, hi)
         if i < hi and k[i] == b:
-            r = self.gpos[i]
-            return self.off2[r], self.off2[r + 1]
+            return self.off2[i], self.off2[i + 1]
         return None
 
     def keys2(self, a: int):
@@ -546,12 +542,17 @@ class _Perm:
         """(a, b, c) arrays in this index's enumeration order (a ascending)."""
         np = _np()
         arr = self._arrays
-        sizes2 = np.diff(arr["off2"]).astype(np.int64)
-        gsizes_a = np.diff(arr["off1"]).astype(np.int64)
-        ga = np.repeat(np.arange(self.n1, dtype=np.int64), gsizes_a)
-        a = np.repeat(ga, sizes2)
-        b = np.repeat(arr["key2r"].astype(np.int64), sizes2)
-        return a, b, arr["val3"].astype(np.int64)
+        off2 = arr["off2"].astype(np.int64)
+        rorder = arr["rorder"].astype(np.int64)
+        sizes = (off2[1:] - off2[:-1])[rorder]
+        ga = np.repeat(np.arange(self.n1, dtype=np.int64), np.diff(arr["off1"]).astype(np.int64))
+        a = np.repeat(ga, sizes)
+        b = np.repeat(arr["key2r"].astype(np.int64), sizes)
+        idx = np.repeat(off2[:-1][rorder], sizes)
+        starts = np.zeros(len(sizes), np.int64)
+        np.cumsum(sizes[:-1], out=starts[1:])
+        idx += np.arange(len(a)) - np.repeat(starts, sizes)
+        return a, b, arr["val3"][idx].astype(np.int64)
 
     def nbytes(self) -> int:
         return sum(a.nbytes for a in self._arrays.values())
