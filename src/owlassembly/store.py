@@ -175,11 +175,21 @@ class TripleStore:
         indexes (:class:`_Base`, about 40 bytes a triple instead of about 700) with the dicts as
         a delta for later changes. Meant for bulk data such as benchmark distractors.
 
-        ``triples`` may also be a flat ``array.array`` of ints (s, p, o, s, p, o, ...), the
-        cheapest form for millions of triples; a compacting call empties it (it is consumed).
+        ``triples`` may also be a flat ``array.array`` of ints (s, p, o, s, p, o, ...), which a
+        compacting call empties (it is consumed), or a numpy integer array of shape (n, 3): the
+        cheapest forms for millions of triples.
         """
         from array import array
-        flat = type(triples) is array
+        np = _np()
+        if np is not None and isinstance(triples, np.ndarray):
+            if triples.ndim != 2 or triples.shape[1] != 3 or triples.dtype.kind not in "iu":
+                raise ValueError("add_bulk wants an (n, 3) integer array")
+            nd = np.ascontiguousarray(triples).reshape(-1)
+            if self._tx_depth or compact is False or (compact is None and len(triples) < self.COMPACT_MIN):
+                triples = array("q", nd.tolist())
+            else:
+                triples = nd
+        flat = type(triples) is array or (np is not None and isinstance(triples, np.ndarray))
         if flat and len(triples) % 3:
             raise ValueError("add_bulk wants (s, p, o) triples")
         if self._tx_depth:
@@ -198,8 +208,12 @@ class TripleStore:
                 push(t)
         if compact is None:
             compact = len(buf) >= 3 * self.COMPACT_MIN
-        if compact and _np() is not None and (not buf or (min(buf) >= 0 and max(buf) < 2 ** 31 - 1)):
-            return self._compact(buf)
+        if compact and np is not None and buf.itemsize in (4, 8):
+            view = np.frombuffer(buf, dtype=np.int64 if buf.itemsize == 8 else np.int32)
+            ok = not len(view) or (int(view.min()) >= 0 and int(view.max()) < 2 ** 31 - 1)
+            del view
+            if ok:
+                return self._compact(buf)
         layered = self._base is not None
         spo, pos, osp = self._spo, self._pos, self._osp
         n = 0
@@ -283,7 +297,7 @@ class TripleStore:
             del new
             try:
                 del buf[:]  # consumed: free it before the indexes are built
-            except (BufferError, TypeError):
+            except (BufferError, TypeError, ValueError):
                 pass
         m = 1 + max([int(f[n_cur:].max()) for f in full if n_new] +
                     [int(x.max()) for x in cur[0] if n_cur] + [0])

@@ -58,6 +58,12 @@ class Literal:
 Term = IRI | BNode | Literal
 
 
+from bisect import bisect_left as _bisect_left
+
+#: :meth:`TermTable.iri_many` keeps batches of at least this many new IRIs as a segment
+_SEGMENT_MIN = 10_000
+
+
 class TermTable:
     """Bidirectional map term <-> int. Ids are dense and assigned in first-seen order.
 
@@ -65,13 +71,16 @@ class TermTable:
     object per IRI, hashed once); :meth:`term` wraps them in :class:`IRI` on the way out.
     Blank nodes and literals are kept as term objects."""
 
-    __slots__ = ("_iris", "_ids", "_terms", "_bnode_counter")
+    __slots__ = ("_iris", "_ids", "_terms", "_bnode_counter", "_segments")
 
     def __init__(self) -> None:
         self._iris: dict[str, int] = {}
         self._ids: dict[Term, int] = {}  # blank nodes and literals
         self._terms: list[str | BNode | Literal] = []
         self._bnode_counter = 0
+        #: batches of IRIs added by :meth:`iri_many`: (first id, sorted hashes, their positions,
+        #: size, the hashes as a numpy array)
+        self._segments: list = []
 
     def __len__(self) -> int:
         return len(self._terms)
@@ -89,11 +98,81 @@ class TermTable:
     def iri(self, value: str) -> int:
         tid = self._iris.get(value)
         if tid is None:
+            if self._segments:
+                tid = self._find_in_segments(value)
+                if tid is not None:
+                    return tid
             tid = len(self._terms)
-            value = str(value)
+            if type(value) is not str:
+                value = str(value)
             self._iris[value] = tid
             self._terms.append(value)
         return tid
+
+    def iri_many(self, values: list[str]):
+        """:meth:`iri` of every value of a list, in order: their ids (a ``range`` when all were
+        new). A large batch of new, distinct IRIs is kept as a segment: the strings in the term
+        list and a sorted array of their hashes for lookup, not a dict entry each (about a
+        third of the memory, and several times faster to build)."""
+        k = len(values)
+        if k >= _SEGMENT_MIN:
+            ids = self._add_segment(values)
+            if ids is not None:
+                return ids
+        return [self.iri(v) for v in values]
+
+    def _add_segment(self, values: list[str]):
+        import numpy as np
+        if set(map(type, values)) != {str}:
+            return None
+        k = len(values)
+        h = np.fromiter(map(hash, values), np.int64, count=k)
+        order = np.argsort(h, kind="stable")
+        sh = h[order]
+        del h
+        if (sh[1:] == sh[:-1]).any():
+            return None  # a repeat (or a rare hash collision): one by one
+        # none of them interned already: against the dict (from its smaller side) and the segments
+        if len(self._iris) < k:
+            known = np.fromiter(map(hash, self._iris), np.int64, count=len(self._iris))
+            hit = np.isin(known, sh)
+            if hit.any():
+                keys = list(self._iris)
+                if any(self._segment_find(values, sh, order, keys[i]) is not None for i in np.flatnonzero(hit)):
+                    return None
+        elif not self._iris.keys().isdisjoint(values):
+            return None
+        for seg in self._segments:
+            hit = np.isin(sh, seg[4])
+            if hit.any() and any(self._find_in_segments(values[order[i]]) is not None for i in np.flatnonzero(hit)):
+                return None
+        start = len(self._terms)
+        self._terms.extend(values)
+        self._segments.append((start, memoryview(sh), memoryview(order.astype(np.int32)), k, sh))
+        return range(start, start + k)
+
+    @staticmethod
+    def _segment_find(values, sh, order, value):
+        from bisect import bisect_left
+        hv = hash(value)
+        i = bisect_left(sh, hv)
+        while i < len(sh) and sh[i] == hv:
+            if values[order[i]] == value:
+                return int(order[i])
+            i += 1
+        return None
+
+    def _find_in_segments(self, value: str) -> int | None:
+        terms = self._terms
+        hv = hash(value)
+        for start, sh, order, k, _np in self._segments:
+            i = _bisect_left(sh, hv)
+            while i < k and sh[i] == hv:
+                j = start + int(order[i])
+                if terms[j] == value:
+                    return j
+                i += 1
+        return None
 
     def bnode(self, label: str | None = None) -> int:
         if label is None:
@@ -106,11 +185,14 @@ class TermTable:
 
     def find(self, term: Term) -> int | None:
         if type(term) is IRI:
-            return self._iris.get(term.value)
+            return self.find_iri(term.value)
         return self._ids.get(term)
 
     def find_iri(self, value: str) -> int | None:
-        return self._iris.get(value)
+        tid = self._iris.get(value)
+        if tid is None and self._segments:
+            return self._find_in_segments(value)
+        return tid
 
     def term(self, tid: int) -> Term:
         t = self._terms[tid]
@@ -135,9 +217,17 @@ class TermTable:
 
     def truncate(self, n: int) -> None:
         """Forget every term from id n on (undoes the interning of a failed load)."""
-        for t in self._terms[n:]:
+        segs = self._segments
+        while segs and segs[-1][0] + segs[-1][3] > n:
+            start, _sh, _order, k, _np = segs.pop()
+            if start < n:  # keep the part before n, one by one
+                for j in range(start, n):
+                    self._iris[self._terms[j]] = j
+        for j in range(n, len(self._terms)):
+            t = self._terms[j]
             if type(t) is str:
-                del self._iris[t]
+                if self._iris.get(t) == j:
+                    del self._iris[t]
             else:
                 del self._ids[t]
         del self._terms[n:]

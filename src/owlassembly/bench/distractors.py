@@ -141,26 +141,46 @@ def add_distractors(kb, n: int, seed: int, types: list[PartType] | None = None,
     if freeze_gc:
         gc.disable()
     try:
-        # the triples as one flat int array (s, p, o, s, p, o, ...): what add_bulk takes fastest
-        flat = array("i")
-        push = flat.extend
-        for i in range(n):
-            cls, name, affs = plans[draw(n_types)]
-            iri = f"{prefix}{name}_{i}"
-            k = len(terms)
-            part = intern_iri(iri)
-            if part != k:
-                raise ValueError(f"distractor IRI {iri} exists already (same seed added twice?)")
-            push((part, rdf_type, cls, part, rdf_type, named_ind))
-            j = 0
-            for acls in affs:
-                j += 1
-                aff = intern_iri(f"{prefix}a{i}_{j}")
-                push((aff, rdf_type, acls, aff, rdf_type, named_ind, part, has_aff, aff))
-            parts.append(part)
-            by_type[name] += 1
-        st.add_bulk(flat)
-        del flat
+        # the random draws and the IRIs in the order the terms are interned (a part, then its
+        # affordances); all new and distinct: interned in one go, the triples built as arrays
+        below = getattr(rng, "_randbelow", None)  # what randrange(n) calls: the same draws
+        picks = [below(n_types) for _ in range(n)] if below else [draw(n_types) for _ in range(n)]
+        names: list[str] = []
+        add_name, add_names = names.append, names.extend
+        part_prefix = [f"{prefix}{pl[1]}_" for pl in plans]
+        suffixes = [[str(j) for j in range(1, len(pl[2]) + 1)] for pl in plans]
+        for i, t in enumerate(picks):
+            si = str(i)
+            add_name(part_prefix[t] + si)
+            pa = f"{prefix}a{si}_"
+            add_names([pa + j for j in suffixes[t]])
+        ids = terms.iri_many(names)
+        if type(ids) is range:
+            del names
+            triples = _triple_array(picks, plans, ids.start, rdf_type, named_ind, has_aff)
+            for t in picks:
+                by_type[plans[t][1]] += 1
+            parts.extend(_part_ids(picks, plans, ids.start))
+        else:  # some IRI existed already (or repeats): one by one, as the first error says
+            terms.truncate(n_terms)
+            del names, ids
+            triples = array("q")
+            push = triples.extend
+            for i, t in enumerate(picks):
+                cls, name, affs = plans[t]
+                iri = f"{prefix}{name}_{i}"
+                k = len(terms)
+                part = intern_iri(iri)
+                if part != k:
+                    raise ValueError(f"distractor IRI {iri} exists already (same seed added twice?)")
+                push((part, rdf_type, cls, part, rdf_type, named_ind))
+                for j, acls in enumerate(affs, 1):
+                    aff = intern_iri(f"{prefix}a{i}_{j}")
+                    push((aff, rdf_type, acls, aff, rdf_type, named_ind, part, has_aff, aff))
+                parts.append(part)
+                by_type[name] += 1
+        st.add_bulk(triples)
+        del triples
     except BaseException:
         if not st._tx_depth:  # the store undid its part (or never began); forget the new terms too
             terms.truncate(n_terms)
@@ -175,6 +195,67 @@ def add_distractors(kb, n: int, seed: int, types: list[PartType] | None = None,
             gc.enable()
     rep.triples = len(st) - before
     return rep
+
+
+def _sizes(picks, plans):
+    import numpy as np
+    t = np.asarray(picks, dtype=np.int64)
+    k = np.asarray([len(pl[2]) for pl in plans], dtype=np.int64)[t]
+    return t, k
+
+
+def _part_ids(picks, plans, first: int) -> list[int]:
+    """Ids of the parts when part i and then its k_i affordances took consecutive ids."""
+    import numpy as np
+    _t, k = _sizes(picks, plans)
+    start = np.zeros(len(k), np.int64)
+    np.cumsum(1 + k[:-1], out=start[1:])
+    return (start + first).tolist()
+
+
+def _triple_array(picks, plans, first: int, rdf_type: int, named_ind: int, has_aff: int):
+    """The (n, 3) int32 array of the distractor triples, in the order the loop would yield them:
+    part a C, part a NamedIndividual, then per affordance: aff a X, aff a NamedIndividual,
+    part hasAffordance aff."""
+    import numpy as np
+    t, k = _sizes(picks, plans)
+    n = len(t)
+    pid = np.zeros(n, np.int64)
+    np.cumsum(1 + k[:-1], out=pid[1:])
+    pid += first
+    rows = 2 + 3 * k
+    r0 = np.zeros(n, np.int64)
+    np.cumsum(rows[:-1], out=r0[1:])
+    out = np.empty((int(rows.sum()), 3), np.int32)
+    cls = np.asarray([pl[0] for pl in plans], dtype=np.int64)[t]
+    out[r0, 0] = pid
+    out[r0, 1] = rdf_type
+    out[r0, 2] = cls
+    out[r0 + 1, 0] = pid
+    out[r0 + 1, 1] = rdf_type
+    out[r0 + 1, 2] = named_ind
+    # affordances: owner part, local number j (1..k), class
+    owner = np.repeat(np.arange(n), k)
+    astart = np.zeros(n, np.int64)
+    np.cumsum(k[:-1], out=astart[1:])
+    j = np.arange(len(owner)) - astart[owner] + 1
+    width = max([len(pl[2]) for pl in plans] + [1])
+    table = np.zeros((len(plans), width), np.int64)
+    for x, pl in enumerate(plans):
+        table[x, :len(pl[2])] = pl[2]
+    acls = table[t[owner], j - 1]
+    aid = pid[owner] + j
+    r = r0[owner] + 2 + 3 * (j - 1)
+    out[r, 0] = aid
+    out[r, 1] = rdf_type
+    out[r, 2] = acls
+    out[r + 1, 0] = aid
+    out[r + 1, 1] = rdf_type
+    out[r + 1, 2] = named_ind
+    out[r + 2, 0] = pid[owner]
+    out[r + 2, 1] = has_aff
+    out[r + 2, 2] = aid
+    return out
 
 
 __all__ = ["DISTRACTOR_NS", "DistractorReport", "PartType", "add_distractors", "part_types"]
