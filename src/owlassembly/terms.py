@@ -64,6 +64,16 @@ from bisect import bisect_left as _bisect_left
 _SEGMENT_MIN = 10_000
 
 
+def _members(x, sorted_arr):
+    """Boolean mask: which of x occur in the sorted array (binary search, no hashing)."""
+    import numpy as np
+    if not len(sorted_arr):
+        return np.zeros(len(x), bool)
+    i = np.searchsorted(sorted_arr, x)
+    i[i == len(sorted_arr)] = 0
+    return sorted_arr[i] == x
+
+
 class TermTable:
     """Bidirectional map term <-> int. Ids are dense and assigned in first-seen order.
 
@@ -135,7 +145,7 @@ class TermTable:
         # none of them interned already: against the dict (from its smaller side) and the segments
         if len(self._iris) < k:
             known = np.fromiter(map(hash, self._iris), np.int64, count=len(self._iris))
-            hit = np.isin(known, sh)
+            hit = _members(known, sh)
             if hit.any():
                 keys = list(self._iris)
                 if any(self._segment_find(values, sh, order, keys[i]) is not None for i in np.flatnonzero(hit)):
@@ -143,7 +153,7 @@ class TermTable:
         elif not self._iris.keys().isdisjoint(values):
             return None
         for seg in self._segments:
-            hit = np.isin(sh, seg[4])
+            hit = _members(sh, seg[4])
             if hit.any() and any(self._find_in_segments(values[order[i]]) is not None for i in np.flatnonzero(hit)):
                 return None
         start = len(self._terms)
