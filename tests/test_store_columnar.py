@@ -143,3 +143,15 @@ def test_bulk_that_raises_adds_nothing_to_a_compacted_store():
     with pytest.raises(Boom):
         st_.add_bulk(gen(), compact=True)
     assert observe(st_, range(10)) == before
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(TRIPLE, max_size=30), st.lists(TRIPLE, max_size=30))
+def test_add_flat_is_add_one_by_one(first, flat):
+    ref, new = TripleStore(), TripleStore()
+    for t in first:
+        ref.add(*t)
+        new.add(*t)
+    n = sum(ref.add(*t) for t in flat)
+    assert new.add_flat([v for t in flat for v in t]) == n
+    assert observe(ref) == observe(new)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import os
 import re
 from collections.abc import Iterable
@@ -55,11 +56,25 @@ class KnowledgeBase:
         files = [os.fspath(f) for f in files]
         if not files:
             raise LoadError("no ontology file given")
-        loader = Loader(Resolver(package_paths, catalog, policy), strict=strict, policy=policy)
+        package_paths = list(package_paths)
+        resolver = Resolver(package_paths, catalog, policy)
+        # a fresh knowledge base: the closure may come from the cache (ontology/cache.py)
+        fresh = not self.reports and not self.ontologies and len(self.store) == 0 and self._tbox is None
+        key = None
+        if fresh:
+            from .ontology import cache as closure_cache
+            key = closure_cache.closure_key(files, package_paths, catalog, strict, policy)
+            entry = closure_cache.lookup(key, resolver, policy)
+            if entry is not None:
+                report = self._load_cached(entry)
+                if report is not None:
+                    return self._loaded(report)
+        loader = Loader(resolver, strict=strict, policy=policy)
         docs, report = loader.load_closure(files, self.ontologies,
                                            tag_start=sum(len(r.files) for r in self.reports))
         terms, store = self.terms, self.store
         n_terms = len(terms)
+        order: list[int] | None = [] if fresh else None
         try:
             with store.transaction():
                 added = 0
@@ -68,12 +83,56 @@ class KnowledgeBase:
                     for s, p, o in doc.triples:
                         if type(p) is not IRI:
                             raise LoadError(f"predicate {p} is not an IRI", file=doc.path)
-                        added += store.add(intern(s), intern(p), intern(o))
+                        a, b, c = intern(s), intern(p), intern(o)
+                        if store.add(a, b, c):
+                            added += 1
+                            if order is not None:
+                                order += (a, b, c)
         except BaseException:
             # the store rolled back; forget the terms this load interned (all-or-nothing)
             terms.truncate(n_terms)
             raise
         report.triples_added = added
+        if fresh:
+            closure_cache.save(key, docs, loader.resolutions, report, terms._terms[n_terms:], n_terms, order)
+        return self._loaded(report)
+
+    def _load_cached(self, entry) -> LoadReport | None:
+        """Intern the cached terms and add the cached triples into this fresh knowledge base, as
+        the load they came from did; None (and nothing changed) if they do not fit."""
+        terms, store = self.terms, self.store
+        n0 = len(terms)
+        if entry["initial_terms"] != n0:
+            return None
+        try:
+            for i, t in enumerate(entry["terms"], n0):
+                kind = t[0]
+                tid = (terms.iri(t[1]) if kind == "i" else terms.intern(BNode(t[1])) if kind == "b"
+                       else terms.literal(t[1], t[2], t[3]))
+                if tid != i:
+                    raise ValueError("cached terms do not fit")
+            triples = entry["triples"]
+            if not all(terms.is_iri(p) for p in set(triples[1::3])):
+                raise ValueError("cached triples do not fit")
+            gc_was_on = gc.isenabled()
+            gc.disable()  # tens of thousands of small dicts, no cycles: no collections meanwhile
+            try:
+                n = store.add_flat(triples)
+            finally:
+                if gc_was_on:
+                    gc.enable()
+            if n != len(triples) // 3:
+                raise ValueError("cached triples do not fit")
+        except Exception:
+            terms.truncate(n0)
+            self.store = TripleStore()
+            return None
+        r = entry["report"]
+        return LoadReport(files=list(r["files"]), ontologies=dict(r["ontologies"]), warnings=list(r["warnings"]),
+                          notes=list(r["notes"]), unresolved_imports=[tuple(u) for u in r["unresolved_imports"]],
+                          triples_added=r["triples_added"])
+
+    def _loaded(self, report: LoadReport) -> LoadReport:
         for ont, path in report.ontologies.items():
             self.ontologies[ont] = path
             m = re.match(r"^.*/([A-Za-z_][\w\-]*)(?:\.owl|\.ttl|\.rdf)?$", ont)

@@ -256,6 +256,49 @@ class TripleStore:
         self.epoch += 1
         return n
 
+    def add_flat(self, flat) -> int:
+        """:meth:`add` of every triple of a flat sequence (s, p, o, s, p, o, ...), outside a
+        transaction, with :meth:`add`'s effects (version, node versions); returns how many were
+        new. One loop instead of a call per triple (loading a cached closure)."""
+        if self._tx_depth or self._base is not None:
+            it = iter(flat)
+            return sum(self.add(s, p, o) for s, p, o in zip(it, it, it))
+        spo, pos, osp, nv = self._spo, self._pos, self._osp, self.node_version
+        n = 0
+        it = iter(flat)
+        for s, p, o in zip(it, it, it):
+            ps = spo.get(s)
+            if ps is None:
+                ps = spo[s] = {}
+            os_ = ps.get(p)
+            if os_ is None:
+                os_ = ps[p] = {}
+            elif o in os_:
+                continue
+            os_[o] = None
+            d = pos.get(p)
+            if d is None:
+                d = pos[p] = {}
+            e = d.get(o)
+            if e is None:
+                d[o] = {s: None}
+            else:
+                e[s] = None
+            d = osp.get(o)
+            if d is None:
+                d = osp[o] = {}
+            e = d.get(s)
+            if e is None:
+                d[s] = {p: None}
+            else:
+                e[p] = None
+            nv[s] = nv.get(s, 0) + 1
+            nv[o] = nv.get(o, 0) + 1
+            n += 1
+        self._size += n
+        self.version += n
+        return n
+
     def compact(self) -> None:
         """Rebuild the whole store as array-backed indexes (same content, same orders)."""
         if self._tx_depth:

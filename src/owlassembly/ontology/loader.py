@@ -8,6 +8,7 @@ plain term tuples first, and only a fully successful load touches the knowledge 
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import stat
@@ -43,6 +44,8 @@ class Document:
     ontology_iris: list[str]
     imports: list[str]
     parser: str
+    #: SHA-256 of the bytes parsed (the closure cache checks files against it)
+    sha256: str = ""
 
 
 @dataclass
@@ -376,7 +379,7 @@ def parse_document(path: str | os.PathLike, doc_tag: str = "d0", policy: FilePol
                 onts.append(s.value)
             elif p.value == OWL_IMPORTS and type(o) is IRI:
                 imports.append(o.value)
-    return Document(path, triples, onts, imports, parser)
+    return Document(path, triples, onts, imports, parser, hashlib.sha256(data).hexdigest())
 
 
 class Resolver:
@@ -414,12 +417,15 @@ class Loader:
         self.resolver = resolver
         self.strict = strict
         self.policy = policy
+        #: (import IRI, importer, resolved file or None) of the last load_closure, in order
+        self.resolutions: list[tuple[str, str, str | None]] = []
 
     def load_closure(self, files, known_ontologies: dict[str, str] | None = None, *,
                      tag_start: int | None = None) -> tuple[list[Document], LoadReport]:
         """``tag_start``: documents already loaded into the target (blank-node labels are
         prefixed with a per-document tag that must not repeat within one knowledge base)."""
         report = LoadReport()
+        self.resolutions = []
         docs: list[Document] = []
         seen_paths: dict[str, Document] = {}
         known = dict(known_ontologies or {})
@@ -441,6 +447,7 @@ class Loader:
                 report.ontologies[ont] = path
             for imp in doc.imports:
                 target = self.resolver.resolve(imp)
+                self.resolutions.append((imp, path, target))
                 if target is None and imp in known:
                     continue
                 if target is None:
