@@ -6,6 +6,8 @@
     owlassembly bench plot d.json g.json p.json --out figure7.png
     owlassembly bench growth --shape wide,deep,mixed --sizes 10,100,1000 --json growth.json --plot growth.png
     owlassembly bench faults --product plane,car --slip 0.1,0.3,0.5 --seeds 100 --replace --json faults.json
+    owlassembly bench loop --product plane --samples 300 --json loop.json
+    owlassembly bench service --product plane --tasks 10 --duration 20 --json service.json
 
 Progress goes to stderr, tables to stdout; ``--json`` writes one record per run.
 """
@@ -113,6 +115,15 @@ def _setup(parser: argparse.ArgumentParser) -> None:
                          "with one spare present")
     fa.add_argument("--json", metavar="FILE", help="write one JSON record per run to FILE")
     fa.add_argument("--quiet", action="store_true", help="no progress output")
+    lo = sub.add_parser("loop", help="replanning latency: a perception event until the next action is known")
+    lo.add_argument("--product", default="plane", metavar="plane|car,...", help="bundled products (default plane)")
+    lo.add_argument("--samples", type=int, default=300, help="timed events per product (default 300)")
+    lo.add_argument("--json", metavar="FILE", help="write one JSON record per event to FILE")
+    sv = sub.add_parser("service", help="HTTP throughput: next-action + report cycles with concurrent tasks")
+    sv.add_argument("--product", default="plane", metavar="plane|car", help="bundled product (default plane)")
+    sv.add_argument("--tasks", type=int, default=10, help="concurrent tasks, one client each (default 10)")
+    sv.add_argument("--duration", type=float, default=20.0, help="seconds measured (default 20)")
+    sv.add_argument("--json", metavar="FILE", help="write the record to FILE")
     pl = sub.add_parser("plot", help="draw Figure 7 from JSON records")
     pl.add_argument("files", nargs="+", metavar="FILE.json")
     pl.add_argument("--out", required=True, metavar="FILE.png")
@@ -155,7 +166,8 @@ def _run(args: argparse.Namespace) -> int:
     from .bench import harness as H
     cmd = args.bench_command
     if cmd is None:
-        print("usage: owlassembly bench {distractors,goals,pddl,growth,faults,plot} ... (see --help)", file=sys.stderr)
+        print("usage: owlassembly bench {distractors,goals,pddl,growth,faults,loop,service,plot} ... (see --help)",
+              file=sys.stderr)
         return 2
     if cmd == "plot":
         from .bench.plot import plot_figure7
@@ -210,6 +222,24 @@ def _run(args: argparse.Namespace) -> int:
             recs = recs + reps
         if args.json:
             _write_json(args.json, recs, _meta(args))
+        return EXIT_OK
+    if cmd == "loop":
+        from .bench import loop as bench_loop
+        recs = []
+        for product in [x for x in args.product.split(",") if x]:
+            recs += bench_loop.run(product, args.samples)
+        rows = [r for p in dict.fromkeys(r["product"] for r in recs)
+                for r in bench_loop.summarize([x for x in recs if x["product"] == p])]
+        print(bench_loop.table(rows))
+        if args.json:
+            _write_json(args.json, recs, _meta(args))
+        return EXIT_OK
+    if cmd == "service":
+        from .bench import service as bench_service
+        rec = bench_service.run(args.product, args.tasks, args.duration)
+        print(bench_service.table(rec))
+        if args.json:
+            _write_json(args.json, [rec], _meta(args))
         return EXIT_OK
     if cmd == "pddl":
         from .bench import pddl

@@ -1,0 +1,113 @@
+"""Replanning latency of the perception–action loop (``owlassembly bench loop``).
+
+On a bundled product, an :class:`~owlassembly.loop.AssemblyTask` runs its plan while perception
+events arrive; each measured sample is one event followed by the next action, i.e. the time
+from ``perceive(event)`` being called until ``next_action()`` has returned the action to execute
+(or said why there is none) — what a robot waits for after it saw something change.
+
+The events, in turn: a spare part of a type the product uses appears (``part-appeared``, with
+affordances inferred from its class), a part moves (``pose-changed``),
+the spare vanishes again (``part-vanished``); the moving part is the reference part of the next action. After each round of three events the current
+action is reported as done, so the samples spread over the whole task (from the first action to
+the last); a finished task starts again on a freshly loaded knowledge base (not timed).
+
+Each sample records CPU (process) time and wall time; the summary gives medians and p95 per
+event kind and over all.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+
+def _pct(xs: list[float], q: float) -> float | None:
+    if not xs:
+        return None
+    xs = sorted(xs)
+    i = min(len(xs) - 1, max(0, round(q * (len(xs) - 1))))
+    return xs[i]
+
+
+def _fresh_task(product: str):
+    from ..authoring import bundled_product
+    from ..loop import AssemblyTask
+    kb, target, strategy = bundled_product(product)
+    return AssemblyTask(kb, target, strategy=strategy)
+
+
+def _spare_type(task) -> str | None:
+    """The type of a part the current action moves (a spare of it is one the plan could use)."""
+    from ..loop.executive import ActionRequest
+    req = task.next_action()
+    if isinstance(req, ActionRequest) and getattr(req.action, "mobile_type", None) is not None:
+        return task.kb.text(req.action.mobile_type)
+    return None
+
+
+def run(product: str = "plane", samples: int = 300) -> list[dict]:
+    """``samples`` timed events (about a third of each kind) on ``product``; one record each."""
+    from ..loop.executive import ActionRequest
+    out: list[dict] = []
+    task = _fresh_task(product)
+    k = 0
+    rnd = 0
+    while len(out) < samples:
+        req = task.next_action()
+        if not isinstance(req, ActionRequest):
+            task = _fresh_task(product)
+            continue
+        spare_type = _spare_type(task)
+        mover = task.kb.text(req.action.reference) if getattr(req.action, "reference", None) is not None else None
+        k += 1
+        spare = f"BenchSpare{k}"
+        events = []
+        if spare_type:
+            events.append(("part-appeared", {"kind": "part-appeared", "part": spare, "type": spare_type}))
+        if mover:
+            events.append(("pose-changed", {"kind": "pose-changed", "part": mover,
+                                            "pose": {"translation": [0.01 * (rnd % 7), 0.0, 0.0]}}))
+        if spare_type:
+            ns = spare_type[:max(spare_type.rfind("#"), spare_type.rfind("/")) + 1]
+            events.append(("part-vanished", {"kind": "part-vanished", "part": ns + spare}))
+        for kind, ev in events:
+            c0, w0 = time.process_time(), time.perf_counter()
+            res = task.perceive(ev)
+            nxt = task.next_action()
+            c1, w1 = time.process_time(), time.perf_counter()
+            out.append({"bench": "loop", "product": product, "event": kind, "replanned": bool(res.replanned),
+                        "cpu_s": c1 - c0, "wall_s": w1 - w0, "round": rnd,
+                        "has_action": isinstance(nxt, ActionRequest)})
+            if len(out) >= samples:
+                break
+        # the robot executes the action: the task moves on (not timed)
+        req = task.next_action()
+        if isinstance(req, ActionRequest):
+            task.report(req.id, True)
+        rnd += 1
+    return out
+
+
+def summarize(records: list[dict]) -> list[dict]:
+    rows = []
+    kinds = sorted({r["event"] for r in records}) + ["all"]
+    for kind in kinds:
+        rs = [r for r in records if kind == "all" or r["event"] == kind]
+        if not rs:
+            continue
+        cpu = [r["cpu_s"] for r in rs]
+        wall = [r["wall_s"] for r in rs]
+        rows.append({"product": rs[0]["product"], "event": kind, "samples": len(rs),
+                     "replanned": sum(r["replanned"] for r in rs),
+                     "cpu_median_ms": 1000 * statistics.median(cpu), "cpu_p95_ms": 1000 * _pct(cpu, 0.95),
+                     "wall_median_ms": 1000 * statistics.median(wall), "wall_p95_ms": 1000 * _pct(wall, 0.95)})
+    return rows
+
+
+def table(rows: list[dict]) -> str:
+    lines = ["| product | event | samples | replanned | CPU median ms | CPU p95 ms | wall median ms | wall p95 ms |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['product']} | {r['event']} | {r['samples']} | {r['replanned']} | {r['cpu_median_ms']:.2f} | "
+                     f"{r['cpu_p95_ms']:.2f} | {r['wall_median_ms']:.2f} | {r['wall_p95_ms']:.2f} |")
+    return "\n".join(lines)
