@@ -47,14 +47,27 @@ _VERSIONS: list | None = None
 
 
 def _versions() -> list:
+    """What the cached content depends on besides the files: the parsers and this package's
+    loading code (pyoxigraph's version; rdflib's and our modules' size and mtime, which any
+    upgrade or edit changes; importlib.metadata costs a quarter of a second to import)."""
     global _VERSIONS
     if _VERSIONS is None:
-        from importlib import metadata
-        out = []
-        for dist in ("owlassembly", "pyoxigraph", "rdflib"):
+        import importlib.util
+
+        import pyoxigraph
+
+        from . import loader
+        from .. import terms
+        out: list = [getattr(pyoxigraph, "__version__", None)]
+        try:
+            spec = importlib.util.find_spec("rdflib")
+        except (ImportError, ValueError):
+            spec = None
+        for path in ((spec.origin if spec else None), loader.__file__, terms.__file__, __file__):
             try:
-                out.append(metadata.version(dist))
-            except metadata.PackageNotFoundError:
+                st = os.stat(path) if path else None
+                out.append([st.st_size, st.st_mtime_ns] if st else None)
+            except OSError:
                 out.append(None)
         _VERSIONS = out
     return _VERSIONS
