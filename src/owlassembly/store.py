@@ -722,6 +722,11 @@ class _LayeredStore(TripleStore):
             g = d.get(p)
             if g is not None:
                 return g.keys()
+        d = self._rc[0].get(s)
+        if d is not None:
+            r = d.get(p)
+            if r is not None:
+                return r
         return self._content(0, s, p)
 
     def subjects(self, p: int, o: int):
@@ -730,6 +735,11 @@ class _LayeredStore(TripleStore):
             g = d.get(o)
             if g is not None:
                 return g.keys()
+        d = self._rc[1].get(p)
+        if d is not None:
+            r = d.get(o)
+            if r is not None:
+                return r
         return self._content(1, p, o)
 
     def predicates(self, s: int, o: int):
@@ -738,6 +748,11 @@ class _LayeredStore(TripleStore):
             g = d.get(s)
             if g is not None:
                 return g.keys()
+        d = self._rc[2].get(o)
+        if d is not None:
+            r = d.get(s)
+            if r is not None:
+                return r
         return self._content(2, o, s)
 
     def first_object(self, s: int, p: int) -> int | None:
