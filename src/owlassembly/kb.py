@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import gc
 import os
 import re
@@ -13,7 +14,7 @@ from .errors import LoadError, UnknownTermError
 from .ontology.loader import CLI_POLICY, FilePolicy, Loader, LoadReport, Resolver
 from .store import TripleStore
 from .tbox import TBox
-from .terms import BNode, IRI, Literal, TermTable
+from .terms import IRI, BNode, Literal, TermTable
 
 _IRI_OK = re.compile(r"^[A-Za-z][A-Za-z0-9+.\-]*:[^\s<>\"{}|\\^`]*$")
 
@@ -43,7 +44,7 @@ class KnowledgeBase:
     @classmethod
     def from_files(cls, files: Iterable[str | os.PathLike], package_paths: Iterable[str] = (), *,
                    catalog: dict[str, str] | None = None, strict: bool = False,
-                   policy: FilePolicy = CLI_POLICY) -> "KnowledgeBase":
+                   policy: FilePolicy = CLI_POLICY) -> KnowledgeBase:
         kb = cls()
         kb.load(files, package_paths, catalog=catalog, strict=strict, policy=policy)
         return kb
@@ -165,9 +166,29 @@ class KnowledgeBase:
         if tid is None or not (any(True for _ in self.store.match(tid, None, None)) or
                                any(True for _ in self.store.match(None, None, tid)) or
                                any(True for _ in self.store.match(None, tid, None))):
-            raise UnknownTermError(name, "IRI", hint="check the spelling or the prefix; "
-                                   "`owlassembly load FILE` lists what was loaded")
+            raise UnknownTermError(name, "IRI", hint=self._did_you_mean(full) + "check the spelling or the "
+                                   "prefix; `owlassembly load --list classes FILE` lists the names")
         return tid
+
+    def _did_you_mean(self, full: str) -> str:
+        """``did you mean 'p:Name'? `` for the used IRI closest to ``full`` by its local name (else '')."""
+
+
+        local = re.split(r"[#/:]", full)[-1]
+        ns = full[:len(full) - len(local)]
+        if not local or len(self.terms) > 500_000:   # bounded work on huge knowledge bases
+            return ""
+        same: dict[str, int] = {}    # local names in the namespace asked for first, then anywhere
+        names: dict[str, int] = {}
+        for tid, t in enumerate(self.terms._terms):
+            if type(t) is str:  # an IRI (the term table keeps IRIs as their strings)
+                key = re.split(r"[#/]", t)[-1]
+                (same if ns and t.startswith(ns) else names).setdefault(key.lower(), tid)
+        for pool in (same, names):
+            close = difflib.get_close_matches(local.lower(), list(pool), n=1, cutoff=0.7)
+            if close:
+                return f"did you mean {self.qname(pool[close[0]])!r}? "
+        return ""
 
     def expand(self, name: str) -> str:
         name = name.strip()
@@ -179,13 +200,16 @@ class KnowledgeBase:
             pfx, local = name.split(":", 1)
             if pfx in self.prefixes:
                 return self.prefixes[pfx] + local
-            raise UnknownTermError(name, "prefix", hint=f"known prefixes: {', '.join(sorted(self.prefixes))}")
+
+            close = difflib.get_close_matches(pfx, list(self.prefixes), n=1)
+            raise UnknownTermError(name, "prefix", hint=(f"did you mean '{close[0]}:{local}'? " if close else "")
+                                   + f"known prefixes: {', '.join(sorted(self.prefixes))}")
         # a bare local name: unique match among IRIs
         matches = [v for v in self.terms.iri_values() if v.endswith(("#" + name, "/" + name))]
         if len(matches) == 1:
             return matches[0]
         if not matches:
-            raise UnknownTermError(name, "IRI", hint="use a full IRI or prefix:name")
+            raise UnknownTermError(name, "IRI", hint=self._did_you_mean(name) + "use a full IRI or prefix:name")
         raise UnknownTermError(name, "IRI", hint="ambiguous local name: " + ", ".join(matches[:5]))
 
     def name(self, tid: int) -> str:

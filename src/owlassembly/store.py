@@ -42,8 +42,24 @@ class TripleStore:
     Changes made inside :meth:`transaction` are logged and undone together if the block raises.
     """
 
-    __slots__ = ("_spo", "_pos", "_osp", "_size", "version", "_log", "_tx_depth", "_positions", "node_version",
-                 "epoch", "removals", "_base", "_promoted", "_moved", "_moved1", "_rc")
+    __slots__ = (
+        "_base",
+        "_log",
+        "_moved",
+        "_moved1",
+        "_osp",
+        "_pos",
+        "_positions",
+        "_promoted",
+        "_rc",
+        "_size",
+        "_spo",
+        "_tx_depth",
+        "epoch",
+        "node_version",
+        "removals",
+        "version",
+    )
 
     #: ``add_bulk`` outside a transaction with at least this many triples compacts the store into
     #: array-backed indexes (:class:`_Base`); smaller bulks go into the dicts
@@ -133,7 +149,7 @@ class TripleStore:
 
     def _record_positions(self, s: int, p: int, o: int) -> list:
         """For each index level that loses a key when (s, p, o) goes: (path, key, keys after it)."""
-        out = []
+        out: list[tuple[tuple[int, ...], int, list]] = []
         for idx, (a, b, c) in enumerate(((s, p, o), (p, o, s), (o, s, p))):
             top = (self._spo, self._pos, self._osp)[idx]
             mid = top[a]
@@ -147,7 +163,7 @@ class TripleStore:
 
     def _restore_positions(self, positions: list) -> None:
         for path, _key, after in positions:
-            d = (self._spo, self._pos, self._osp)[path[0]]
+            d: dict = (self._spo, self._pos, self._osp)[path[0]]
             for k in path[1:]:
                 d = d[k]
             for k in after:  # move the keys that followed the restored one back behind it
@@ -398,7 +414,7 @@ class TripleStore:
                 if ch.op is Op.ASSERT:
                     self.remove(*ch.triple)
                 else:
-                    self._undo_retract(ch.triple, self._positions.pop(ch.version, ()))
+                    self._undo_retract(ch.triple, self._positions.pop(ch.version, []))
             self._tx_depth = depth
             if not depth:
                 self._positions.clear()

@@ -8,8 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-XSD = "http://www.w3.org/2001/XMLSchema#"
-XSD_STRING = XSD + "string"
+from .vocab import XSD, XSD_STRING
 
 
 @dataclass(frozen=True, slots=True)
@@ -81,7 +80,7 @@ class TermTable:
     object per IRI, hashed once); :meth:`term` wraps them in :class:`IRI` on the way out.
     Blank nodes and literals are kept as term objects."""
 
-    __slots__ = ("_iris", "_ids", "_terms", "_bnode_counter", "_segments")
+    __slots__ = ("_bnode_counter", "_ids", "_iris", "_segments", "_terms")
 
     def __init__(self) -> None:
         self._iris: dict[str, int] = {}

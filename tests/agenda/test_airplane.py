@@ -6,9 +6,8 @@ from __future__ import annotations
 import pytest
 
 from owlassembly.agenda import PlannerOptions
-from owlassembly.classexpr import Named
+from owlassembly.assembly.planning import plan
 from owlassembly.kb import KnowledgeBase
-from owlassembly.planning import plan
 
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 
@@ -160,9 +159,8 @@ def test_ifp_check_after_property_specialisation(fresh_kb):
         kb, m = p.kb, p.model
         for st in p.steps:
             for s, prop, o in st.asserted:
-                if kb.name(prop) == "consumesAffordance":
-                    if [c for c in m.r.values(o, ~m.consumes) if c != s]:
-                        return True
+                if kb.name(prop) == "consumesAffordance" and [c for c in m.r.values(o, ~m.consumes) if c != s]:
+                    return True
         return False
 
     old = plan(fresh_kb(), "bt:PlaneChassisOnHorizontalHolder",

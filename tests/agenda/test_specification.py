@@ -6,13 +6,19 @@ import dataclasses
 
 import pytest
 
-from owlassembly.agenda import (Defer, Pattern, Pick, PlannerOptions, Restrict, load_knowrob_strategy,
-                                register_specification_method)
+from owlassembly.agenda import (
+    Defer,
+    Pattern,
+    Pick,
+    Restrict,
+    load_knowrob_strategy,
+    register_specification_method,
+)
 from owlassembly.agenda.items import ItemKind
+from owlassembly.assembly.planning import plan
 from owlassembly.classexpr import Named
 from owlassembly.errors import PlanningError
 from owlassembly.kb import KnowledgeBase
-from owlassembly.planning import plan
 
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 
@@ -25,7 +31,7 @@ def kb(knowrob_dir):
 def _with_method(kb, name):
     s = load_knowrob_strategy(kb, "battat_test:AgendaStrategy_1")
     integrate = Pattern("integrate-any", (ItemKind.INTEGRATE,), prop=kb.iri("ka:needsAffordance"))
-    return dataclasses.replace(s, perform=s.perform + ((integrate, name),))
+    return dataclasses.replace(s, perform=(*s.perform, (integrate, name)))
 
 
 def test_pick_method_chooses_the_part(knowrob_dir):
@@ -39,7 +45,7 @@ def test_pick_method_chooses_the_part(knowrob_dir):
     register_specification_method("test_prefer_porsche", prefer_porsche)
     s = load_knowrob_strategy(kb, "assembly_test:AgendaStrategy_1")
     pat = Pattern("integrate-any", (ItemKind.INTEGRATE,), prop=kb.iri("ka:needsAffordance"))
-    strat = dataclasses.replace(s, perform=s.perform + ((pat, "test_prefer_porsche"),))
+    strat = dataclasses.replace(s, perform=(*s.perform, (pat, "test_prefer_porsche")))
     p = plan(kb, "assemblages:BodyOnChassis", strategy=strat)
     assert p.complete, p.verdict()
     used = {kb.name(o) for st in p.steps for _s, _p, o in st.asserted}

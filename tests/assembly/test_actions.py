@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 from owlassembly.assembly.actions import plan_actions
-from owlassembly.authoring import bundled_product
+from owlassembly.assembly.planning import plan
 from owlassembly.kb import KnowledgeBase
-from owlassembly.planning import plan
+from owlassembly.models.sources import bundled_product
 
 AIRPLANE = "knowrob_assembly/owl/battat_airplane_test.owl"
 
@@ -81,7 +81,7 @@ def test_bundled_products_plan_to_sensible_actions(product):
     assert p.complete, p.verdict()
     acts = plan_actions(p)
     assert acts, "a complete plan yields actions"
-    created = [x for x in p.created + [p.root] if p.model.is_assemblage(x)]
+    created = [x for x in [*p.created, p.root] if p.model.is_assemblage(x)]
     assert {a.assemblage for a in acts} == set(created)
     _order_ok(p, acts)
     m = p.model
@@ -103,7 +103,7 @@ def test_plan_cli_default_is_bundled_plane(capsys):
     from owlassembly.cli import main
     assert main(["plan"]) == 0
     out = capsys.readouterr().out
-    assert "actions:" in out and "complete: ToyPlane_1" in out
+    assert "actions (18):" in out and "complete: ToyPlane_1" in out
 
 
 def test_plan_cli_json_has_actions(capsys):

@@ -2,7 +2,7 @@
 products (owlassembly.models.generate), checked from the raw triples of the belief state.
 
 Properties of every generated case (Hypothesis; ``OWLASSEMBLY_HYPOTHESIS_EXAMPLES`` examples per
-test, default 300):
+test, default 100 — ``make test`` on a developer's machine; CI runs 300):
 
 (a) the scene has every needed part -> the plan is complete;
 (b) a needed part is missing -> the plan is incomplete;
@@ -10,7 +10,7 @@ test, default 300):
 (d) in a complete plan every affordance is consumed by at most one connection, every (non-holder)
     connection joins at least two distinct parts, no connection is used by two assemblages, and no
     part gains or loses an affordance (``support.soundness_violations``);
-(e) the plan validator (``owlassembly.validate``), given a fresh knowledge base in the initial
+(e) the plan validator (``owlassembly.validator``), given a fresh knowledge base in the initial
     state, agrees with the verdict.
 
 Deterministic: ``derandomize`` and one fixed ``@seed`` for all five properties, no example
@@ -28,22 +28,21 @@ from dataclasses import dataclass
 import pytest
 from hypothesis import HealthCheck, given, note, seed, settings
 from hypothesis import strategies as st
+from support import has_affordance, load_yaml_product, part_connections, part_usage, product_file, soundness_violations
 
 from owlassembly.assembly.actions import designators_json
+from owlassembly.assembly.planning import plan
 from owlassembly.models.generate import MODULE_KINDS, Module, deep, mixed, part_count, random_product, to_yaml, wide
-from owlassembly.planning import plan
-from support import (has_affordance, load_yaml_product, part_connections, part_usage, product_file,
-                     soundness_violations)
+from owlassembly.validator import validate_plan
 
-try:
-    from owlassembly.validate import validate_plan
-except ImportError:  # another engineer is writing it
-    validate_plan = None
-
-EXAMPLES = int(os.environ.get("OWLASSEMBLY_HYPOTHESIS_EXAMPLES", "300"))
+EXAMPLES = int(os.environ.get("OWLASSEMBLY_HYPOTHESIS_EXAMPLES", "100"))
 PROPERTY = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None, print_blob=False,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 MAX_PARTS = 12          # the finished product, base included
+#: the property tests draw the same products and remember each outcome (``outcome``): under
+#: pytest-xdist (``make test``, ``--dist loadgroup``) they run on one worker, so each generated
+#: product is planned once per session, not once per test
+SHARED = pytest.mark.xdist_group("soundness-properties")
 
 
 # ---------------------------------------------------------------------------------- helpers
@@ -151,7 +150,6 @@ def test_diamond_is_complete_with_one_shared_sub_assemblage():
     assert part_usage(kb) == {"Base_1": 1, "Post_1": 3, "LeftArm_1": 2, "RightArm_1": 2, "Crossbar_1": 1}
 
 
-@pytest.mark.skipif(validate_plan is None, reason="owlassembly.validate is not available")
 @pytest.mark.parametrize("name", ["table", "table_spare", "table_missing", "gearbox", "chain", "diamond"])
 def test_validator_agrees_on_the_product_files(name):
     p, kb, initial = run(product_file(name))
@@ -239,6 +237,7 @@ def scenario_products(scenario):
 
 
 # ---------------------------------------------------------------------------------- properties
+@SHARED
 @seed(SCENARIO_SEED)
 @PROPERTY
 @given(scenarios)
@@ -249,6 +248,7 @@ def test_a_complete_when_the_scene_has_every_part(scenario):
     assert o.complete, show(gp, o)
 
 
+@SHARED
 @seed(SCENARIO_SEED)
 @PROPERTY
 @given(scenarios)
@@ -261,6 +261,7 @@ def test_b_incomplete_when_a_part_is_missing(scenario):
     assert o.complete is False, show(gp, o)
 
 
+@SHARED
 @seed(SCENARIO_SEED)
 @PROPERTY
 @given(scenarios)
@@ -273,6 +274,7 @@ def test_c_spares_and_decoys_do_not_change_the_verdict(scenario):
                                         f"{decoys} decoy(s): complete={o1.complete}\n" + show(changed, o1))
 
 
+@SHARED
 @seed(SCENARIO_SEED)
 @PROPERTY
 @given(scenarios)
@@ -283,7 +285,7 @@ def test_d_complete_plans_are_sound(scenario):
             assert o.violations == [], f"{label}: " + show(gp, o)
 
 
-@pytest.mark.skipif(validate_plan is None, reason="owlassembly.validate is not available")
+@SHARED
 @seed(SCENARIO_SEED)
 @PROPERTY
 @given(scenarios)

@@ -6,7 +6,6 @@ journals refused, DELETE and eviction, idempotent next-action, ``--host [::1]``.
 from __future__ import annotations
 
 import gc
-import json
 import os
 import socket
 import sqlite3
@@ -225,7 +224,8 @@ def test_perceptions_and_strategies_are_checked_against_the_kind_of_term(client,
     conn_cls = "plane:BoltOnBody"
     plan = client.get(f"/tasks/{tid}/plan").json()
     assert plan["complete"]
-    events = PLANE_BAD_EVENTS + [
+    events = [
+        *PLANE_BAD_EVENTS,
         ({"kind": "connected", "type": "assembly:ScrewConnection", "affordances": ["plane:Bolt_1", "plane:Bolt_2"]},
          "not an affordance"),
     ]
@@ -387,7 +387,7 @@ def test_next_action_is_idempotent_until_reported(start_server, tmp_path):
 
 # ====================================================================================== the CLI
 def test_host_in_brackets_binds_the_ipv6_loopback(tmp_path):
-    from owlassembly.cli_serve import bind_host, is_loopback
+    from owlassembly.cli.serve import bind_host, is_loopback
 
     assert bind_host("[::1]") == "::1" and bind_host(" 127.0.0.1 ") == "127.0.0.1"
     assert is_loopback("[::1]") and not is_loopback("[::]")

@@ -7,20 +7,24 @@ is one store transaction; the transaction log says what was asserted and retract
 
 from __future__ import annotations
 
-import bisect
 import heapq
 from collections import Counter
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
 from enum import Enum
 from itertools import chain as _chain
+from typing import TYPE_CHECKING
 
-from .. import vocab as V
-from ..classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv, is_restriction
+from ..classexpr import And, Card, Named, OneOf, Or, Some, Value, inv, is_restriction
 from ..reasoning.core import Reasoner
-from ..reasoning.explain import Classify, Detach, Individual, Individuals, Specify
-from ..reasoning.notation import expr_str, prop_str
-from .items import Item, ItemKind, is_individual_domain
-from .strategy import Pattern, Strategy
+from ..reasoning.explain import Classify, Individual, Individuals, Specify
+from ..reasoning.notation import expr_str
+from .items import Agenda, Desc, Item, ItemKind, is_individual_domain, order_of
+from .specification import Defer, Pick, Restrict, resolve
+from .strategy import CriterionKind, Pattern, Strategy
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 @dataclass(frozen=True)
@@ -47,25 +51,6 @@ def fresh_individual(kb, cls_id: int, counter: int = 0) -> tuple[int, int]:
             return kb.terms.iri(iri), counter
 
 
-class _Desc:
-    """A selection vector that sorts in descending order."""
-
-    __slots__ = ("v",)
-
-    def __init__(self, v: tuple) -> None:
-        self.v = v
-
-    def __lt__(self, other: "_Desc") -> bool:
-        return other.v < self.v
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, _Desc) and self.v == other.v
-
-    __hash__ = None  # type: ignore[assignment]
-
-
-def _order(item: Item) -> tuple:
-    return item.order
 
 
 def _cause_key(cause) -> object:
@@ -102,40 +87,22 @@ class Step:
     note: str = ""
 
 
-@dataclass
-class PlanResult:
-    root: int
-    target: object
-    steps: list[Step] = field(default_factory=list)
-    complete: bool = False
-    gave_up: str | None = None
-    reused: bool = False
-
-    @property
-    def asserted(self) -> int:
-        return sum(len(s.asserted) for s in self.steps)
-
-    @property
-    def retracted(self) -> int:
-        return sum(len(s.retracted) for s in self.steps)
-
-
 class Planner:
-    def __init__(self, kb, strategy: Strategy, reasoner: Reasoner | None = None,
+    def __init__(self, kb: KnowledgeBase, strategy: Strategy, reasoner: Reasoner | None = None,
                  options: PlannerOptions | None = None) -> None:
         self.kb = kb
         self.tb = kb.tbox
         self.r = reasoner or Reasoner(kb)
         self.strategy = strategy
         self.options = options or PlannerOptions()
-        self.agenda: list[Item] = []
+        self.agenda = Agenda()
         #: keys of the items on the agenda, with multiplicity (``_present`` in O(1))
         self._keys: Counter = Counter()
         #: subjects of decompose items on the agenda (Reasoner.reserved)
         self._reserved: Counter = Counter()
         self.r.reserved = self._reserved
-        #: the items on the agenda by cause (sharing a decision, _update_specify) and by subject
-        #: (siblings)
+        #: the items on the agenda by (cause, property) whose domain is still open — not yet an
+        #: individual — (sharing a decision, _update_specify), and by subject (siblings)
         self._by_cause: dict = {}
         self._by_subject: dict = {}
         self._seq = 0  # insertion sequence (Item.order)
@@ -151,14 +118,14 @@ class Planner:
         #: individuals never chosen as values (parts that failed repeatedly, and their affordances)
         self.excluded: set[int] = set()
         #: domain hook: value_filter(subject, property, candidate) -> bool (e.g. distinct parts)
-        self.value_filter = None
+        self.value_filter: Callable[[int, int, int], bool] | None = None
         #: domain hook: value_preference(subject, property) -> candidates tried first, in order
         #: (the affordances of parts already in the assemblages the subject is linked to)
-        self.value_preference = None
+        self.value_preference: Callable[[int, int], list[int]] | None = None
         #: rank integrate items first (a variant used when the strategy's own order fails)
         self.integrate_first = False
         #: domain hook: value_defer(subject, property, candidate) -> try the candidate last
-        self.value_defer = None
+        self.value_defer: Callable[[int, int, int], bool] | None = None
         self._new_counter = 0
         self._refreshed_at = -1
         #: (kind, subject, property, domain) of every item performed: a refresh does not make the
@@ -168,7 +135,6 @@ class Planner:
         self._expr_text: dict = {}  # restriction -> its text in causes (see _cause_str)
         self._cands: dict = {}  # (property, domain) -> candidates (see _integrate_candidates)
         self.RDF_TYPE = kb.RDF_TYPE
-        from .specification import resolve
         self._methods = [(pat, resolve(name)) for pat, name in strategy.perform]
 
     # ------------------------------------------------------------------ items
@@ -245,21 +211,23 @@ class Planner:
     def vector(self, item: Item) -> tuple:
         out: list = []
         for c in self.strategy.selection:
-            if c.kind == "inhibition":
+            if c.kind is CriterionKind.INHIBITION:
                 out.append(-item.inhibition)
-            elif c.kind == "continuity":
+            elif c.kind is CriterionKind.CONTINUITY:
                 out.append(1 if item.subject == self.last_subject else 0)
-            elif c.kind == "depth":
+            elif c.kind is CriterionKind.DEPTH:
                 out.append(item.depth)
-            elif c.kind == "pattern":
+            elif c.kind is CriterionKind.PATTERN:
+                assert c.pattern is not None  # checked by Criterion
                 out.append(1 if self.matches(item, c.pattern, item.subject) else 0)
             else:
+                assert c.func is not None  # checked by Criterion
                 out.append(c.func(self, item))
         if self.integrate_first:
             # later planning attempts complete connections before they look for sub-assemblages
             # (ranked right after inhibition: an item that failed still yields to its detach items)
             k = 0
-            while k < len(self.strategy.selection) and self.strategy.selection[k].kind == "inhibition":
+            while k < len(self.strategy.selection) and self.strategy.selection[k].kind is CriterionKind.INHIBITION:
                 k += 1
             out.insert(k, 1 if item.kind is ItemKind.INTEGRATE else 0)
         return tuple(out)
@@ -269,10 +237,11 @@ class Planner:
         self._keys[item.key()] += n
         if _reserves(item):
             self._reserved[item.subject] += n
-        group = self._by_cause.setdefault(_cause_key(item.cause), {})
+        group = self._by_cause.setdefault((_cause_key(item.cause), item.prop), {})
         same = self._by_subject.setdefault(item.subject, {})
         if n > 0:
-            group[item.serial] = item
+            if not is_individual_domain(item.domain):
+                group[item.serial] = item
             same[item.serial] = item
         else:
             group.pop(item.serial, None)
@@ -280,25 +249,26 @@ class Planner:
 
     def insert(self, item: Item) -> None:
         """Sorted insertion before the first element the item strictly beats (FIFO among equals):
-        the agenda is kept in (vector descending, insertion sequence) order, found by bisection."""
+        the agenda is kept in (vector descending, insertion sequence) order (:class:`Agenda`)."""
         item.vector = self.vector(item)
         self._seq += 1
-        item.order = (_Desc(item.vector), self._seq)
+        item.order = (Desc(item.vector), self._seq)
         self._track(item, 1)
-        self.agenda.insert(bisect.bisect_right(self.agenda, item.order, key=_order), item)
+        self.agenda.push(item)
 
     def _present(self, key) -> bool:
         return self._keys.get(key, 0) > 0
 
     def _set_agenda(self, items: list[Item]) -> None:
-        self.agenda = items
+        self.agenda.replace(items)
         self._keys = Counter(it.key() for it in items)
         self._reserved.clear()
         self._reserved.update(it.subject for it in items if _reserves(it))
         self._by_cause = {}
         self._by_subject = {}
         for it in items:
-            self._by_cause.setdefault(_cause_key(it.cause), {})[it.serial] = it
+            if not is_individual_domain(it.domain):
+                self._by_cause.setdefault((_cause_key(it.cause), it.prop), {})[it.serial] = it
             self._by_subject.setdefault(it.subject, {})[it.serial] = it
 
     def add_local(self, pairs, cause, depth: int, focus_check: bool = True) -> int:
@@ -377,6 +347,7 @@ class Planner:
             else:
                 frontier = [e for e, _loc in self.r.up_to_local(*item.local, nested=True)]
         else:
+            assert cause is not None, "a probe item is never checked"
             frontier = self.r.up_to(*cause)
         for e in frontier:
             if e.subject != item.subject:
@@ -408,7 +379,7 @@ class Planner:
 
     def pop(self) -> Item | None:
         while self.agenda:
-            item = self.agenda.pop(0)
+            item = self.agenda.pop()
             self._track(item, -1)
             item.inhibition += 1
             if self.valid(item):
@@ -446,7 +417,7 @@ class Planner:
         sub- or super-property of the item's, in agenda order."""
         tb = self.tb
         out = [item]
-        same = sorted(self._by_subject.get(item.subject, {}).values(), key=_order)
+        same = sorted(self._by_subject.get(item.subject, {}).values(), key=order_of)
         for it in same:
             if it is item or it.kind is not item.kind:
                 continue
@@ -466,7 +437,7 @@ class Planner:
                 continue
             collected.extend(x for x in r.range_on_subject(item.subject, s.prop) if x != tb.THING)
             if is_restriction(d):
-                f = d.filler if type(d) is not Value else None
+                f = None if isinstance(d, Value) else d.filler
                 if f is not None and f != tb.THING:
                     collected.extend(x for x in r.range_on_class(f, inv(d.prop)) if x != tb.THING)
                 elif type(d) is Value:
@@ -543,7 +514,8 @@ class Planner:
     def choose_integrate(self, item: Item, p: int, domain, taken: list[int]) -> int | None:
         r = self.r
         existing = set(r.values(item.subject, p))
-        preferred = self.value_preference(item.subject, p) if self.value_preference is not None else ()
+        preferred: Iterable[int] = (self.value_preference(item.subject, p) if self.value_preference is not None
+                                    else ())
         preferred = [o for o in preferred if r.is_instance(o, domain)]
         # lazily: candidates after the chosen one are not tested; those the domain says to try
         # last (a part already joined by a joint of this kind) wait until no other one fits
@@ -669,7 +641,7 @@ class Planner:
         return new
 
     def perform(self, item: Item) -> Step:
-        kb, r, st = self.kb, self.r, self.kb.store
+        kb, st = self.kb, self.kb.store
         sibs = self.siblings(item)
         p_inf, dom = self.infer_domain(item, sibs)
         desc = item.describe(kb)
@@ -683,7 +655,6 @@ class Planner:
         for pat, method in self._methods:
             if is_individual_domain(dom) or not self.matches(item, pat, item.subject):
                 continue
-            from .specification import Defer, Pick, Restrict
             d = method(self, item, p_inf, dom, [])
             if type(d) is Pick:
                 dom = Individual(d.individual)
@@ -715,7 +686,7 @@ class Planner:
                     Outcome.STEP, asserted, retracted, tuple(selection))
 
     def _specify_one(self, item: Item, p: int, dom, taken: list[int]) -> int | None:
-        kb, r, st = self.kb, self.r, self.kb.store
+        r, st = self.r, self.kb.store
         s = item.subject
         if item.kind is ItemKind.CLASSIFY:
             c = self._commit_union(dom)
@@ -738,7 +709,7 @@ class Planner:
                     return o
             return None
         if type(dom) is Individual or type(dom) is Individuals:
-            ids = (dom.id,) if type(dom) is Individual else dom.ids
+            ids = (dom.id,) if isinstance(dom, Individual) else dom.ids
             for o in ids:
                 if o not in taken and not self._ifp_taken(s, p, o):
                     st.add(*self._orient(s, p, o))
@@ -746,11 +717,11 @@ class Planner:
                     return o
             return None
         if item.kind is ItemKind.INTEGRATE:
-            o = self.choose_integrate(item, p, dom, taken)
-            if o is None:
+            v = self.choose_integrate(item, p, dom, taken)
+            if v is None:
                 return None
-            st.add(*self._orient(s, p, o))
-            return o
+            st.add(*self._orient(s, p, v))
+            return v
         types = self.decompose_types(item, p, dom)
         if not types:
             return None
@@ -798,7 +769,6 @@ class Planner:
         return n
 
     def _update(self, item: Item, sibs: list[Item], selection: list[int]) -> None:
-        r = self.r
         n = len(selection)
         if item.kind is ItemKind.CLASSIFY:
             self._set_agenda([it for it in self.agenda if not (it.kind is ItemKind.CLASSIFY and it.subject == item.subject)])
@@ -822,9 +792,7 @@ class Planner:
                 s.card -= n
 
     def _remove(self, item: Item) -> None:
-        i = bisect.bisect_left(self.agenda, item.order, key=_order)
-        if i < len(self.agenda) and self.agenda[i] is item:
-            del self.agenda[i]
+        if self.agenda.discard(item):
             self._track(item, -1)
 
     def _update_specify(self, x: Item, selection: list[int]) -> bool:
@@ -832,37 +800,40 @@ class Planner:
         # (a) share the decision with same-cause items on other subjects
         room: dict = {}  # a subject's types -> can every selected value take one more of them?
         lit = self.kb.terms.is_literal
-        group = self._by_cause.get(_cause_key(x.cause), {})
+        group = self._by_cause.get((_cause_key(x.cause), x.prop), {})
         if len(group) > 1 and any(not lit(o) and r.takes_no_value(o, inv(x.prop)) for o in selection):
             group = {}  # a selected value takes nothing more, whatever the subject's class
-        nv, epoch = self.kb.store.node_version, self.kb.store.epoch
+        nv_get, epoch = self.kb.store.node_version.get, self.kb.store.epoch
         seen_types = self._subject_types
-        for it in list(group.values()):
-            if it is x or it.subject == x.subject or it.prop != x.prop or it.card != x.card:
-                continue
-            if is_individual_domain(it.domain):
+        xs, xcard, p_inv = x.subject, x.card, inv(x.prop)
+        decided: list[Item] = []
+        # the group holds the open items of x's cause and property (_track): no decided domain
+        for it in group.values():
+            s_ = it.subject
+            if it is x or s_ == xs or it.card != xcard:
                 continue
             # the subject's asserted types, kept while its node is unchanged (N items of one
             # cause, one of them performed per step: read without a reasoner call)
-            stamp = (nv.get(it.subject, 0), epoch)
-            hit = seen_types.get(it.subject)
+            stamp = (nv_get(s_, 0), epoch)
+            hit = seen_types.get(s_)
             if hit is None or hit[0] != stamp:
-                hit = seen_types[it.subject] = (stamp, r.types(it.subject))
+                hit = seen_types[s_] = (stamp, r.types(s_))
             raw = hit[1]
             ok = room.get(raw)
             if ok is None:
-                ts = r.most_specific_types(it.subject)
+                ts = r.most_specific_types(s_)
                 # a necessary condition of s ≫ (p value o), the same for every subject of these
                 # types: o has room for one more value of p⁻ of them (a hole consumed by the
                 # selected connection rules out all N other holes at once)
                 ok = room[raw] = all(lit(o) or all(
-                    r.decomposable(o, inv(x.prop), t, 1) for t in ts or (r.THING,)) for o in selection)
-            if not ok:
-                continue
-            if all(r.specializable(it.subject, Value(it.prop, o)) for o in selection):
-                self._keys[it.key()] -= 1
-                it.domain = Individual(selection[0]) if len(selection) == 1 else Individuals(tuple(selection))
-                self._keys[it.key()] += 1
+                    r.decomposable(o, p_inv, t, 1) for t in ts or (r.THING,)) for o in selection)
+            if ok and all(r.specializable(s_, Value(it.prop, o)) for o in selection):
+                decided.append(it)
+        for it in decided:
+            self._keys[it.key()] -= 1
+            it.domain = Individual(selection[0]) if len(selection) == 1 else Individuals(tuple(selection))
+            self._keys[it.key()] += 1
+            group.pop(it.serial, None)  # decided: no longer open
         # (b) refine: selected values not yet in the sibling's domain must explain why
         if is_individual_domain(x.domain):
             return True
@@ -890,6 +861,7 @@ class Planner:
         c = item.cause
         if isinstance(c, Item):
             return f"item #{c.serial}: {c.describe(self.kb)}"
+        assert c is not None, "a probe item is never performed"
         x, res = c
         text = self._expr_text.get(res)
         if text is None:

@@ -10,12 +10,15 @@ against a stale batch (reference §6.3 #12).
 from __future__ import annotations
 
 import heapq
-
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..classexpr import Card, Named, inv
 from ..errors import PlanningError
 from .model import AssemblyModel
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 @dataclass(frozen=True)
@@ -55,31 +58,31 @@ class AssembleAction:
     take_out: tuple[tuple[int, int], ...] = ()            # (holder connection, affordance) detached by the plan
     choice: MobileChoice | None = field(default=None, compare=False)
 
-    def designator(self, kb) -> str:
+    def designator(self, kb: KnowledgeBase) -> str:
         """The designator in the paper's Figure 6 notation."""
         def obj(t, x):
             return f"[an, object, [type: '{kb.name(t)}'], [name: '{kb.name(x)}']]"
-        parts = [f"[type: 'AssembleTwoParts']", f"[part: {obj(self.mobile_type, self.mobile)}]"]
-        parts += [f"[with-part: {obj(t, x)}]" for x, t in zip(self.fixed, self.fixed_types)]
+        parts = ["[type: 'AssembleTwoParts']", f"[part: {obj(self.mobile_type, self.mobile)}]"]
+        parts += [f"[with-part: {obj(t, x)}]" for x, t in zip(self.fixed, self.fixed_types, strict=True)]
         parts.append(f"[with-connection: [a, thing, [type: '{kb.name(self.connection_type)}'], "
                      f"[name: '{kb.name(self.connection)}']]]")
         return "[an, action, " + ", ".join(parts) + "]"
 
-    def grasp_designator(self, kb) -> str | None:
+    def grasp_designator(self, kb: KnowledgeBase) -> str | None:
         """The grasp action that precedes the connection (paper §6, *Grasping Something*): the grasp
         becomes a connection that blocks its grasping affordance until the part is released."""
         g = self.grasp
         if g is None:
             return None
         holder = g.via if g.via is not None else g.part
-        parts = [f"[type: 'Grasping']",
+        parts = ["[type: 'Grasping']",
                  f"[object: [an, object, [type: '{kb.name(self.mobile_type)}'], [name: '{kb.name(self.mobile)}']]]",
                  f"[grasp-affordance: [a, thing, [name: '{kb.name(g.affordance)}'], [on: '{kb.name(holder)}']]]"]
         if g.specification is not None:
             parts.append(f"[grasp-specification: '{kb.name(g.specification)}']")
         return "[an, action, " + ", ".join(parts) + "]"
 
-    def summary(self, kb) -> str:
+    def summary(self, kb: KnowledgeBase) -> str:
         s = (f"{self.index}. AssembleTwoParts {kb.name(self.mobile)} into "
              f"{', '.join(kb.name(x) for x in self.fixed)} with {kb.name(self.connection_type)}"
              f" ({kb.name(self.assemblage)})")
@@ -90,11 +93,11 @@ class AssembleAction:
                 s += f" of {kb.name(g.via)}"
         for c, f in self.release_from_fixtures:
             s += f"; first release from {kb.name(f)} ({kb.name(c)})"
-        for c, a in self.take_out:
+        for c, _a in self.take_out:
             s += f"; take out of {kb.name(c)}"
         return s
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         g = self.grasp
         return {
             "index": self.index, "type": "AssembleTwoParts", "assemblage": kb.text(self.assemblage),
@@ -187,10 +190,7 @@ class ActionPlanner:
         return list(out)
 
     def blocked(self, aff: int, except_conn: int | None = None) -> bool:
-        for c in self.r.values(aff, inv(self.m.blocks)):
-            if c != except_conn and self.conn_established(c):
-                return True
-        return False
+        return any(c != except_conn and self.conn_established(c) for c in self.r.values(aff, inv(self.m.blocks)))
 
     # -------------------------------------------------------------- grasps
     def possible_grasps(self, part: int, target_conn: int) -> list[Grasp]:
@@ -252,7 +252,7 @@ class ActionPlanner:
                         # two parts of the reference type (paper §2.2's limitation): the one that
                         # stays fixed is the reference
                         others = [p for p in refs if p != mobile]
-                        ref = (others or refs or [None])[0]
+                        ref = next(iter(others or refs), None)
         def floats(p):
             o = self.kb.store.first_object(tr, p)
             lit = self.kb.literal(o) if o is not None else None
@@ -273,8 +273,8 @@ class ActionPlanner:
         mobile = choice.part
         fixed = tuple(p for p in parts if p != mobile)
         grasps = self.possible_grasps(mobile, c)
-        ms = lambda x: (self.r.most_specific_types(x) or [self.kb.tbox.THING])[0]  # noqa: E731
-        ident = lambda e: e.id if type(e) is Named else self.kb.tbox.THING_ID  # noqa: E731
+        ms = lambda x: (self.r.most_specific_types(x) or [self.kb.tbox.THING])[0]
+        ident = lambda e: e.id if type(e) is Named else self.kb.tbox.THING_ID
         ref, transform = self.connection_transform(c, parts, mobile)
         return AssembleAction(
             index, a, ident(ms(a)), c, ident(ms(c)), mobile, ident(ms(mobile)), fixed,

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 from ..belief import BeliefFrames, FrameKind, Pose, PoseEvent
 from ..errors import OwlAssemblyError
-from .actions import AssembleAction, Grasp
+from .actions import AssembleAction, Grasp, plan_actions
 from .model import AssemblyModel
 
 
@@ -226,13 +226,11 @@ class AssemblyBeliefs:
         if not action.fixed:
             raise BeliefBridgeError(f"{self.kb.name(action.assemblage)}: the action has no part to connect to")
         ref = action.reference
-        if ref is not None and ref != action.mobile and ref in action.fixed:
-            anchor = ref
-        else:
-            anchor = action.fixed[0]
+        anchor = ref if ref is not None and ref != action.mobile and ref in action.fixed else action.fixed[0]
         if action.transform is None:
             return self.ensure_object(anchor), None
-        t = Pose(action.transform[0], action.transform[1])
+        # Pose checks the lengths (ValueError), the transform's numbers are read unchecked
+        t = Pose(action.transform[0], action.transform[1])  # type: ignore[arg-type]
         if ref == action.mobile:       # the transform places the other part relative to the mobile one
             t = t.inverse()
         return self.ensure_object(anchor), t
@@ -287,7 +285,6 @@ class _Cycle(Exception):
 
 def beliefs_after(plan, actions: Iterable[AssembleAction] | None = None, **kwargs) -> AssemblyBeliefs:
     """The belief frames of a plan's knowledge base after executing its actions in order."""
-    from .actions import plan_actions
 
     b = AssemblyBeliefs(plan.model, **kwargs)
     b.apply_actions(plan_actions(plan) if actions is None else actions)

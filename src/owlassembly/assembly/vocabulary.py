@@ -4,8 +4,12 @@ project's own. Nothing else in the engine names these IRIs."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from .. import vocab as V
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 @dataclass(frozen=True)
@@ -47,22 +51,22 @@ KNOWROB = AssemblyVocabulary(
     GraspingConnection=V.KA + "GraspingConnection", hasPose=V.PS + "hasTransform",
 )
 
-OA = "http://owlassembly.org/ontology/assembly#"
+OA = V.OA
 OWLASSEMBLY = AssemblyVocabulary(
-    Assemblage=OA + "Assemblage", AssemblyConnection=OA + "AssemblyConnection", FixedPart=OA + "FixedPart",
-    MechanicalPart=OA + "MechanicalPart", AtomicPart=OA + "AtomicPart",
-    GraspingAffordance=OA + "GraspingAffordance", hasAffordance=OA + "hasAffordance",
-    needsAffordance=OA + "needsAffordance", consumesAffordance=OA + "consumesAffordance",
-    blocksAffordance=OA + "blocksAffordance", usesConnection=OA + "usesConnection",
-    hasPart=OA + "hasAtomicPart", linksAssemblage=OA + "linksAssemblage",
-    linkedByAssemblage=OA + "linkedByAssemblage", assemblageEstablished=OA + "assemblageEstablished",
-    graspAt=OA + "graspAt", usesTransform=OA + "usesTransform", relativeTo=OA + "relativeTo",
-    translation=OA + "translation", quaternion=OA + "quaternion",
-    GraspingConnection=OA + "GraspingConnection", hasPose=OA + "hasPose",
+    Assemblage=OA.Assemblage, AssemblyConnection=OA.AssemblyConnection, FixedPart=OA.FixedPart,
+    MechanicalPart=OA.MechanicalPart, AtomicPart=OA.AtomicPart,
+    GraspingAffordance=OA.GraspingAffordance, hasAffordance=OA.hasAffordance,
+    needsAffordance=OA.needsAffordance, consumesAffordance=OA.consumesAffordance,
+    blocksAffordance=OA.blocksAffordance, usesConnection=OA.usesConnection,
+    hasPart=OA.hasAtomicPart, linksAssemblage=OA.linksAssemblage,
+    linkedByAssemblage=OA.linkedByAssemblage, assemblageEstablished=OA.assemblageEstablished,
+    graspAt=OA.graspAt, usesTransform=OA.usesTransform, relativeTo=OA.relativeTo,
+    translation=OA.translation, quaternion=OA.quaternion,
+    GraspingConnection=OA.GraspingConnection, hasPose=OA.hasPose,
 )
 
 
-def detect(kb) -> AssemblyVocabulary:
+def detect(kb: KnowledgeBase) -> AssemblyVocabulary:
     """The vocabulary a loaded knowledge base uses (the project's own wins when both are present)."""
     if kb.terms.find_iri(OWLASSEMBLY.usesConnection) is not None and \
             any(True for _ in kb.store.match(kb.terms.find_iri(OWLASSEMBLY.usesConnection), None, None)):

@@ -40,14 +40,18 @@ from __future__ import annotations
 
 import difflib
 import math
-import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import yaml
 
 from .. import limits
 from ..errors import LoadError
+from ..vocab import PROJECT_ONTOLOGIES
+
+if TYPE_CHECKING:
+    from .validate import Index
 
 # ---------------------------------------------------------------------------------- vocabulary
 #: YAML affordance type names -> local names of classes in the assembly ontology (oa:).
@@ -183,6 +187,13 @@ class AssemblageType:
     where: Where
     connection_where: Where | None = None
     extends_where: Where | None = None
+    #: required assemblage type -> how many copies are required (``requires: [{type: X, count: n}]``);
+    #: expanded into numbered copies by :func:`owlassembly.authoring.repeat.expand_counts`
+    counts: dict[str, int] = field(default_factory=dict)
+    #: ``repeat: X, count: n``: this assemblage type is the last of n copies of X
+    repeat: tuple[str, int, Where] | None = None
+    #: the assemblage type this one was copied from (``count``/``repeat``), and which copy it is
+    copy_of: tuple[str, int] | None = None
 
 
 @dataclass
@@ -247,7 +258,9 @@ class Model:
     target: str
     scene: Scene | None
     source: str
-    index: object = None   # the validate.Index computed when the model was validated
+    index: Index | None = None   # the validate.Index computed when the model was validated
+    #: warnings of the checks (file:line: path: warning: ...), e.g. affordances no connection consumes
+    warnings: list[str] = field(default_factory=list)
 
 
 # ---------------------------------------------------------------------------------- YAML nodes
@@ -327,7 +340,7 @@ class Y:
         try:
             return _CONSTRUCTOR.construct_object(self.node)
         except (yaml.YAMLError, ValueError, OverflowError) as e:
-            raise self.error(f"cannot read the value {self.node.value[:40]!r}: {getattr(e, 'problem', None) or e}")
+            raise self.error(f"cannot read the value {self.node.value[:40]!r}: {getattr(e, 'problem', None) or e}") from e
 
     def is_map(self) -> bool:
         return isinstance(self.node, yaml.MappingNode)
@@ -341,7 +354,7 @@ class Y:
     def child(self, key: str) -> str:
         return f"{self.path}.{key}" if self.path else key
 
-    def map(self, what: str = "a mapping") -> dict[str, "Y"]:
+    def map(self, what: str = "a mapping") -> dict[str, Y]:
         """Keys -> nodes, in file order. Duplicate keys are errors (YAML would silently keep the last)."""
         if self.is_null():
             return {}
@@ -368,14 +381,14 @@ class Y:
             out[key] = y
         return out
 
-    def seq(self, what: str = "a list") -> list["Y"]:
+    def seq(self, what: str = "a list") -> list[Y]:
         if self.is_null():
             return []
         if not self.is_seq():
             raise self.error(f"expected {what}, got {self._kind()}")
         return [Y(n, f"{self.path}[{i}]", self.file, self.budget) for i, n in enumerate(self.node.value)]
 
-    def seq_or_one(self) -> list["Y"]:
+    def seq_or_one(self) -> list[Y]:
         """A list, or a single value treated as a one-element list."""
         if self.is_seq():
             return self.seq()
@@ -449,6 +462,10 @@ class Y:
             raise self.error(f"expected {what} as {n} numbers, got {len(items)}")
         return tuple(items)
 
+    def vector3(self, what: str) -> tuple[float, float, float]:
+        x, y, z = self.vector(3, what)  # vector checks the length
+        return x, y, z
+
     def quaternion(self) -> tuple[float, float, float, float]:
         q = self.vector(4, "a quaternion 'qx qy qz qw'")
         norm = math.sqrt(sum(x * x for x in q))
@@ -470,7 +487,7 @@ def check_keys(y: Y, fields: dict[str, Y], allowed: tuple[str, ...], required: t
             raise y.error(f"missing required key {key!r}")
 
 
-def unknown(y: "Y | Where", what: str, name: str, known) -> LoadError:
+def unknown(y: Y | Where, what: str, name: str, known) -> LoadError:
     """An 'unknown X' error at y (a node or a recorded position), with the closest known name."""
     known = sorted(known)
     close = difflib.get_close_matches(name, known, n=1)
@@ -482,22 +499,10 @@ def unknown(y: "Y | Where", what: str, name: str, known) -> LoadError:
 
 
 # ---------------------------------------------------------------------------------- reading
-def read_model(path: str | os.PathLike) -> Model:
-    """Read and validate a product file. Raises LoadError naming file, line and field."""
-    from ..ontology.loader import read_bounded
-
-    path = os.fspath(path)
-    data = read_bounded(path, what="product file", max_bytes=limits.MAX_PRODUCT_BYTES)
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        line = data[:e.start].count(b"\n") + 1
-        raise LoadError(f"not UTF-8 text (byte {data[e.start]:#04x})", file=path, line=line,
-                        hint="save the file as UTF-8") from None
-    return parse_model(text, path)
-
-
-def parse_model(text: str, file: str = "<input>") -> Model:
+def compose_model(text: str, file: str = "<input>") -> tuple[Model, Where]:
+    """The product file's model as written, before the cross-reference checks of
+    :mod:`owlassembly.authoring.validate` (``read_model``/``parse_model`` in
+    :mod:`owlassembly.authoring.reading` run both), and where its target is named."""
     try:
         if len(text) > limits.MAX_PRODUCT_BYTES:
             raise LoadError(f"the product file is larger than {limits.MAX_PRODUCT_BYTES // limits.MiB} MiB, "
@@ -512,6 +517,11 @@ def parse_model(text: str, file: str = "<input>") -> Model:
         raise LoadError(f"malformed YAML: {e}", file=file) from None
     except RecursionError:  # pragma: no cover - the loader bounds the depth first
         raise LoadError(f"malformed YAML: nested deeper than {limits.MAX_YAML_DEPTH} levels", file=file) from None
+    return model_from_node(root, file)
+
+
+def model_from_node(root, file: str = "<input>") -> tuple[Model, Where]:
+    """:func:`compose_model` from a composed YAML node (``None`` for an empty file)."""
     if root is None:
         raise LoadError("empty product file", file=file)
     return _Reader(Y(root, "", file)).read()
@@ -523,7 +533,7 @@ class _Reader:
         self.file = root.file
 
     # -- top level ------------------------------------------------------------------------
-    def read(self) -> Model:
+    def read(self) -> tuple[Model, Where]:
         top = self.root.map("a mapping with product, parts, connections, assemblages, target")
         check_keys(self.root, top, ("product", "affordance_types", "parts", "connections", "assemblages",
                                     "target", "scene"),
@@ -541,9 +551,7 @@ class _Reader:
         scene = self.scene(top["scene"]) if "scene" in top else None
         model = Model(name, ns, prefix, onto, label, comment, version, affordances, parts, connections,
                       assemblages, target, scene, self.file)
-        from .validate import validate
-        validate(model, target_y.where)
-        return model
+        return model, target_y.where
 
     def product(self, y: Y):
         f = y.map()
@@ -553,7 +561,7 @@ class _Reader:
         ns = f["namespace"].text()
         if not _IRI.match(ns) or not ns.endswith(("#", "/")):
             raise f["namespace"].error(f"namespace {ns!r} must be an absolute IRI ending in '#' or '/'")
-        if ns.startswith(("http://owlassembly.org/ontology/", "http://www.w3.org/")):
+        if ns.startswith((PROJECT_ONTOLOGIES, "http://www.w3.org/")):
             raise f["namespace"].error(f"namespace {ns!r} is reserved; use the product's own namespace")
         prefix = f["prefix"].text()
         if not _PREFIX.match(prefix) or prefix in _RESERVED_PREFIXES:
@@ -584,7 +592,7 @@ class _Reader:
                      f["pose"].vector(7, "a grasp pose 'x y z qx qy qz qw'") if "pose" in f else None,
                      y.where)
 
-    def define_affordance(self, table: dict[str, AffordanceType], name: str, y: Y, *, key_line: int,
+    def define_affordance(self, table: dict[str, AffordanceType], name: str, y: Y, *, key_line: int | None,
                           fields: dict[str, Y] | None = None, name_y: Y | None = None) -> AffordanceType:
         if fields is None:
             fields = y.map("an affordance type {type, grasp, parent}")
@@ -670,7 +678,7 @@ class _Reader:
                 if any(o.affordance == aname for o in part.offers):
                     raise af["name"].error(f"part type {pname!r} lists affordance {aname!r} twice; use count")
                 part.offers.append(Offer(aname, count, ay.where))
-        for part, ny, aname in pending:
+        for _part, ny, aname in pending:
             if aname not in affordances:
                 raise unknown(ny, "affordance type", aname, affordances)
         return out
@@ -712,7 +720,7 @@ class _Reader:
             tf = ty.map("a transform {reference, translation, quaternion}")
             check_keys(ty, tf, ("reference", "translation", "quaternion"), ("reference",))
             transform = Transform(tf["reference"].name("reference part type"),
-                                  tf["translation"].vector(3, "a translation 'x y z'") if "translation" in tf
+                                  tf["translation"].vector3("a translation 'x y z'") if "translation" in tf
                                   else (0.0, 0.0, 0.0),
                                   tf["quaternion"].quaternion() if "quaternion" in tf else (0.0, 0.0, 0.0, 1.0),
                                   tf["reference"].where)
@@ -729,13 +737,34 @@ class _Reader:
                 raise LoadError(f"{ay.path}: assemblage type name {aname!r} is not a valid name", file=self.file,
                                 line=ay.keyline)
             f = ay.map("an assemblage type")
-            check_keys(ay, f, ("connection", "extends", "parts", "requires", "parents", "label", "comment"))
+            check_keys(ay, f, ("connection", "extends", "repeat", "count", "parts", "requires", "parents",
+                               "label", "comment"))
+            repeat = None
+            if "repeat" in f:
+                for k in ("connection", "extends", "parts", "requires"):
+                    if k in f:
+                        raise f[k].error(f"an assemblage with 'repeat' takes its {k} from the repeated "
+                                         "assemblage type; remove it")
+                if "count" not in f:
+                    raise f["repeat"].error("'repeat' needs a 'count' (how many copies, the last one is "
+                                            f"{aname!r} itself)")
+                repeat = (f["repeat"].name("assemblage type"), f["count"].count(), f["repeat"].where)
+                out[aname] = AssemblageType(
+                    aname, None, None, None, [], self.names(f["parents"], "assemblage type") if "parents" in f
+                    else [], f["label"].text() if "label" in f else None,
+                    f["comment"].text() if "comment" in f else None, ay.where, repeat=repeat)
+                continue
+            if "count" in f:
+                raise f["count"].error("'count' on an assemblage type goes with 'repeat: OTHER' (this type is "
+                                       "the last of count copies of OTHER); to require several copies of a "
+                                       "sub-assemblage, write requires: [{type: X, count: n}]")
             if ("connection" in f) == ("extends" in f):
-                raise ay.error("an assemblage type needs either 'connection' or 'extends' (not both)")
+                raise ay.error("an assemblage type needs either 'connection' or 'extends' (not both), or "
+                               "'repeat' and 'count'")
             if "extends" in f and "requires" in f:
                 raise f["requires"].error("an extending assemblage inherits its connection and requirements; "
                                           "add parents or define a new assemblage type instead")
-            parts = None
+            parts: list[PartRef] | None = None
             if "parts" in f:
                 parts = []
                 for py in f["parts"].seq("a list of part types"):
@@ -753,22 +782,34 @@ class _Reader:
                         parts.append(ref)
                 if not parts:
                     raise f["parts"].error("the list of parts is empty")
+            counts: dict[str, int] = {}
             out[aname] = AssemblageType(
                 aname, f["connection"].name("connection type") if "connection" in f else None,
                 f["extends"].name("assemblage type") if "extends" in f else None, parts,
-                self.names(f["requires"], "assemblage type") if "requires" in f else [],
+                self.names(f["requires"], "assemblage type", counts) if "requires" in f else [],
                 self.names(f["parents"], "assemblage type") if "parents" in f else [],
                 f["label"].text() if "label" in f else None, f["comment"].text() if "comment" in f else None,
                 ay.where)
             a = out[aname]
             a.connection_where = f["connection"].where if "connection" in f else None
             a.extends_where = f["extends"].where if "extends" in f else None
+            a.counts = counts
         return out
 
-    def names(self, y: Y, what: str) -> list[tuple[str, Where]]:
+    def names(self, y: Y, what: str, counts: dict[str, int] | None = None) -> list[tuple[str, Where]]:
+        """A list of names (or one name); with ``counts``, an entry may be ``{type: X, count: n}``."""
         out: list[tuple[str, Where]] = []
         for ny in y.seq_or_one():
-            n = ny.name(what)
+            if counts is not None and ny.is_map():
+                nf = ny.map()
+                check_keys(ny, nf, ("type", "count"), ("type",))
+                n = nf["type"].name(what)
+                k = nf["count"].count() if "count" in nf else 1
+                if k > 1:
+                    counts[n] = k
+                ny = nf["type"]
+            else:
+                n = ny.name(what)
             if any(n == m for m, _ in out):
                 raise ny.error(f"{what} {n!r} is listed twice")
             out.append((n, ny.where))
@@ -795,10 +836,23 @@ class _Reader:
                 raise LoadError(f"{py.path}: individual name {pname!r} is not a valid name", file=self.file,
                                 line=py.keyline)
             pf = py.map("a scene part {type, pose}")
-            check_keys(py, pf, ("type", "pose", "label"), ("type",))
+            check_keys(py, pf, ("type", "pose", "label", "count"), ("type",))
+            if "count" in pf:  # count: n -> the individuals NAME_1 ... NAME_n, all with this pose
+                n = pf["count"].count()
+                for i in range(1, n + 1):
+                    sp = ScenePart(f"{pname}_{i}", pf["type"].name("part type"),
+                                   self.pose(pf["pose"]) if "pose" in pf else None,
+                                   f"{pf['label'].text()} {i}" if "label" in pf else None, py.where)
+                    sp.type_where = pf["type"].where
+                    if sp.name in parts:
+                        raise py.error(f"scene part {sp.name!r} (copy {i} of {pname!r}) is already defined")
+                    parts[sp.name] = sp
+                continue
             sp = ScenePart(pname, pf["type"].name("part type"), self.pose(pf["pose"]) if "pose" in pf else None,
                            pf["label"].text() if "label" in pf else None, py.where)
             sp.type_where = pf["type"].where
+            if pname in parts:
+                raise py.error(f"scene part {pname!r} is already defined (a copy of a counted entry)")
             parts[pname] = sp
         conns: dict[str, SceneConnection] = {}
         for cname, cy in (f["connections"].map().items() if "connections" in f else ()):

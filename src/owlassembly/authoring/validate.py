@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .. import limits
 from .schema import Model, PartRef, Where, unknown
 
 
@@ -84,7 +85,8 @@ class Index:
     # -- affordances --------------------------------------------------------------------------
     def aff_ancestors(self, a: str) -> list[str]:
         if a not in self._aff_anc:
-            out, x = [], a
+            out: list[str] = []
+            x: str | None = a
             while x is not None and x in self.m.affordances and x not in out:
                 out.append(x)
                 x = self.m.affordances[x].parent
@@ -132,7 +134,8 @@ class Index:
 
     # -- assemblages --------------------------------------------------------------------------
     def assemblage_chain(self, a: str) -> list[str]:
-        out, x = [], a
+        out: list[str] = []
+        x: str | None = a
         while x is not None and x in self.m.assemblages and x not in out:
             out.append(x)
             x = self.m.assemblages[x].extends
@@ -152,6 +155,7 @@ class Index:
         extending type inherits them, with the sub-types it lists replacing the general ones."""
         at = self.m.assemblages[a]
         if at.extends is None:
+            assert at.connection is not None, "the reader requires 'connection' or 'extends'"
             return at.parts if at.parts is not None else self.default_parts(at.connection)
         base = self.parts_of(at.extends)
         if at.parts is None:
@@ -185,6 +189,7 @@ class Index:
 
     # -- scene --------------------------------------------------------------------------------
     def scene_affordances(self, part: str) -> list[SceneAffordance]:
+        assert self.m.scene is not None, "asked for the scene of a product that has one"
         sp = self.m.scene.parts[part]
         return [SceneAffordance(f"{part}_{aff}_{i}", aff, part)
                 for aff, n in self.offers(sp.type) for i in range(1, n + 1)]
@@ -201,6 +206,9 @@ def validate(model: Model, target_where: Where) -> Index:
     _check_parts(model, ix)
     _check_connections(model, ix)
     _check_assemblages(model, ix)
+    _check_connection_parts(model, ix)
+    _check_offered_in_scene(model, ix)
+    model.warnings = unconsumed_affordances(model, ix)
     if model.target not in model.assemblages:
         raise unknown(target_where, "assemblage type", model.target, model.assemblages)
     if model.scene is not None:
@@ -214,11 +222,12 @@ def _check_affordances(m: Model, ix: Index) -> None:
         if a.parent is not None:
             if a.parent not in m.affordances:
                 raise unknown(a.parent_where or a.where, "parent affordance type", a.parent, m.affordances)
-            chain, x = [a.name], a.parent
+            chain: list[str] = [a.name]
+            x: str | None = a.parent
             while x is not None:
                 if x in chain:
                     raise (a.parent_where or a.where).error(
-                        "affordance type hierarchy has a cycle: " + " → ".join(chain + [x]))
+                        "affordance type hierarchy has a cycle: " + " → ".join([*chain, x]))
                 chain.append(x)
                 x = m.affordances[x].parent
     for a in m.affordances.values():
@@ -232,21 +241,22 @@ def _check_parts(m: Model, ix: Index) -> None:
         for q in p.parents:
             if q not in m.parts and q not in ("MobilePart", "FixedPart"):
                 raise unknown(p.parent_where or p.where, "parent part type", q,
-                                    list(m.parts) + ["MobilePart", "FixedPart"])
+                                    [*m.parts, "MobilePart", "FixedPart"])
             if q == p.name:
                 raise (p.parent_where or p.where).error(f"part type {p.name!r} cannot be its own parent")
     for p in m.parts.values():
         # cycle check over user-defined parents
-        stack, seen = [(p.name, (p.name,))], set()
+        stack: list[tuple[str, tuple[str, ...]]] = [(p.name, (p.name,))]
+        seen: set[str] = set()
         while stack:
             x, path = stack.pop()
             for q in m.parts[x].parents:
                 if q == p.name:
                     raise (p.parent_where or p.where).error(
-                        "part type hierarchy has a cycle: " + " → ".join(path + (q,)))
+                        "part type hierarchy has a cycle: " + " → ".join((*path, q)))
                 if q in m.parts and q not in seen:
                     seen.add(q)
-                    stack.append((q, path + (q,)))
+                    stack.append((q, (*path, q)))
     for p in m.parts.values():
         roots = ix.roots(p.name)
         if {"MobilePart", "FixedPart"} <= roots:
@@ -271,7 +281,7 @@ def _check_parts(m: Model, ix: Index) -> None:
 
 def _check_connections(m: Model, ix: Index) -> None:
     for c in m.connections.values():
-        for i, cons in enumerate(c.consumes):
+        for cons in c.consumes:
             if cons.affordance not in m.affordances:
                 raise unknown(cons.where, "affordance type", cons.affordance, m.affordances)
             if not ix.declaring_parts(cons.affordance):
@@ -312,25 +322,94 @@ def _check_connections(m: Model, ix: Index) -> None:
                                           "several parts of that type (paper §2.2)")
 
 
+_SEXES = ("Male", "Female")
+
+
+def _sexed_kinds(ix: Index, aff: str) -> set[tuple[str, str]]:
+    """(sex, kind) of an affordance type's assembly classes, e.g. ("Male", "Screwing"); a generic class
+    (SlidingAffordance, AssemblyAffordance) gives ("", kind)."""
+    out = set()
+    for k in ix.assembly_kinds(aff):
+        sex = next((x for x in _SEXES if k.startswith(x)), "")
+        out.add((sex, k[len(sex):].replace("Affordance", "")))
+    return out
+
+
+def _check_connection_parts(m: Model, ix: Index) -> None:
+    """A connection joins at least two distinct parts, and its male and female affordances pair up."""
+    for c in m.connections.values():
+        owners = list(dict.fromkeys(o for s in ix.owner_sets(c.name) for o in s))
+        n_parts = sum(s.count for s in ix.slots(c.name))
+        listed = [a for a in m.assemblages.values() if a.connection == c.name and a.parts is not None]
+        if len(owners) == 1 and n_parts < 2 and not any(sum(r.count for r in a.parts or []) >= 2 for a in listed):
+            raise c.where.error(
+                f"connection {c.name!r} joins a single part: every affordance it consumes "
+                f"({', '.join(x.affordance for x in c.consumes)}) is offered by part type {owners[0]!r}, and a "
+                "connection joins at least two distinct parts",
+                hint="consume an affordance of the other part; if two parts of the same type are joined, list "
+                     f"them in the assemblage: parts: [{{type: {owners[0]}, count: 2}}]")
+        sexed = [_sexed_kinds(ix, x.affordance) for x in c.consumes]
+        if any(not k or any(sex == "" for sex, _ in k) for k in sexed):
+            continue  # a generic affordance (no male/female) pairs with anything
+        kinds = {kind for k in sexed for _, kind in k}
+        if not any({("Male", kind), ("Female", kind)} <= set().union(*sexed) for kind in kinds):
+            shown = ", ".join(f"{x.affordance} ({'/'.join(s + k for s, k in sorted(ks))})"
+                              for x, ks in zip(c.consumes, sexed, strict=True))
+            raise c.where.error(
+                f"connection {c.name!r} has no male and female affordance of the same kind to pair: {shown}",
+                hint="a connection joins a male affordance (…AffordanceM) with a female one (…AffordanceF) "
+                     "of the same kind (slide, screw or snap); use the generic type (e.g. SlideInAffordance) "
+                     "for an affordance without a sex")
+
+
+def _check_offered_in_scene(m: Model, ix: Index) -> None:
+    """Every consumed affordance is offered by a part type that can be in the scene (not abstract)."""
+    concrete = [p for p in m.parts if not m.parts[p].abstract]
+    for c in m.connections.values():
+        for cons in c.consumes:
+            if not any(ix.offered_count(p, cons.affordance) for p in concrete):
+                raise cons.where.error(
+                    f"affordance type {cons.affordance!r} is offered only by abstract part types "
+                    f"({', '.join(ix.declaring_parts(cons.affordance))}), which cannot be in the scene, so "
+                    "the connection could never be made", hint="offer it on a concrete part type too")
+
+
+def unconsumed_affordances(m: Model, ix: Index) -> list[str]:
+    """Warnings: assembly affordances that a part type offers but no connection consumes."""
+    out = []
+    for p in m.parts.values():
+        for o in p.offers:
+            if not ix.assembly_kinds(o.affordance):
+                continue  # grasp affordances are used by the robot's hand, not by connections
+            if not any(ix.aff_related(o.affordance, x.affordance) for c in m.connections.values()
+                       for x in c.consumes):
+                out.append(f"{o.where.file}:{o.where.line}: {o.where.path}: warning: affordance "
+                           f"{o.affordance!r} of part type {p.name!r} is consumed by no connection")
+    return out
+
+
 def _check_assemblages(m: Model, ix: Index) -> None:
     for a in m.assemblages.values():
         if a.extends is not None:
             if a.extends not in m.assemblages:
                 raise unknown(a.extends_where or a.where, "assemblage type", a.extends, m.assemblages)
-            chain, x = [a.name], a.extends
+            chain: list[str] = [a.name]
+            x: str | None = a.extends
             while x is not None:
                 if x in chain:
                     raise (a.extends_where or a.where).error(
-                        "assemblage extends-cycle: " + " → ".join(chain + [x]))
+                        "assemblage extends-cycle: " + " → ".join([*chain, x]))
                 chain.append(x)
                 x = m.assemblages[x].extends
         elif a.connection not in m.connections:
+            assert a.connection is not None, "the reader requires 'connection' or 'extends'"
             raise unknown(a.connection_where or a.where, "connection type", a.connection, m.connections)
     for a in m.assemblages.values():
         conn = ix.connection_of(a.name)
+        assert conn is not None, "checked above: every assemblage type has a connection type"
         c = m.connections[conn]
         if a.parts is None and a.extends is None:
-            for cons, owners in zip(c.consumes, ix.owner_sets(conn)):
+            for cons, owners in zip(c.consumes, ix.owner_sets(conn), strict=True):
                 if len(owners) > 1:
                     raise a.where.error(f"several part types offer {cons.affordance!r} ({', '.join(owners)}); "
                                         "list the assemblage's parts")
@@ -344,7 +423,7 @@ def _check_assemblages(m: Model, ix: Index) -> None:
                     if not any(ix.compatible(ref.part, o) for o in owners):
                         raise ref.where.error(f"part type {ref.part!r} offers no affordance that connection "
                                               f"{conn!r} consumes (its parts: {', '.join(owners)})")
-                for cons, os_ in zip(c.consumes, ix.owner_sets(conn)):
+                for cons, os_ in zip(c.consumes, ix.owner_sets(conn), strict=True):
                     if not any(ix.compatible(r.part, o) for r in a.parts for o in os_):
                         raise a.where.error(f"parts list misses the part that offers {cons.affordance!r} "
                                             f"({' or '.join(os_)}); the connection's parts are direct parts")
@@ -377,14 +456,17 @@ def _check_assemblages(m: Model, ix: Index) -> None:
     # satisfiability of each link: the two connections must share a part (reference §6.2 #3)
     for a in m.assemblages.values():
         conn = ix.connection_of(a.name)
+        assert conn is not None, "checked above: every assemblage type has a connection type"
         for r, where in a.requires:
             child_conn = ix.connection_of(r)
+            assert child_conn is not None
             if ix.shared_part(conn, child_conn) is None:
                 raise where.error(f"{a.name!r} cannot require {r!r}: connection {conn!r} consumes no affordance "
                                   f"of a part that the connection of {r!r} ({child_conn!r}) also connects, so "
                                   f"'linksAssemblage some {r}' can never hold")
         for r, where in a.parents:
             parent_conn = ix.connection_of(r)
+            assert parent_conn is not None
             if ix.shared_part(parent_conn, conn) is None:
                 raise where.error(f"{r!r} cannot be a parent of {a.name!r}: its connection {parent_conn!r} "
                                   f"shares no part with {conn!r}, so 'linkedByAssemblage exactly 1 {r}' can "
@@ -410,7 +492,7 @@ def _find_cycle(m: Model, edges: dict[str, list[tuple[str, Where]]]) -> None:
                 continue
             succ, where = nxt
             if colour[succ] == GREY:
-                cyc = path[path.index(succ):] + [succ]
+                cyc = [*path[path.index(succ):], succ]
                 raise where.error("requires-cycle between assemblages: " + " → ".join(cyc) +
                                   " (each must be built before the next)")
             if colour[succ] == WHITE:
@@ -420,9 +502,9 @@ def _find_cycle(m: Model, edges: dict[str, list[tuple[str, Where]]]) -> None:
 
 
 def _check_scene(m: Model, ix: Index) -> None:
-    from .. import limits
 
     sc = m.scene
+    assert sc is not None, "the caller checks for a scene"
     total = 0
     for sp in sc.parts.values():
         if sp.type not in m.parts:
@@ -442,10 +524,11 @@ def _check_scene(m: Model, ix: Index) -> None:
             continue
         if sp.pose.relative_to not in sc.parts:
             raise unknown(sp.pose.where, "scene part", sp.pose.relative_to, sc.parts)
-        chain, x = [sp.name], sp.pose.relative_to
+        chain: list[str] = [sp.name]
+        x: str | None = sp.pose.relative_to
         while x is not None:
             if x in chain:
-                raise sp.pose.where.error("poses are relative to each other in a cycle: " + " → ".join(chain + [x]))
+                raise sp.pose.where.error("poses are relative to each other in a cycle: " + " → ".join([*chain, x]))
             chain.append(x)
             pose = sc.parts[x].pose
             x = pose.relative_to if pose is not None else None
@@ -494,7 +577,7 @@ def _check_scene(m: Model, ix: Index) -> None:
                                                         f"{want!r}, but {a.connection!r} is a {have!r}")
         parts = list(dict.fromkeys(sa.part for _, sa in ix._consumed[a.connection]))
         for ref in ix.parts_of(a.type):
-            n = sum(1 for p in parts if ix.part_sub(sc.parts[p].type, ref.part))
+            n: int = sum(1 for p in parts if ix.part_sub(sc.parts[p].type, ref.part))
             if n != ref.count:
                 raise a.where.error(f"assemblage type {a.type!r} needs exactly {ref.count} {ref.part!r} as "
                                     f"direct part, connection {a.connection!r} links {n}")
@@ -531,15 +614,15 @@ def _check_names(m: Model, ix: Index) -> None:
         claim(a.name, "affordance type", a.where)
     for c in m.connections.values():
         claim(c.name, "connection type", c.where)
-    for a in m.assemblages.values():
-        claim(a.name, "assemblage type", a.where)
+    for at in m.assemblages.values():
+        claim(at.name, "assemblage type", at.where)
     if m.scene is not None:
         for sp in m.scene.parts.values():
             claim(sp.name, "scene part", sp.where)
-        for c in m.scene.connections.values():
-            claim(c.name, "scene connection", c.where)
-        for a in m.scene.assemblages.values():
-            claim(a.name, "scene assemblage", a.where)
+        for sc in m.scene.connections.values():
+            claim(sc.name, "scene connection", sc.where)
+        for scene_asm in m.scene.assemblages.values():
+            claim(scene_asm.name, "scene assemblage", scene_asm.where)
 
 
 def group_class(part: str) -> str:
@@ -558,5 +641,13 @@ def pose_name(part: str) -> str:
     return f"{part}_Pose"
 
 
-__all__ = ["Index", "SceneAffordance", "Slot", "group_class", "grasp_spec_name", "pose_name", "transform_name",
-           "validate"]
+__all__ = [
+    "Index",
+    "SceneAffordance",
+    "Slot",
+    "grasp_spec_name",
+    "group_class",
+    "pose_name",
+    "transform_name",
+    "validate",
+]

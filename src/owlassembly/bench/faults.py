@@ -4,7 +4,7 @@
 how many actions it took and how often the executive replanned; ``replace_suite`` replaces every
 part of a product (it vanishes, or is found defective and taken out again) at three points of the
 run (start, middle, late) with one spare of its type present, and checks the finished product with
-the independent validator (:mod:`owlassembly.validate`) and that the old part is no longer in it.
+the independent validator (:mod:`owlassembly.validator`) and that the old part is no longer in it.
 """
 
 from __future__ import annotations
@@ -12,23 +12,28 @@ from __future__ import annotations
 import statistics
 import sys
 import time
+from typing import TYPE_CHECKING
 
 from ..classexpr import Named
+from ..loop import AssemblyTask, simulate
+from ..models import PRODUCTS as _BUNDLED
+from ..models.sources import load_source, require_target
+from ..validator import validate_plan
 
-PRODUCTS = ("plane", "car")
+if TYPE_CHECKING:
+    from ..loop import AssemblyTask
+
+PRODUCTS = tuple(_BUNDLED)
 POINTS = ("start", "middle", "late")
 REPLACE_KINDS = ("vanish", "defective")
 
 
-def _task(product: str, **kw):
-    from ..authoring import bundled_product
-    from ..loop import AssemblyTask
-    kb, target, strategy = bundled_product(product)
-    return AssemblyTask(kb, target, strategy=strategy, **kw)
+def _task(product: str, **kw) -> AssemblyTask:
+    loaded = load_source(product=product)
+    return AssemblyTask(loaded.kb, require_target(loaded), strategy=loaded.strategy, **kw)
 
 
-def run_one(product: str, faults: str, seed: int, max_actions: int = 400, **kw) -> tuple[dict, object]:
-    from ..loop import simulate
+def run_one(product: str, faults: str, seed: int, max_actions: int = 400, **kw) -> tuple[dict, AssemblyTask]:
     t = _task(product, **kw)
     cells: list = []
     t0 = time.perf_counter()
@@ -102,7 +107,6 @@ def product_parts(product: str) -> tuple[list[tuple[str, str]], int]:
 
 
 def replace_suite(products, kinds=REPLACE_KINDS, progress: bool = True) -> list[dict]:
-    from ..validate import validate_plan
     out = []
     for product in products:
         parts, n = product_parts(product)

@@ -25,6 +25,10 @@ from __future__ import annotations
 import sys
 import time
 
+from ..assembly.planning import plan
+from .distractors import add_distractors, part_types
+from .harness import Progress, _type_name, load_model
+
 
 def _require():
     try:
@@ -39,12 +43,10 @@ def _require():
 def product_structure(model: str, knowrob=None) -> dict:
     """Slots (part type per used part), connections (their slots) and precedences, from our plan
     of the model's target with no distractors."""
-    from ..planning import plan
-    from .harness import _type_name, load_model
     kb, target, strategy, _ns = load_model(model, knowrob)
     p = plan(kb, target, strategy=strategy)
     m = p.model
-    conns = [a for a in dict.fromkeys(list(p.created) + [p.root]) if m.is_assemblage(a)]
+    conns = [a for a in dict.fromkeys([*p.created, p.root]) if m.is_assemblage(a)]
     slots: dict[int, str] = {}
     needs: dict[str, list[str]] = {}
     before: list[tuple[str, str]] = []
@@ -63,8 +65,6 @@ def product_structure(model: str, knowrob=None) -> dict:
 
 def part_objects(model: str, n: int, seed: int, knowrob=None) -> list[tuple[str, str]]:
     """(part name, part type) of every part of a concrete type: the initial state's and n distractors."""
-    from .distractors import add_distractors, part_types
-    from .harness import load_model
     kb, _t, _s, ns = load_model(model, knowrob)
     types = part_types(kb, ns)
     add_distractors(kb, n, seed, types)
@@ -108,7 +108,7 @@ def build_problem(structure: dict, parts: list[tuple[str, str]]):
         pb.add_fluent(f, default_initial_value=False)
     pb.add_action(bind)
     pb.add_action(connect)
-    types = {}
+    types: dict[str, object] = {}
     for _n, ty in parts:
         types.setdefault(ty, S.Object(f"t_{ty}", PType))
     for ty in structure["slots"].values():
@@ -156,7 +156,7 @@ def run_pddl_once(model: str, n: int, seed: int, knowrob=None, structure: dict |
     t1 = time.perf_counter()
     pb = build_problem(structure, parts)
     t2 = time.perf_counter()
-    rec = {"bench": "pddl", "model": model, "n": n, "seed": seed, "parts": len(parts),
+    rec: dict = {"bench": "pddl", "model": model, "n": n, "seed": seed, "parts": len(parts),
            "slots": len(structure["slots"]), "connections": len(structure["needs"]),
            "prepare_s": t1 - t0, "build_s": t2 - t1}
     rec.update(solve(pb, timeout))
@@ -166,7 +166,6 @@ def run_pddl_once(model: str, n: int, seed: int, knowrob=None, structure: dict |
 
 def pddl_suite(models, sizes, repeat: int, seed: int, knowrob=None, timeout: float | None = 300.0,
                progress: bool = True) -> list[dict]:
-    from .harness import Progress
     _require()
     jobs = [(m, n, r) for m in models for n in sizes for r in range(repeat)]
     bar = Progress(len(jobs), "pddl") if progress else None
@@ -196,7 +195,8 @@ def pddl_table(records: list[dict]) -> str:
     lines = ["| model | n | runs | parts | median build s | median solve s | median total s | plan length | solved |",
              "|---|---|---|---|---|---|---|---|---|"]
     for (m, n), rs in rows.items():
-        med = lambda k: statistics.median(x[k] for x in rs)  # noqa: E731
+        def med(k: str, rs: list[dict] = rs) -> float:
+            return statistics.median(x[k] for x in rs)
         lines.append(f"| {m} | {n} | {len(rs)} | {rs[0]['parts']} | {med('build_s'):.2f} | {med('solve_s'):.2f} | "
                      f"{med('total_s'):.2f} | {rs[0]['plan_length']} | {sum(x['solved'] for x in rs)}/{len(rs)} |")
     return "\n".join(lines)

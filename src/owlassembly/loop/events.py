@@ -21,8 +21,15 @@ unknown strategy IRI) naming the event, the term and the rule, before anything i
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+from ..agenda.strategy import strategy_individuals
 from ..classexpr import Named
 from ..errors import BeliefConflictError, OwlAssemblyError, UnknownTermError
+from ..reasoning.notation import expr_str
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 #: kind -> (required fields, optional fields); ``kind`` itself is always there
 FIELDS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
@@ -135,7 +142,6 @@ class _Terms:
     def consistent(self, ev_kind: str, x_text: str, c: int, others: list[int]) -> None:
         hit = self.disjoint_with(c, others)
         if hit is not None:
-            from ..reasoning.notation import expr_str
             a, b = hit
             raise PerceptionError(f"{ev_kind}: {x_text} cannot be a {self.label(c)}: {self.label(c)} is a "
                                   f"{expr_str(self.kb, a)}, which is disjoint with {expr_str(self.kb, b)} "
@@ -214,14 +220,14 @@ def check_event(task, event) -> None:
             if not isinstance(name, str) or not name.strip():
                 raise PerceptionError(f"connected: 'connection' must be an IRI, got {name!r}")
             try:
-                c = task.kb.iri(name)
+                known: int | None = task.kb.iri(name)
             except UnknownTermError:
-                c = None  # a new connection individual
-            if c is not None:
-                if not T.is_connection(c):
-                    raise PerceptionError(f"connected: connection {name} is {T.what(c)}, not a connection; name a "
-                                          "new IRI or an existing connection")
-                T.consistent(kind, name, cls, [t for t in task.kb.store.objects(c, task.kb.RDF_TYPE)
+                known = None  # a new connection individual
+            if known is not None:
+                if not T.is_connection(known):
+                    raise PerceptionError(f"connected: connection {name} is {T.what(known)}, not a connection; "
+                                          "name a new IRI or an existing connection")
+                T.consistent(kind, name, cls, [t for t in task.kb.store.objects(known, task.kb.RDF_TYPE)
                                                if t in T.tb.named_classes])
 
 
@@ -232,10 +238,9 @@ def _numbers(what: str, xs, n: int) -> None:
         raise PerceptionError(f"{what} must be {n} finite numbers, got {xs!r}"[:300])
 
 
-def check_strategy(kb, iri) -> None:
+def check_strategy(kb: KnowledgeBase, iri) -> None:
     """Raise :class:`PerceptionError` unless ``iri`` names a strategy individual (of
     ``oag:Strategy`` or ``pl:AgendaStrategy``)."""
-    from ..agenda.strategy import strategy_individuals
 
     if not isinstance(iri, str) or not iri.strip():
         raise StrategyError(f"strategy: the IRI must be a non-empty text, got {iri!r}")

@@ -10,14 +10,32 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..agenda import load_strategy
 from ..assembly.actions import ActionPlanner, AssembleAction, plan_actions
+from ..assembly.beliefs import AssemblyBeliefs
+from ..assembly.planning import Plan, _explain_incomplete, find_strategy, plan
+from ..belief import Pose
 from ..classexpr import Card, Named, Some, inv
 from ..errors import BeliefConflictError, OwlAssemblyError, UnknownTermError
-from ..planning import Plan, find_strategy, plan
-from .failures import (BACK_OFF_AFTER, FAILURE_REASONS, MAX_RETRIES, RETRY_BUDGET, SUSPECT_AFTER, DetachAction,
-                       gave_up_text, plural, reason_words)
+from ..reasoning.notation import expr_str
+from ..vocab import XSD_BOOLEAN
+from .events import check_event, check_strategy
+from .failures import (
+    BACK_OFF_AFTER,
+    FAILURE_REASONS,
+    MAX_RETRIES,
+    RETRY_BUDGET,
+    SUSPECT_AFTER,
+    DetachAction,
+    gave_up_text,
+    plural,
+    reason_words,
+)
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 class _NoAlternative(Exception):
@@ -32,7 +50,7 @@ class ActionRequest:
     action: AssembleAction | DetachAction
     attempt: int
 
-    def to_json(self, kb) -> dict:
+    def to_json(self, kb: KnowledgeBase) -> dict:
         return {"id": self.id, "attempt": self.attempt, **self.action.to_json(kb)}
 
 
@@ -73,7 +91,7 @@ class AssemblyTask:
     avoided only when it is suspect (``suspect_after`` failures with every grasp) and an equivalent
     part can take its place."""
 
-    def __init__(self, kb, target: str, *, strategy: str | None = None, root: str | None = None,
+    def __init__(self, kb: KnowledgeBase, target: str, *, strategy: str | None = None, root: str | None = None,
                  max_retries: int = MAX_RETRIES, retry_budget: int = RETRY_BUDGET,
                  suspect_after: int = SUSPECT_AFTER) -> None:
         self.kb = kb
@@ -114,7 +132,6 @@ class AssemblyTask:
         self.created: dict[int, None] = {}
         self._refresh(initial=True)
         # the belief state's frames (paper §3): poses in the frame each object is fixed in
-        from ..assembly.beliefs import AssemblyBeliefs
         self.beliefs = AssemblyBeliefs(self.plan.model)
         self.pose_events: list = list(self.beliefs.events)
 
@@ -126,7 +143,7 @@ class AssemblyTask:
     def _refresh(self, initial: bool = False) -> None:
         m = self.plan.model
         self.created.update(dict.fromkeys(self.plan.created))
-        for a in [self.root] + list(self.plan.created):
+        for a in [self.root, *self.plan.created]:
             if m.is_assemblage(a):
                 self.scope[a] = None
         self.order = [a.assemblage for a in plan_actions(self.plan)] if self.plan.steps or not initial else []
@@ -148,7 +165,7 @@ class AssemblyTask:
         built = {a: i for i, a in enumerate(self.built)}
         # children before parents: in the order they were built (a parent links its children by parts)
         for a in sorted(self.scope, key=lambda a: built.get(a, -1)):
-            if a == self.root and a not in built or not m.is_assemblage(a) or m.established(a) or m.specified(a):
+            if (a == self.root and a not in built) or not m.is_assemblage(a) or m.established(a) or m.specified(a):
                 continue
             t = self.plan.target if a == self.root else self._type_id(a)
             if t is None:
@@ -181,7 +198,6 @@ class AssemblyTask:
 
     def switch_strategy(self, iri: str) -> None:
         """Strategies can be switched mid-task (paper §5.2); the next replanning uses it."""
-        from .events import check_strategy  # the IRI must name a strategy individual (issue 11)
         check_strategy(self.kb, iri)
         self.strategy = load_strategy(self.kb, iri)
         self._log("strategy", f"switched to {self.strategy.name}")
@@ -265,8 +281,6 @@ class AssemblyTask:
 
     def why_waiting(self, waiting: list[int]) -> str:
         """Why the remaining assemblages cannot be built: each open restriction with its reason."""
-        from ..planning import _explain_incomplete
-        from ..reasoning.notation import expr_str
 
         kb = self.kb
         lines = ["no action is possible: " + (", ".join(kb.name(a) for a in waiting) or "nothing")
@@ -301,7 +315,7 @@ class AssemblyTask:
             if m.established(act.assemblage):
                 raise BeliefConflictError(f"{kb.name(act.assemblage)} is already established")
             est = kb.terms.iri(m.v.assemblageEstablished)
-            lit = kb.terms.literal("true", "http://www.w3.org/2001/XMLSchema#boolean")
+            lit = kb.terms.literal("true", XSD_BOOLEAN)
             with kb.store.transaction() as ch:
                 # the mobile part leaves its fixtures (reference §3.2 apply_connection)
                 for c, _f in act.release_from_fixtures:
@@ -357,10 +371,10 @@ class AssemblyTask:
                             f"budget is spent ({total} failed attempts, --retry-budget {self.retry_budget})")
             self._log("gave-up", self.gave_up)
             return ReportResult(True, False, self.gave_up)
-        if n >= min(self.suspect_after, self.max_retries + 1) and self._suspect(act, part):
-            if self._exchange(part, f"{reason_words(reason, n)} with every grasp"):
-                return ReportResult(True, True, f"{kb.name(part)} avoided after {plural(n, 'failure')}; "
-                                                f"replanned with another {self._type_name(part)}")
+        if (n >= min(self.suspect_after, self.max_retries + 1) and self._suspect(act, part)
+                and self._exchange(part, f"{reason_words(reason, n)} with every grasp")):
+            return ReportResult(True, True, f"{kb.name(part)} avoided after {plural(n, 'failure')}; "
+                                            f"replanned with another {self._type_name(part)}")
         if n > self.max_retries:
             kinds = {r: self.part_failures[(part, r)] for r in FAILURE_REASONS if self.part_failures[(part, r)]}
             self.gave_up = gave_up_text(kb.name(part), self._type_name(part), kinds,
@@ -497,14 +511,13 @@ class AssemblyTask:
     def perceive(self, event: dict) -> ReportResult:
         """Beliefs change: parts appear or vanish, are retyped, poses change, someone else connects
         or detaches parts. Planning continues from the new beliefs."""
-        from .events import check_event  # terms of the right kind, consistent with the TBox (issue 11)
         check_event(self, event)
         kind = event.get("kind")
         kb = self.kb
         handlers = {"part-appeared": self._appeared, "part-vanished": self._vanished, "retyped": self._retyped,
                     "pose-changed": self._pose, "connected": self._connected, "detached": self._detached,
                     "part-defective": self._defective}
-        h = handlers.get(kind)
+        h = handlers.get(kind) if isinstance(kind, str) else None
         if h is None:
             raise BeliefConflictError(f"unknown perception kind {kind!r}; one of {', '.join(handlers)}")
         with kb.store.transaction() as ch:
@@ -532,7 +545,7 @@ class AssemblyTask:
         return c
 
     def _appeared(self, ev: dict):
-        kb, m = self.kb, self.model
+        kb = self.kb
         cls = self._class(ev.get("type", ""))
         name = ev.get("part")
         if not name:
@@ -574,7 +587,7 @@ class AssemblyTask:
 
     def _free_part_decisions(self, part: int) -> int:
         """Retract planned (not established) consumptions of the part's affordances."""
-        m, st = self.model, self.kb.store
+        m = self.model
         n = 0
         for aff in m.r.values(part, m.hasAffordance):
             for c in list(m.r.values(aff, inv(m.consumes))):
@@ -649,7 +662,7 @@ class AssemblyTask:
             self._erase(c)
         est = kb.terms.iri(m.v.assemblageEstablished)
         broken = []
-        for x in [part] + affs:
+        for x in [part, *affs]:
             for s, p, o in list(st.match(x, None, None)) + list(st.match(None, None, x)):
                 if s in affs or o in affs:
                     # a connection that used this part is contradicted: its assemblages are no longer built
@@ -752,7 +765,6 @@ class AssemblyTask:
             f"; {len(taken)} planned assemblage(s) taken back" if taken else ""), True
 
     def _pose(self, ev: dict):
-        from ..belief import Pose
 
         part = self._individual(ev.get("part", ""))
         pose = ev.get("pose")
@@ -761,7 +773,7 @@ class AssemblyTask:
         try:
             t = tuple(float(x) for x in pose["translation"])
             q = tuple(float(x) for x in pose.get("quaternion", (0, 0, 0, 1)))
-            new = Pose(t, q)
+            new = Pose(t, q)  # type: ignore[arg-type]  # Pose checks the lengths (ValueError, caught below)
         except (TypeError, ValueError) as e:
             raise BeliefConflictError(f"malformed pose: {e}") from None
         name = self.beliefs.ensure_object(part)
@@ -875,7 +887,7 @@ class AssemblyTask:
         classes: dict[int, list[int]] = {}
         for u in self.plan.unsatisfied:
             res = u.restriction
-            if type(res) in (Card, Some) and type(res.filler) is Named and res.prop >= 0 \
+            if (type(res) is Card or type(res) is Some) and type(res.filler) is Named and res.prop >= 0 \
                     and tb.is_subproperty(res.prop, m.hasPart):
                 classes.setdefault(res.filler.id, []).append(u.individual)
         out = []

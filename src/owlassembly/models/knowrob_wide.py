@@ -41,6 +41,11 @@ import os
 import tempfile
 from pathlib import Path
 
+from ..errors import LoadError
+from ..kb import KnowledgeBase
+from ..ontology.locations import knowrob_root
+from . import KNOWROB_PLANE_FILE
+
 __all__ = ["IMPORTS", "STRATEGY", "knowrob_wide", "knowrob_wide_kb", "load_text", "namespace"]
 
 #: The KnowRob plane world the product is loaded next to (imported by the generated ontology).
@@ -107,7 +112,7 @@ def _transform(name: str, translation: str, quaternion: str = "0.0 0.0 0.0 1.0",
             f"    knowrob:translation {_s(translation)} .\n")
 
 
-def _part_individual(name: str, cls: str, affordances: list[str], pose: str) -> list[str]:
+def _part_individual(name: str, cls: str, affordances: list[tuple[str, str]], pose: str) -> list[str]:
     out = [f"w:{a} a w:{t} , owl:NamedIndividual .\n" for a, t in affordances]
     out.append(_transform(f"{name}InitialTransform", pose))
     affs = " ,\n        ".join(f"w:{a}" for a, _ in affordances)
@@ -208,18 +213,19 @@ def knowrob_wide(n: int, *, screws: int | None = None) -> tuple[str, str, str | 
 def load_text(text: str, name: str = "knowrob_wide", knowrob: str | os.PathLike | None = None):
     """Load an ontology text that imports KnowRob files beside the KnowRob plane world
     (``battat_airplane_test.owl``; ``package://`` IRIs resolved under the KnowRob package root,
-    default :func:`owlassembly.bench.harness.knowrob_root`), as ``load_model("knowrob")`` loads the
+    default :func:`owlassembly.ontology.locations.knowrob_root`), as ``load_model("knowrob")`` loads the
     plane. Returns the knowledge base."""
-    from ..bench.harness import KNOWROB_FILE, knowrob_root
-    from ..kb import KnowledgeBase
 
     root = Path(knowrob) if knowrob else knowrob_root()
+    if root is None:
+        raise LoadError("the KnowRob ontologies are not found",
+                        hint="set OWLASSEMBLY_KNOWROB to the directory holding knowrob_assembly/")
     with tempfile.TemporaryDirectory(prefix="owlassembly-krwide-") as d:
         path = os.path.join(d, f"{name}.ttl")
         with open(path, "w", encoding="utf-8", newline="\n") as fh:
             fh.write(text)
         # the plane world first (as load_model loads it), then the product beside it
-        return KnowledgeBase.from_files([root / KNOWROB_FILE, path], [str(root)])
+        return KnowledgeBase.from_files([root / KNOWROB_PLANE_FILE, path], [str(root)])
 
 
 def knowrob_wide_kb(n: int, knowrob: str | os.PathLike | None = None, *, screws: int | None = None):

@@ -19,6 +19,7 @@ costs one pass over the store plus the size of the change.
 
 from __future__ import annotations
 
+import builtins
 import copy
 import hashlib
 import json
@@ -27,14 +28,22 @@ import threading
 import uuid
 from collections import Counter, OrderedDict
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from .. import limits
+from .. import limits, models
 from ..errors import BeliefConflictError, LoadError, OwlAssemblyError
+from ..loop.events import check_strategy
 from ..loop.executive import MAX_RETRIES, ActionRequest, AssemblyTask, NoAction
+from ..models import PRODUCTS
+from ..models.sources import load_source
 from ..ontology.loader import FilePolicy, read_bounded
+from ..ontology.locations import default_package_paths
 from ..store import Op
 from ..terms import IRI, BNode, Literal
 from .journal import CorruptRecord, Journal, JournalError, Operation, now
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 class TaskNotFound(OwlAssemblyError, KeyError):
@@ -62,12 +71,10 @@ class TaskQuarantined(ResumeError):
 def service_policy(roots=None, *, read_timeout: float | None = limits.READ_TIMEOUT_S,
                    max_bytes: int = limits.MAX_ONTOLOGY_BYTES) -> FilePolicy:
     """What the service may read: regular files inside ``roots`` (default: the package roots,
-    :func:`owlassembly.cli.default_package_paths`) and the bundled models, each at most
+    :func:`owlassembly.ontology.locations.default_package_paths`) and the bundled models, each at most
     ``max_bytes``, read within ``read_timeout`` seconds; errors never quote file content."""
-    from .. import models
 
     if not roots:
-        from ..cli import default_package_paths
         roots = default_package_paths()
     bundled = os.path.dirname(os.path.abspath(models.__file__))
     return FilePolicy.inside(roots, also=[bundled], timeout=read_timeout, max_bytes=max_bytes)
@@ -82,7 +89,7 @@ def engine_version() -> str:
 
 
 # ====================================================================================== digest
-def _nt(kb, tid: int) -> str:
+def _nt(kb: KnowledgeBase, tid: int) -> str:
     t = kb.terms.term(tid)
     if type(t) is IRI:
         return f"<{t.value}>"
@@ -96,17 +103,17 @@ def _nt(kb, tid: int) -> str:
     return str(t)  # pragma: no cover
 
 
-def triple_text(kb, triple) -> list[str]:
+def triple_text(kb: KnowledgeBase, triple) -> list[str]:
     return [_nt(kb, x) for x in triple]
 
 
-def store_delta(kb, base: frozenset) -> tuple[list, list]:
+def store_delta(kb: KnowledgeBase, base: frozenset) -> tuple[list, list]:
     """Triples added to and removed from the store since ``base`` (a snapshot of it)."""
     current = set(kb.store.match())
     return [t for t in current if t not in base], [t for t in base if t not in current]
 
 
-def belief_digest(kb, base: frozenset) -> str:
+def belief_digest(kb: KnowledgeBase, base: frozenset) -> str:
     added, removed = store_delta(kb, base)
     lines = sorted(["+ " + " ".join(triple_text(kb, t)) + " ." for t in added]
                    + ["- " + " ".join(triple_text(kb, t)) + " ." for t in removed])
@@ -117,7 +124,7 @@ def belief_digest(kb, base: frozenset) -> str:
     return h.hexdigest()
 
 
-def sources_digest(kb, policy: FilePolicy | None = None) -> tuple[str, list[str]]:
+def sources_digest(kb: KnowledgeBase, policy: FilePolicy | None = None) -> tuple[str, list[str]]:
     """sha256 over the bytes of every file the knowledge base was loaded from, in load order."""
     files = [f for r in kb.reports for f in r.files]
     h = hashlib.sha256()
@@ -146,7 +153,7 @@ class TaskSpec:
     max_retries: int = MAX_RETRIES
 
     @classmethod
-    def from_request(cls, data: dict, policy: FilePolicy | None = None) -> "TaskSpec":
+    def from_request(cls, data: dict, policy: FilePolicy | None = None) -> TaskSpec:
         """Normalise a creation request: absolute file paths, default package paths made explicit.
         With a ``policy`` every file, package path and the catalog must lie inside its roots."""
         product = data.get("product")
@@ -155,7 +162,6 @@ class TaskSpec:
             raise OperationError("give either 'product' or 'files'")
         pkg = tuple(os.path.abspath(p) for p in data.get("package_paths") or ())
         if files and not pkg:  # the service's data roots, else the command line's package roots
-            from ..cli import default_package_paths
             pkg = (policy.default_package_paths if policy is not None and policy.default_package_paths
                    else tuple(os.path.abspath(p) for p in default_package_paths()))
         if files and not data.get("target"):
@@ -177,7 +183,7 @@ class TaskSpec:
             policy.check(self.catalog, "catalog file")
 
     @classmethod
-    def from_json(cls, d: dict) -> "TaskSpec":
+    def from_json(cls, d: dict) -> TaskSpec:
         def texts(x) -> tuple[str, ...]:
             if not isinstance(x, list) or not all(isinstance(v, str) for v in x):
                 raise TypeError("expected a list of texts")
@@ -203,20 +209,15 @@ class TaskSpec:
         """``(kb, target, strategy)``: the loaded knowledge base and the effective target/strategy.
         Files are read within ``policy`` (the service's: inside its data roots)."""
         if self.product:
-            from ..authoring import bundled_product
-            from ..models import PRODUCTS
             if self.product not in PRODUCTS:
                 raise OperationError(f"unknown bundled product {self.product!r}; products: {', '.join(PRODUCTS)}")
-            kb, target, strategy = bundled_product(self.product)
-            return kb, self.target or target, self.strategy or strategy
-        from ..cli import read_catalog
-        from ..kb import KnowledgeBase
-        if policy is not None:
-            self.check_paths(policy)
-        kw = {"policy": policy} if policy is not None else {}
-        catalog = read_catalog(self.catalog, policy) if self.catalog else None
-        kb = KnowledgeBase.from_files(list(self.files), list(self.package_paths), catalog=catalog, **kw)
-        return kb, self.target, self.strategy
+            loaded = load_source(product=self.product, target=self.target, strategy=self.strategy)
+        else:
+            if policy is not None:
+                self.check_paths(policy)
+            loaded = load_source(self.files, package_paths=self.package_paths, catalog=self.catalog,
+                                 target=self.target, strategy=self.strategy, policy=policy)
+        return loaded.kb, loaded.target, loaded.strategy
 
 
 # ====================================================================================== operations
@@ -237,11 +238,11 @@ def apply_operation(task: AssemblyTask, op: str, args: dict) -> tuple[dict, dict
     """Run one operation on the task: ``(answer JSON, result recorded in the journal)``."""
     kb = task.kb
     if op == "next_action":
-        r = task.next_action()
-        if isinstance(r, ActionRequest):
-            return r.to_json(kb), {"id": r.id, "attempt": r.attempt, "assemblage": kb.text(r.action.assemblage)}
-        assert isinstance(r, NoAction)
-        return {"done": r.done, "reason": r.reason}, {"done": r.done, "reason": r.reason}
+        na = task.next_action()
+        if isinstance(na, ActionRequest):
+            return na.to_json(kb), {"id": na.id, "attempt": na.attempt, "assemblage": kb.text(na.action.assemblage)}
+        assert isinstance(na, NoAction)
+        return {"done": na.done, "reason": na.reason}, {"done": na.done, "reason": na.reason}
     if op == "report":
         r = task.report(args["action_id"], bool(args["success"]), args.get("details") or {})
     elif op == "perceive":
@@ -296,7 +297,9 @@ class LiveTask:
         return self.task.kb
 
     def state(self) -> dict:
-        t, kb = self.task, self.task.kb
+        t = self.task
+        assert t is not None and self.spec is not None, "the state of a live (not evicted) task"
+        kb = t.kb
         return {
             "id": self.id, "created_at": self.created_at, "spec": self.spec.to_json(),
             "target": kb.text(t.plan.target), "root": kb.text(t.root), "strategy": t.strategy.name,
@@ -399,7 +402,7 @@ class TaskManager:
         with self._lock:
             if len(self._live) <= self.max_live:
                 return
-            victims = []
+            victims: list[str] = []
             for tid, live in self._live.items():
                 if len(self._live) - len(victims) <= self.max_live:
                     break
@@ -432,7 +435,6 @@ class TaskManager:
         try:
             kb, target, strategy = spec.load(self.policy)
             if spec.strategy:
-                from ..loop.events import check_strategy
                 check_strategy(kb, spec.strategy)
             src, _files = sources_digest(kb, self.policy)
             base = frozenset(kb.store.match())
@@ -460,7 +462,7 @@ class TaskManager:
         return live
 
     @staticmethod
-    def _change(kb, c) -> list:
+    def _change(kb: KnowledgeBase, c) -> builtins.list[str]:
         return ["+" if c.op is Op.ASSERT else "-", *triple_text(kb, c.triple)]
 
     # ------------------------------------------------------------------ operate

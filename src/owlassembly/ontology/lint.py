@@ -22,21 +22,23 @@ on the raw triples for property declarations and literal values:
 ``non-simple-cardinality`` (warning)
     a cardinality restriction on a non-simple property (it has a property chain, is transitive,
     or is a super-property of such a property). OWL 2 DL forbids these; the planner's reasoner
-    still evaluates them on the told property values.
+    still evaluates them on the told property values. Not reported for the project's own
+    properties (``oa:hasAtomicPart``: its chain is by design, every compiled product counts parts
+    with it).
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
-from . import vocab as V
-from .classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv
-from .terms import IRI, Literal
+from ..classexpr import And, Card, Named, Not, Only, Or, Restriction, Some, Value, inv
+from ..reasoning.notation import expr_str
+from ..terms import IRI, Literal
+from ..vocab import OWL, PROJECT_ONTOLOGIES, RDF, RDFS, XSD
 
-XSD = "http://www.w3.org/2001/XMLSchema#"
-RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
-RDFS = "http://www.w3.org/2000/01/rdf-schema#"
-OWL = "http://www.w3.org/2002/07/owl#"
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 SEVERITIES = ("error", "warning")
 CODES = ("datatype-range", "disjoint-superclasses", "filler-kind", "non-simple-cardinality", "property-kind")
@@ -113,23 +115,24 @@ def datatype_fits(lit_dt: str, lang: str | None, range_dt: str, lexical: str = "
 
 
 class _Linter:
-    def __init__(self, kb) -> None:
+    def __init__(self, kb: KnowledgeBase) -> None:
         self.kb = kb
         self.tb = kb.tbox
         self.terms = kb.terms
         self.store = kb.store
         self.findings: list[Finding] = []
         t = self.terms
-        self.type_id = t.find_iri(V.RDF_TYPE)
+        self.type_id = kb.RDF_TYPE  # interned by every knowledge base
         self.datatype_class = t.find_iri(RDFS + "Datatype")
-        self.annotation_props = set(self.store.subjects(self.type_id, t.find_iri(OWL + "AnnotationProperty"))) \
-            if t.find_iri(OWL + "AnnotationProperty") is not None else set()
+        annotation_property = t.find_iri(OWL + "AnnotationProperty")
+        self.annotation_props = set(self.store.subjects(self.type_id, annotation_property)) \
+            if annotation_property is not None else set()
         # symmetric disjointness map over class expressions
         self.disjoint: dict[object, set] = {}
         for a, b in self.tb.disjoint_pairs:
             self.disjoint.setdefault(a, set()).add(b)
             self.disjoint.setdefault(b, set()).add(a)
-        self._stated = None
+        self._stated: list[tuple[int, Restriction]] | None = None
 
     # ---------------------------------------------------------------- naming
     def q(self, tid: int) -> str:
@@ -142,33 +145,7 @@ class _Linter:
         return f"inverse({self.q(inv(p))})" if p < 0 else self.q(p)
 
     def show(self, e) -> str:
-        t = type(e)
-        if t is Named:
-            return self.q(e.id)
-        if t is And:
-            return "(" + " and ".join(self.show(m) for m in e.members) + ")"
-        if t is Or:
-            return "(" + " or ".join(self.show(m) for m in e.members) + ")"
-        if t is Not:
-            return "not " + self.show(e.arg)
-        if t is OneOf:
-            return "{" + ", ".join(self.q(i) for i in e.items) + "}"
-        if t is Some:
-            return f"{self.pname(e.prop)} some {self.show(e.filler)}"
-        if t is Only:
-            return f"{self.pname(e.prop)} only {self.show(e.filler)}"
-        if t is Value:
-            return f"{self.pname(e.prop)} value {self.kb.text(e.value) if not self.terms.is_iri(e.value) else self.q(e.value)}"
-        if t is Card:
-            if e.min == e.max:
-                kind = f"exactly {e.min}"
-            elif e.max is None:
-                kind = f"min {e.min}"
-            else:
-                kind = f"max {e.max}"
-            filler = "" if e.filler == self.tb.THING else " " + self.show(e.filler)
-            return f"{self.pname(e.prop)} {kind}{filler}"
-        return repr(e)
+        return expr_str(self.kb, e, name=self.q, prop=self.pname)
 
     def listed(self, names: list[str]) -> str:
         """Sorted names, at most a few, blank nodes counted as anonymous nodes."""
@@ -204,13 +181,13 @@ class _Linter:
                         return x, y
         return None
 
-    def stated(self) -> list[tuple[int, object]]:
+    def stated(self) -> list[tuple[int, Restriction]]:
         """(named class, restriction) for every restriction a named class states directly
         (through rdfs:subClassOf / owl:equivalentClass, inside intersections/unions and nested fillers)."""
         if self._stated is not None:
             return self._stated
         tb, st = self.tb, self.store
-        out: dict[tuple[int, object], None] = {}
+        out: dict[tuple[int, Restriction], None] = {}
 
         def walk(c: int, e, seen: set) -> None:
             if e in seen:
@@ -295,7 +272,7 @@ class _Linter:
     def check_filler_kind(self) -> None:
         tb = self.tb
         for c, r in self.stated():
-            if type(r) not in (Some, Only, Card):
+            if isinstance(r, Value):  # stated() holds Some, Only, Card and Value restrictions
                 continue
             x = r.filler
             if x == tb.THING or self.is_datatype(x):
@@ -325,8 +302,7 @@ class _Linter:
         res_use: dict[int, list[str]] = {}
         for c, r in self.stated():
             p = r.prop if r.prop >= 0 else inv(r.prop)
-            t = type(r)
-            if t is Value:
+            if isinstance(r, Value):
                 is_lit = self.terms.is_literal(r.value)
                 (lit_use if is_lit else res_use).setdefault(p, []).append(self.q(c))
             elif r.filler != tb.THING:
@@ -446,7 +422,8 @@ class _Linter:
                 continue
             base = inv(r.prop) if r.prop < 0 else r.prop
             if base not in reason_of:
-                reason_of[base] = self.non_simple_reason(r.prop) or ""
+                own = self.iri(base).startswith(PROJECT_ONTOLOGIES)   # by design, see the module doc
+                reason_of[base] = "" if own else (self.non_simple_reason(r.prop) or "")
             if not reason_of[base]:
                 continue
             by_prop.setdefault(base, []).append(self.q(c))
@@ -469,7 +446,7 @@ class _Linter:
         return sorted(set(self.findings), key=lambda f: (f.code, f.subject, f.message))
 
 
-def lint(kb) -> list[Finding]:
+def lint(kb: KnowledgeBase) -> list[Finding]:
     """Lint the TBox (and the literal values of the ABox) of a loaded knowledge base.
 
     Findings are sorted by code, then subject IRI, then message.

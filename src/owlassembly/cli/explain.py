@@ -6,28 +6,30 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import TYPE_CHECKING
 
-from .classexpr import Named
-from .cli import add_common_load_args, load_kb_from_args, register
-from .reasoning import Reasoner
-from .reasoning.explain import Classify, Detach, Specify
-from .reasoning.notation import explanation_str, expr_json, expr_str
+from ..classexpr import Named
+from ..reasoning import Reasoner
+from ..reasoning.explain import Classify, Detach, Specify
+from ..reasoning.notation import explanation_str, expr_json, expr_str
+from .common import Command, add_common_load_args, add_product_arg, load_from_args
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 def _setup(parser: argparse.ArgumentParser) -> None:
-    add_common_load_args(parser)
+    add_common_load_args(parser, files_required=False)
+    add_product_arg(parser)
     parser.add_argument("--individual", required=True, metavar="IRI", help="the individual (IRI or prefix:Name)")
     parser.add_argument("--class", dest="cls", metavar="CLASS",
                         help="explain against this named class instead of the individual's own types")
 
 
-def explain(kb, individual: str, cls: str | None = None) -> list[dict]:
+def explain(kb: KnowledgeBase, individual: str, cls: str | None = None) -> list[dict]:
     r = Reasoner(kb)
     x = kb.iri(individual)
-    if cls:
-        targets = [Named(kb.iri(cls))]
-    else:
-        targets = list(r.unsatisfied_restrictions(x))
+    targets = [Named(kb.iri(cls))] if cls else list(r.unsatisfied_restrictions(x))
     out = []
     for t in targets:
         ups = r.up_to(x, t)
@@ -38,7 +40,7 @@ def explain(kb, individual: str, cls: str | None = None) -> list[dict]:
     return out
 
 
-def _stmt_json(kb, e) -> dict:
+def _stmt_json(kb: KnowledgeBase, e) -> dict:
     if type(e) is Classify:
         return {"kind": "classify", "subject": kb.text(e.subject), "class": expr_json(kb, e.cls)}
     if type(e) is Specify:
@@ -52,7 +54,7 @@ def _stmt_json(kb, e) -> dict:
 
 def _run(args: argparse.Namespace) -> int:
     """Explain why an individual is not (yet) an instance of its types or of --class."""
-    kb = load_kb_from_args(args)
+    kb = load_from_args(args).kb   # FILE... or --product (default: the bundled plane)
     res = explain(kb, args.individual, args.cls)
     if args.format == "json":
         json.dump({"individual": kb.text(kb.iri(args.individual)), "explanations": [
@@ -77,5 +79,4 @@ def _run(args: argparse.Namespace) -> int:
             print("  " + explanation_str(kb, s))
     return 0
 
-
-register("explain", _setup, _run)
+COMMANDS = [Command("explain", _setup, _run)]

@@ -14,10 +14,16 @@ from __future__ import annotations
 import os
 import textwrap
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import networkx as nx
 
-from .errors import OwlAssemblyError
+from ..classexpr import Named
+from ..errors import OwlAssemblyError
+from .actions import plan_actions
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 FORMATS = ("png", "svg", "pdf")
 
@@ -34,8 +40,6 @@ def hierarchy(plan, actions: Iterable | None = None) -> nx.DiGraph:
     action index, ``None`` for an assemblage no action makes), ``established``, ``specified`` and
     ``root``. Edges go from a sub-assemblage to its parent.
     """
-    from .assembly.actions import plan_actions
-    from .classexpr import Named
 
     kb, m = plan.kb, plan.model
     acts = list(plan_actions(plan) if actions is None else actions)
@@ -220,7 +224,7 @@ def draw(g: nx.DiGraph, path: str | os.PathLike, *, title: str | None = None, fm
     return path
 
 
-def action_lines(kb, actions) -> list[str]:
+def action_lines(kb: KnowledgeBase, actions) -> list[str]:
     """One line per action: index, moved part, the parts it goes into, the connection type."""
     return [f"{a.index:2d}. {kb.name(a.mobile)} -> {', '.join(kb.name(x) for x in a.fixed)} "
             f"({kb.name(a.connection_type)})" for a in actions]
@@ -229,7 +233,6 @@ def action_lines(kb, actions) -> list[str]:
 def draw_plan(plan, path: str | os.PathLike, actions: Iterable | None = None, *, title: str | None = None,
               fmt: str | None = None) -> str:
     """Draw a plan's hierarchy and action order to ``path``."""
-    from .assembly.actions import plan_actions
 
     acts = list(plan_actions(plan) if actions is None else actions)
     g = hierarchy(plan, acts)

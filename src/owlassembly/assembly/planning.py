@@ -4,42 +4,79 @@
 from __future__ import annotations
 
 import dataclasses
+import enum
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from .agenda import Planner, PlannerOptions, Strategy, load_strategy, strategy_individuals
-from .agenda.items import ItemKind
-from .agenda.planner import Outcome, Step, fresh_individual
-from .assembly import AssemblyModel
-from .classexpr import Named
-from .deepstack import deep
-from .errors import PlanningError, UnknownTermError
-from .reasoning import Options, Reasoner
-from .reasoning.notation import expr_json, expr_str, prop_str
+from ..agenda import Planner, PlannerOptions, Strategy, load_strategy, strategy_individuals
+from ..agenda.items import ItemKind
+from ..agenda.planner import Outcome, Step, fresh_individual
+from ..classexpr import ClassExpr, Named
+from ..deepstack import deep
+from ..errors import PlanningError, UnknownTermError
+from ..reasoning import Options, Reasoner
+from ..reasoning.notation import expr_json, expr_str
+from ..vocab import XSD_BOOLEAN
+from .model import AssemblyModel
+
+if TYPE_CHECKING:
+    from ..kb import KnowledgeBase
 
 
 @dataclass(frozen=True)
 class Unsatisfied:
     individual: int
-    restriction: object
+    restriction: ClassExpr
     reason: str
 
 
-@dataclass
+class PlanStatus(enum.Enum):
+    """How a plan call ended (paper §2.9: complete when the root is fully specified)."""
+
+    #: the agenda ran empty and the root assemblage is fully specified
+    COMPLETE = "complete"
+    #: an existing established assemblage (or one over an existing connection) is the answer
+    REUSED = "reused"
+    #: the agenda ran empty but restrictions remain unsatisfied
+    INCOMPLETE = "incomplete"
+    #: an agenda item was given up: a requirement no step could meet
+    GAVE_UP = "gave-up"
+    #: the step limit was reached with items left on the agenda
+    STEP_LIMIT = "step-limit"
+
+    @property
+    def complete(self) -> bool:
+        return self in (PlanStatus.COMPLETE, PlanStatus.REUSED)
+
+
+@dataclass(kw_only=True)
 class Plan:
-    kb: object
+    """The result of :func:`plan`: the steps taken, the verdict and the belief state they led to."""
+
+    kb: KnowledgeBase
     target: int
     root: int
     strategy: str
-    steps: list[Step]
-    complete: bool
-    unsatisfied: list[Unsatisfied]
-    reused: bool
-    created: list[int]
+    status: PlanStatus
+    steps: list[Step] = field(default_factory=list)
+    unsatisfied: list[Unsatisfied] = field(default_factory=list)
+    created: list[int] = field(default_factory=list)
     model: AssemblyModel
-    planner: Planner | None
+    planner: Planner | None = None
     timing: dict = field(default_factory=dict)
-    step_limit: bool = False
+
+    @property
+    def complete(self) -> bool:
+        return self.status.complete
+
+    @property
+    def reused(self) -> bool:
+        return self.status is PlanStatus.REUSED
+
+    @property
+    def step_limit(self) -> bool:
+        return self.status is PlanStatus.STEP_LIMIT
 
     @property
     def transactions(self) -> int:
@@ -104,11 +141,11 @@ class Plan:
             "unsatisfied": [{"individual": kb.text(u.individual), "restriction": expr_json(kb, u.restriction),
                              "text": expr_str(kb, u.restriction), "reason": u.reason} for u in self.unsatisfied],
             "assemblages": assemblages, "timing": self.timing, "reused": self.reused,
-            "step_limit": self.step_limit,
+            "step_limit": self.step_limit, "status": self.status.value,
         }
 
 
-def find_strategy(kb, iri: str | None) -> Strategy:
+def find_strategy(kb: KnowledgeBase, iri: str | None) -> Strategy:
     """The named strategy, or the only strategy individual (``pl:AgendaStrategy`` or
     ``oag:Strategy``) in the knowledge base."""
     cands = strategy_individuals(kb)
@@ -129,7 +166,7 @@ def find_strategy(kb, iri: str | None) -> Strategy:
 
 
 @deep
-def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str | None = None,
+def plan(kb: KnowledgeBase, target: str, *, root: str | None = None, strategy: Strategy | str | None = None,
          reasoner_options: Options | None = None, planner_options: PlannerOptions | None = None,
          max_steps: int | None = None, exclude=()) -> Plan:
     tb = kb.tbox  # compiled once after loading; not part of the plan time
@@ -147,8 +184,8 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
     if root is None and popts.reuse_existing:
         for x in r.instances_of(target_cls):
             if model.established(x) and model.specified(x):
-                return Plan(kb, target_id, x, strat.name, [], True, [], True, [], model, None,
-                            {"plan_s": time.perf_counter() - t0})
+                return Plan(kb=kb, target=target_id, root=x, strategy=strat.name, status=PlanStatus.REUSED,
+                            model=model, timing={"plan_s": time.perf_counter() - t0})
     if root is None and popts.reuse_existing:
         found = _assemblage_over_existing_connection(kb, r, model, target_cls, t0, strat)
         if found is not None:
@@ -182,15 +219,18 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
         planner.start(rid)
         planner.run(max_steps)
         step_limit = len(planner.steps) >= max_steps and bool(planner.agenda) and not planner.gave_up
-        if model.is_assemblage(rid):
-            complete = model.specified(rid)
-        else:
-            complete = not r.unsatisfied_restrictions(rid)
+        complete = model.specified(rid) if model.is_assemblage(rid) else not r.unsatisfied_restrictions(rid)
         # an item given up is a requirement no step could meet: never complete, whatever is left
-        complete = complete and not planner.gave_up and not step_limit
-        uns = [] if complete else _explain_incomplete(kb, r, model, planner, rid, step_limit, max_steps)
-        return Plan(kb, target_id, rid, strat.name, planner.steps, complete, uns, False, list(planner.created),
-                    model, planner, {"plan_s": time.perf_counter() - t0}, step_limit)
+        if planner.gave_up:
+            status = PlanStatus.GAVE_UP
+        elif step_limit:
+            status = PlanStatus.STEP_LIMIT
+        else:
+            status = PlanStatus.COMPLETE if complete else PlanStatus.INCOMPLETE
+        uns = [] if status.complete else _explain_incomplete(kb, r, model, planner, rid, step_limit, max_steps)
+        return Plan(kb=kb, target=target_id, root=rid, strategy=strat.name, status=status, steps=planner.steps,
+                    unsatisfied=uns, created=list(planner.created), model=model, planner=planner,
+                    timing={"plan_s": time.perf_counter() - t0})
 
     # The agenda never takes a decision back, and where a nested requirement can be met by several
     # values (a sub-assemblage sharing either part of a connection) it follows the first one. When
@@ -227,7 +267,7 @@ def plan(kb, target: str, *, root: str | None = None, strategy: Strategy | str |
     return result
 
 
-def default_max_steps(kb) -> int:
+def default_max_steps(kb: KnowledgeBase) -> int:
     """The step limit when none is given: a safety net against a runaway agenda that grows with
     the product (a plan takes a few steps per part, a part takes several triples)."""
     return max(DEFAULT_MAX_STEPS, len(kb.store))
@@ -240,7 +280,7 @@ DEFAULT_MAX_STEPS = 10000
 MAX_ATTEMPTS = 16
 
 
-def _tentatively(kb, fn) -> tuple[Plan | None, list]:
+def _tentatively(kb: KnowledgeBase, fn) -> tuple[Plan | None, list]:
     """Run a planning attempt in a transaction: keep it when it completes (or stops at the step
     limit); otherwise roll every change back and return the choices it made, in order."""
     box: list = []
@@ -270,7 +310,7 @@ def _choices(p: Plan) -> list[tuple[int, int]]:
     return list(out)
 
 
-def _check_root(kb, r, model, root_id: int, target_cls) -> None:
+def _check_root(kb: KnowledgeBase, r, model, root_id: int, target_cls) -> None:
     """``--root`` must name an individual that can become an instance of the target: one the
     knowledge base knows, that is not a part, an affordance or a connection, and whose types
     are not disjoint with the target."""
@@ -298,7 +338,7 @@ def _check_root(kb, r, model, root_id: int, target_cls) -> None:
                             f"{tname} is not a sub-class of its type; name an assemblage of a super-class of {tname}")
 
 
-def _assemblage_over_existing_connection(kb, r, model, target_cls, t0, strat):
+def _assemblage_over_existing_connection(kb: KnowledgeBase, r, model, target_cls, t0, strat):
     """The parts may already be connected without an assemblage saying so (a part sitting on its
     holder in the initial scene): if an established connection that no assemblage uses makes a new
     instance of the target fully specified, record that assemblage instead of planning a second
@@ -325,13 +365,12 @@ def _assemblage_over_existing_connection(kb, r, model, target_cls, t0, strat):
         if ok:
             est = kb.terms.iri(model.v.assemblageEstablished)
             with kb.store.transaction():
-                kb.store.add(a, est, kb.terms.literal("true", "http://www.w3.org/2001/XMLSchema#boolean"))
-            from .agenda.items import ItemKind
+                kb.store.add(a, est, kb.terms.literal("true", XSD_BOOLEAN))
             step = Step(1, f"recognize {kb.name(a)} −usesConnection→ {kb.name(c)} (already connected)",
                         ItemKind.INTEGRATE, a, model.uses, c, "the parts are already connected", Outcome.STEP,
                         tuple(x.triple for x in ch), ())
-            return Plan(kb, target_cls.id, a, strat.name, [step], True, [], True, [a], model, None,
-                        {"plan_s": time.perf_counter() - t0})
+            return Plan(kb=kb, target=target_cls.id, root=a, strategy=strat.name, status=PlanStatus.REUSED,
+                        steps=[step], created=[a], model=model, timing={"plan_s": time.perf_counter() - t0})
     return None
 
 
@@ -339,7 +378,7 @@ class _Undo(Exception):
     pass
 
 
-def _explain_incomplete(kb, r, model, planner, root, step_limit: bool = False,
+def _explain_incomplete(kb: KnowledgeBase, r, model, planner, root, step_limit: bool = False,
                         max_steps: int = 0) -> list[Unsatisfied]:
     out: list[Unsatisfied] = []
     todo, seen = [root], set()
