@@ -30,7 +30,7 @@ def _pct(xs: list[float], q: float) -> float | None:
 
 
 def _fresh_task(product: str):
-    from ..authoring import bundled_product
+    from ..models.sources import bundled_product
     from ..loop import AssemblyTask
     kb, target, strategy = bundled_product(product)
     return AssemblyTask(kb, target, strategy=strategy)
