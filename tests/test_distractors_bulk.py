@@ -9,8 +9,8 @@ import random
 import pytest
 
 from owlassembly.assembly.vocabulary import detect
-from owlassembly.models.sources import bundled_product
 from owlassembly.bench.distractors import DISTRACTOR_NS, add_distractors, part_types
+from owlassembly.models.sources import bundled_product
 from owlassembly.store import TripleStore
 
 

@@ -119,12 +119,11 @@ def test_compacted_store_answers_big_groups_with_views():
     assert 1500 in new.subjects(1, 2) and 2 not in new.subjects(1, 2) and len(new.subjects(1, 2)) == 1997
     assert 999 in new.objects(2, 1) and 1000 not in new.objects(2, 1)
     for st_ in (ref, new):
-        with pytest.raises(Boom):
-            with st_.transaction():
-                st_.remove(7, 1, 2)
-                st_.add(7, 1, 2)
-                st_.add(1, 1, 2)
-                raise Boom
+        with pytest.raises(Boom), st_.transaction():
+            st_.remove(7, 1, 2)
+            st_.add(7, 1, 2)
+            st_.add(1, 1, 2)
+            raise Boom
         st_.remove(5, 1, 2)
         st_.add(5, 1, 2)
     ids = list(itertools.chain(range(8), [1500, 1999, 999]))

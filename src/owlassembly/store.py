@@ -6,6 +6,7 @@ always enumerate the same candidates in the same order.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -211,7 +212,7 @@ class TripleStore:
         if self._tx_depth:
             if flat:
                 it = iter(triples)
-                triples = zip(it, it, it)
+                triples = zip(it, it, it, strict=False)
             return self.add_many(triples)
         if flat:
             buf = triples
@@ -234,7 +235,7 @@ class TripleStore:
         spo, pos, osp = self._spo, self._pos, self._osp
         n = 0
         it = iter(buf)
-        for s, p, o in zip(it, it, it):
+        for s, p, o in zip(it, it, it, strict=False):
             if layered:
                 if (s, p, o) in self:
                     continue
@@ -278,11 +279,11 @@ class TripleStore:
         new. One loop instead of a call per triple (loading a cached closure)."""
         if self._tx_depth or self._base is not None:
             it = iter(flat)
-            return sum(self.add(s, p, o) for s, p, o in zip(it, it, it))
+            return sum(self.add(s, p, o) for s, p, o in zip(it, it, it, strict=False))
         spo, pos, osp, nv = self._spo, self._pos, self._osp, self.node_version
         n = 0
         it = iter(flat)
-        for s, p, o in zip(it, it, it):
+        for s, p, o in zip(it, it, it, strict=False):
             ps = spo.get(s)
             if ps is None:
                 ps = spo[s] = {}
@@ -354,16 +355,14 @@ class TripleStore:
             for k in range(3):
                 full[k][n_cur:] = new[:, k]
             del new
-            try:
+            with contextlib.suppress(BufferError, TypeError, ValueError):
                 del buf[:]  # consumed: free it before the indexes are built
-            except (BufferError, TypeError, ValueError):
-                pass
         m = 1 + max([int(f[n_cur:].max()) for f in full if n_new] +
                     [int(x.max()) for x in cur[0] if n_cur] + [0])
 
         def fill(x):
             i, j, k = ((0, 1, 2), (1, 2, 0), (2, 0, 1))[x]
-            for col, arr in zip((i, j, k), cur[x]):
+            for col, arr in zip((i, j, k), cur[x], strict=True):
                 full[col][:n_cur] = arr
             return full[i], full[j], full[k]
 
@@ -379,7 +378,6 @@ class TripleStore:
         perms = [perm0]
         for x in (1, 2):
             perms.append(_Perm.build(*fill(x), m)[0])
-        del full, cur
         total = n_cur + n_new
         self._base = _Base(perms, total)
         self._spo, self._pos, self._osp = {}, {}, {}
@@ -521,7 +519,7 @@ class _Perm:
     1]`` group g's slice of ``val3``, its c's in insertion order. ``key2r`` (and ``rorder``, the
     group numbers) lists a's groups in first-insertion order, the enumeration order."""
 
-    __slots__ = ("n1", "off1", "key2s", "key2r", "rorder", "off2", "val3", "level1", "_arrays")
+    __slots__ = ("_arrays", "key2r", "key2s", "level1", "n1", "off1", "off2", "rorder", "val3")
 
     @classmethod
     def build(cls, a, b, c, m: int, level1: bool = False, dedup: bool = False):
@@ -631,7 +629,7 @@ class _Perm:
         return sum(a.nbytes for a in self._arrays.values())
 
 
-from bisect import bisect_left as _bisect_left  # noqa: E402
+from bisect import bisect_left as _bisect_left
 
 
 class _Base:
@@ -651,7 +649,7 @@ _RC_MAX = 200_000
 class _BaseView:
     """A read-only, unpromoted base group: iterable, sized, with membership (not a live view)."""
 
-    __slots__ = ("_mv", "_store", "_x", "_a", "_b")
+    __slots__ = ("_a", "_b", "_mv", "_store", "_x")
 
     def __init__(self, mv, store, x, a, b) -> None:
         self._mv, self._store, self._x, self._a, self._b = mv, store, x, a, b

@@ -228,7 +228,7 @@ class TermTable:
         """Forget every term from id n on (undoes the interning of a failed load)."""
         segs = self._segments
         while segs and segs[-1][0] + segs[-1][3] > n:
-            start, _sh, _order, k, _np = segs.pop()
+            start, _sh, _order, _k, _np = segs.pop()
             if start < n:  # keep the part before n, one by one
                 for j in range(start, n):
                     self._iris[self._terms[j]] = j

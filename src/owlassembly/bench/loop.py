@@ -30,8 +30,8 @@ def _pct(xs: list[float], q: float) -> float | None:
 
 
 def _fresh_task(product: str):
-    from ..models.sources import bundled_product
     from ..loop import AssemblyTask
+    from ..models.sources import bundled_product
     kb, target, strategy = bundled_product(product)
     return AssemblyTask(kb, target, strategy=strategy)
 
@@ -90,7 +90,7 @@ def run(product: str = "plane", samples: int = 300) -> list[dict]:
 
 def summarize(records: list[dict]) -> list[dict]:
     rows = []
-    kinds = sorted({r["event"] for r in records}) + ["all"]
+    kinds = [*sorted({r["event"] for r in records}), "all"]
     for kind in kinds:
         rs = [r for r in records if kind == "all" or r["event"] == kind]
         if not rs:

@@ -20,6 +20,7 @@ cache costs a normal load, never an error. Closures under :data:`MIN_BYTES` are 
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -56,8 +57,8 @@ def _versions() -> list:
 
         import pyoxigraph
 
-        from . import loader
         from .. import terms
+        from . import loader
         out: list = [getattr(pyoxigraph, "__version__", None)]
         try:
             spec = importlib.util.find_spec("rdflib")
@@ -132,10 +133,8 @@ def _valid(entry, key: dict) -> bool:
             elif not _is_str_list(t, 2):
                 return False
         n = entry["initial_terms"] + len(terms)
-        if not (isinstance(triples, list) and len(triples) % 3 == 0 and len(triples) // 3 == rep["triples_added"]
-                and (not triples or (set(map(type, triples)) == {int} and min(triples) >= 0 and max(triples) < n))):
-            return False
-        return True
+        return (isinstance(triples, list) and len(triples) % 3 == 0 and len(triples) // 3 == rep["triples_added"]
+                and (not triples or (set(map(type, triples)) == {int} and min(triples) >= 0 and max(triples) < n)))
     except (KeyError, TypeError, AttributeError):
         return False
 
@@ -243,7 +242,5 @@ def save(key: dict, docs, resolutions, report, terms, initial_terms: int, triple
         pass
     finally:
         if tmp is not None:
-            try:
+            with contextlib.suppress(OSError):
                 os.unlink(tmp)
-            except OSError:
-                pass
