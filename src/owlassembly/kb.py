@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 from . import vocab as V
 from .errors import LoadError, UnknownTermError
+from .ontology import cache as closure_cache
 from .ontology.loader import CLI_POLICY, FilePolicy, Loader, LoadReport, Resolver
 from .store import TripleStore
 from .tbox import TBox
@@ -63,7 +64,6 @@ class KnowledgeBase:
         fresh = not self.reports and not self.ontologies and len(self.store) == 0 and self._tbox is None
         key = None
         if fresh:
-            from .ontology import cache as closure_cache
             key = closure_cache.closure_key(files, package_paths, catalog, strict, policy)
             entry = closure_cache.lookup(key, resolver, policy)
             if entry is not None:
@@ -95,6 +95,7 @@ class KnowledgeBase:
             raise
         report.triples_added = added
         if fresh:
+            assert key is not None and order is not None  # set for every fresh load above
             closure_cache.save(key, docs, loader.resolutions, report, terms._terms[n_terms:], n_terms, order)
         return self._loaded(report)
 

@@ -11,6 +11,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from enum import Enum
+from typing import Any, cast
 
 Triple = tuple[int, int, int]
 _EMPTY: dict = {}
@@ -62,6 +63,12 @@ class TripleStore:
         "version",
     )
 
+    # the layered state (set by _compact; read by _LayeredStore only)
+    _promoted: tuple[set[tuple[int, int]], set[tuple[int, int]], set[tuple[int, int]]]
+    _moved: tuple[set[tuple[int, int]], set[tuple[int, int]], set[tuple[int, int]]]
+    _moved1: set[int]
+    _rc: tuple[dict, dict, dict]
+
     #: ``add_bulk`` outside a transaction with at least this many triples compacts the store into
     #: array-backed indexes (:class:`_Base`); smaller bulks go into the dicts
     COMPACT_MIN = 100_000
@@ -76,7 +83,7 @@ class TripleStore:
         self._tx_depth = 0
         # version of a RETRACT made in a transaction -> where its keys sat, so that a rollback
         # puts them back in place (enumeration order is part of the contract)
-        self._positions: dict[int, list] = {}
+        self._positions: dict[int, Any] = {}
         #: per term: how often a triple with it as subject or object was added or removed (caches
         #: of results that depend on one node's triples only stay valid while this is unchanged)
         self.node_version: dict[int, int] = {}
@@ -85,7 +92,7 @@ class TripleStore:
         #: triples removed so far (a result that only additions cannot change stays valid while
         #: this and ``epoch`` are unchanged)
         self.removals = 0
-        self._base = None
+        self._base: _Base | None = None
 
     def __len__(self) -> int:
         return self._size
@@ -231,17 +238,17 @@ class TripleStore:
             del view
             if ok:
                 return self._compact(buf)
-        layered = self._base is not None
+        layered = cast("_LayeredStore", self) if self._base is not None else None
         spo, pos, osp = self._spo, self._pos, self._osp
         n = 0
         it = iter(buf)
         for s, p, o in zip(it, it, it, strict=False):
-            if layered:
+            if layered is not None:
                 if (s, p, o) in self:
                     continue
-                self._promote(0, s, p)
-                self._promote(1, p, o)
-                self._promote(2, o, s)
+                layered._promote(0, s, p)
+                layered._promote(1, p, o)
+                layered._promote(2, o, s)
             ps = spo.get(s)
             if ps is None:
                 ps = spo[s] = {}
@@ -360,7 +367,7 @@ class TripleStore:
         m = 1 + max([int(f[n_cur:].max()) for f in full if n_new] +
                     [int(x.max()) for x in cur[0] if n_cur] + [0])
 
-        def fill(x):
+        def fill(x: int) -> tuple[Any, Any, Any]:
             i, j, k = ((0, 1, 2), (1, 2, 0), (2, 0, 1))[x]
             for col, arr in zip((i, j, k), cur[x], strict=True):
                 full[col][:n_cur] = arr
@@ -520,6 +527,15 @@ class _Perm:
     group numbers) lists a's groups in first-insertion order, the enumeration order."""
 
     __slots__ = ("_arrays", "key2r", "key2s", "level1", "n1", "off1", "off2", "rorder", "val3")
+    _arrays: dict[str, Any]
+    key2r: Any
+    key2s: Any
+    level1: Any
+    n1: int
+    off1: Any
+    off2: Any
+    rorder: Any
+    val3: Any
 
     @classmethod
     def build(cls, a, b, c, m: int, level1: bool = False, dedup: bool = False):
@@ -685,6 +701,7 @@ class _LayeredStore(TripleStore):
     """
 
     __slots__ = ()
+    _base: _Base  # always set in a layered store
 
     # -- reads -------------------------------------------------------------------------------
     def _content(self, x: int, a: int, b: int):
@@ -900,7 +917,7 @@ class _LayeredStore(TripleStore):
         self._promote(1, p, o)
         self._promote(2, o, s)
         TripleStore.remove(self, s, p, o)
-        moves = []
+        moves: list[Any] = []
         for x, a, b, top in ((0, s, p, self._spo), (1, p, o, self._pos), (2, o, s, self._osp)):
             key = (a, b)
             if key in self._promoted[x] and key not in self._moved[x]:

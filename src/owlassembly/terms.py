@@ -95,7 +95,7 @@ class TermTable:
         return len(self._terms)
 
     def intern(self, term: Term) -> int:
-        if type(term) is IRI:
+        if isinstance(term, IRI):
             return self.iri(term.value)
         tid = self._ids.get(term)
         if tid is None:
@@ -157,7 +157,7 @@ class TermTable:
                 return None
         start = len(self._terms)
         self._terms.extend(values)
-        self._segments.append((start, memoryview(sh), memoryview(order.astype(np.int32)), k, sh))
+        self._segments.append((start, sh.data, order.astype(np.int32).data, k, sh))
         return range(start, start + k)
 
     @staticmethod
@@ -205,7 +205,7 @@ class TermTable:
 
     def term(self, tid: int) -> Term:
         t = self._terms[tid]
-        return IRI(t) if type(t) is str else t
+        return IRI(t) if isinstance(t, str) else t
 
     def is_iri(self, tid: int) -> bool:
         return type(self._terms[tid]) is str
@@ -231,10 +231,12 @@ class TermTable:
             start, _sh, _order, _k, _np = segs.pop()
             if start < n:  # keep the part before n, one by one
                 for j in range(start, n):
-                    self._iris[self._terms[j]] = j
+                    value = self._terms[j]
+                    assert isinstance(value, str)  # a segment holds IRIs only
+                    self._iris[value] = j
         for j in range(n, len(self._terms)):
             t = self._terms[j]
-            if type(t) is str:
+            if isinstance(t, str):
                 if self._iris.get(t) == j:
                     del self._iris[t]
             else:

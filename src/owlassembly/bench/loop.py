@@ -20,6 +20,10 @@ from __future__ import annotations
 import statistics
 import time
 
+from ..loop import AssemblyTask
+from ..loop.executive import ActionRequest
+from ..models.sources import bundled_product, require_target
+
 
 def _pct(xs: list[float], q: float) -> float | None:
     if not xs:
@@ -30,24 +34,21 @@ def _pct(xs: list[float], q: float) -> float | None:
 
 
 def _fresh_task(product: str):
-    from ..loop import AssemblyTask
-    from ..models.sources import bundled_product
-    kb, target, strategy = bundled_product(product)
-    return AssemblyTask(kb, target, strategy=strategy)
+    loaded = bundled_product(product)
+    return AssemblyTask(loaded.kb, require_target(loaded), strategy=loaded.strategy)
 
 
 def _spare_type(task) -> str | None:
     """The type of a part the current action moves (a spare of it is one the plan could use)."""
-    from ..loop.executive import ActionRequest
     req = task.next_action()
-    if isinstance(req, ActionRequest) and getattr(req.action, "mobile_type", None) is not None:
-        return task.kb.text(req.action.mobile_type)
+    mobile_type = getattr(req.action, "mobile_type", None) if isinstance(req, ActionRequest) else None
+    if mobile_type is not None:
+        return task.kb.text(mobile_type)
     return None
 
 
 def run(product: str = "plane", samples: int = 300) -> list[dict]:
     """``samples`` timed events (about a third of each kind) on ``product``; one record each."""
-    from ..loop.executive import ActionRequest
     out: list[dict] = []
     task = _fresh_task(product)
     k = 0
@@ -58,10 +59,11 @@ def run(product: str = "plane", samples: int = 300) -> list[dict]:
             task = _fresh_task(product)
             continue
         spare_type = _spare_type(task)
-        mover = task.kb.text(req.action.reference) if getattr(req.action, "reference", None) is not None else None
+        reference = getattr(req.action, "reference", None)
+        mover = task.kb.text(reference) if reference is not None else None
         k += 1
         spare = f"BenchSpare{k}"
-        events = []
+        events: list[tuple[str, dict]] = []
         if spare_type:
             events.append(("part-appeared", {"kind": "part-appeared", "part": spare, "type": spare_type}))
         if mover:
@@ -99,8 +101,8 @@ def summarize(records: list[dict]) -> list[dict]:
         wall = [r["wall_s"] for r in rs]
         rows.append({"product": rs[0]["product"], "event": kind, "samples": len(rs),
                      "replanned": sum(r["replanned"] for r in rs),
-                     "cpu_median_ms": 1000 * statistics.median(cpu), "cpu_p95_ms": 1000 * _pct(cpu, 0.95),
-                     "wall_median_ms": 1000 * statistics.median(wall), "wall_p95_ms": 1000 * _pct(wall, 0.95)})
+                     "cpu_median_ms": 1000 * statistics.median(cpu), "cpu_p95_ms": 1000 * (_pct(cpu, 0.95) or 0.0),
+                     "wall_median_ms": 1000 * statistics.median(wall), "wall_p95_ms": 1000 * (_pct(wall, 0.95) or 0.0)})
     return rows
 
 

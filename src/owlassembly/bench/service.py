@@ -72,7 +72,7 @@ def run(product: str = "plane", tasks: int = 10, duration: float = 20.0, warmup:
             except OSError:
                 pass
             if proc.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError("the service did not start: " + (proc.stderr.read() or b"").decode()[-2000:])
+                raise RuntimeError("the service did not start: " + ((proc.stderr.read() if proc.stderr else None) or b"").decode()[-2000:])
             time.sleep(0.1)
         lat: list[list[float]] = [[] for _ in range(tasks)]
         errors: list[str] = []

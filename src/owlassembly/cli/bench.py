@@ -20,6 +20,8 @@ import sys
 
 from ..bench import faults, growth, pddl
 from ..bench import harness as H
+from ..bench import loop as bench_loop
+from ..bench import service as bench_service
 from ..bench.harness import MODELS, machine
 from ..bench.plot import plot_figure7
 from .common import EXIT_OK, Command
@@ -227,7 +229,6 @@ def _run(args: argparse.Namespace) -> int:
             _write_json(args.json, recs, _meta(args))
         return EXIT_OK
     if cmd == "loop":
-        from ..bench import loop as bench_loop
         recs = []
         for product in [x for x in args.product.split(",") if x]:
             recs += bench_loop.run(product, args.samples)
@@ -238,7 +239,6 @@ def _run(args: argparse.Namespace) -> int:
             _write_json(args.json, recs, _meta(args))
         return EXIT_OK
     if cmd == "service":
-        from ..bench import service as bench_service
         rec = bench_service.run(args.product, args.tasks, args.duration)
         print(bench_service.table(rec))
         if args.json:

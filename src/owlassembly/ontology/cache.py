@@ -27,7 +27,10 @@ import os
 import stat
 import tempfile
 
-from .. import limits
+from .. import limits, terms
+from ..terms import BNode, Literal
+from . import loader
+from .loader import read_bounded
 
 FORMAT = 1
 #: closures whose files add up to fewer bytes are not cached
@@ -57,8 +60,6 @@ def _versions() -> list:
 
         import pyoxigraph
 
-        from .. import terms
-        from . import loader
         out: list = [getattr(pyoxigraph, "__version__", None)]
         try:
             spec = importlib.util.find_spec("rdflib")
@@ -165,7 +166,6 @@ def lookup(key: dict, resolver, policy):
     """The cached closure if it is still what a load would give: ``(entry, [file bytes])``, else
     None. Files are read under ``policy`` (a file it refuses is a miss; the load then fails
     normally)."""
-    from .loader import read_bounded
     path = _path_for(key)
     if path is None:
         return None
@@ -204,8 +204,7 @@ def save(key: dict, docs, resolutions, report, terms, initial_terms: int, triple
             return
     except OSError:
         return
-    from ..terms import BNode, Literal
-    out_terms = []
+    out_terms: list[list[str | None]] = []
     for t in terms:
         if type(t) is str:
             out_terms.append(["i", t])
