@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import heapq
-from collections.abc import Iterable, Iterator
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, replace
 from enum import Enum
 from typing import TYPE_CHECKING
 
@@ -26,10 +26,12 @@ class ItemKind(Enum):
     DETACH = "detach"
 
 
-@dataclass(eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class Item:
-    """One agenda item. Mutable where the loop changes it (domain restriction, cardinality,
-    inhibition); identity is the ``serial``, a monotone tie-breaker."""
+    """One agenda item, immutable: the loop changes an item (restricts its domain, lowers its
+    cardinality, counts a pop in its inhibition) by making a new version with :meth:`evolve`;
+    the ``serial`` stays, and is the item's identity and a monotone tie-breaker. Where the item
+    sits on the agenda is the agenda's business (:class:`Agenda`), not the item's."""
 
     serial: int
     kind: ItemKind
@@ -40,9 +42,6 @@ class Item:
     depth: int
     cause: tuple[int, ClassExpr] | Item | None  # (individual, restriction) or another Item; None for a probe
     inhibition: int = 0
-    vector: tuple = field(default=(), compare=False)
-    #: where the item sits on the agenda: (vector, descending; insertion sequence) (Planner.insert)
-    order: tuple = field(default=(), compare=False)
     #: (individual, restriction) of the conjunct of the cause this item answers (see
     #: Reasoner.up_to_local); its validity is checked against that conjunct only
     local: tuple[int, ClassExpr] | None = None
@@ -50,6 +49,10 @@ class Item:
     #: existentials (Reasoner.up_to_routes), or None: while ``local`` is unmet, the item's
     #: validity is checked from there
     inner: tuple[int, ClassExpr] | None = None
+
+    def evolve(self, **changes) -> Item:
+        """A new version of this item (same serial) with ``changes``."""
+        return replace(self, **changes)
 
     def __post_init__(self) -> None:
         if self.card < 1:
@@ -90,59 +93,70 @@ class Desc:
     __hash__ = None  # type: ignore[assignment]
 
 
-def order_of(item: Item) -> tuple:
-    return item.order
-
-
 class Agenda:
     """The agenda: items in (selection vector descending, insertion sequence) order — the best
-    item first, FIFO among equals (paper §5.3). A binary heap keyed by ``Item.order`` with lazy
-    deletion, and the items present by serial: push, pop and discard in O(log n).
+    item first, FIFO among equals (paper §5.3). A binary heap with lazy deletion, and the items
+    present by serial: push, pop and discard in O(log n).
 
-    An item's ``order`` is fixed when it is pushed (:meth:`Planner.insert`); an item pushed again
-    (deferred, restricted) gets a new order and its old heap entry is skipped."""
+    An item's ``order`` — ``(Desc(vector), insertion sequence)`` — is given when it is pushed
+    (:meth:`Planner.insert`); an item pushed again (deferred, restricted) gets a new order and its
+    old heap entry is skipped. :meth:`swap` puts a new version of an item (:meth:`Item.evolve`)
+    in the old one's place."""
 
-    __slots__ = ("_heap", "_live")
+    __slots__ = ("_heap", "_live", "_tick")
 
-    def __init__(self, items: Iterable[Item] = ()) -> None:
-        self._heap: list[tuple[tuple, Item]] = []
-        self._live: dict[int, Item] = {}
-        for it in items:
-            self.push(it)
+    def __init__(self) -> None:
+        #: (order, tick, item); the tick is unique, so two entries are never compared by item
+        self._heap: list[tuple[tuple, int, Item]] = []
+        #: serial -> the item's current heap entry
+        self._live: dict[int, tuple[tuple, int, Item]] = {}
+        self._tick = 0
 
-    def push(self, item: Item) -> None:
-        self._live[item.serial] = item
-        heapq.heappush(self._heap, (item.order, item))  # orders are unique: items never compared
+    def push(self, item: Item, order: tuple) -> None:
+        self._tick += 1
+        entry = (order, self._tick, item)
+        self._live[item.serial] = entry
+        heapq.heappush(self._heap, entry)
 
-    def _current(self, order: tuple, item: Item) -> bool:
-        return self._live.get(item.serial) is item and item.order is order
+    def swap(self, new: Item) -> None:
+        """Put ``new`` in the place of the item of its serial, which must be on the agenda."""
+        self.push(new, self._live[new.serial][0])
+
+    def order(self, item: Item) -> tuple:
+        """Where an item on the agenda sits (its order when pushed)."""
+        return self._live[item.serial][0]
+
+    def current(self, serial: int) -> Item | None:
+        """The version of the item with this serial on the agenda, or None."""
+        entry = self._live.get(serial)
+        return None if entry is None else entry[2]
 
     def pop(self) -> Item:
         """The best item, removed. Raises IndexError on an empty agenda."""
-        heap = self._heap
+        heap, live = self._heap, self._live
         while heap:
-            order, item = heapq.heappop(heap)
-            if self._current(order, item):
-                del self._live[item.serial]
-                return item
+            entry = heapq.heappop(heap)
+            serial = entry[2].serial
+            if live.get(serial) is entry:
+                del live[serial]
+                return entry[2]
         raise IndexError("pop from an empty agenda")
 
     def discard(self, item: Item) -> bool:
-        """Remove the item if it is on the agenda; whether it was."""
-        if self._live.get(item.serial) is item:
-            del self._live[item.serial]
-            if len(self._heap) > 64 and len(self._heap) > 4 * len(self._live):
-                self._compact()
-            return True
-        return False
+        """Remove the item (any version of it) if it is on the agenda; whether it was."""
+        if self._live.pop(item.serial, None) is None:
+            return False
+        if len(self._heap) > 64 and len(self._heap) > 4 * len(self._live):
+            self._compact()
+        return True
 
-    def replace(self, items: Iterable[Item]) -> None:
-        """The agenda holds exactly ``items`` (in their existing order)."""
-        self._live = {it.serial: it for it in items}
+    def retain(self, keep: Callable[[Item], bool]) -> None:
+        """Keep the items for which ``keep`` is true (in their order), drop the others."""
+        self._live = {s: e for s, e in self._live.items() if keep(e[2])}
         self._compact()
 
     def _compact(self) -> None:
-        self._heap = [(it.order, it) for it in self._live.values()]
+        self._heap = list(self._live.values())
         heapq.heapify(self._heap)
 
     def __len__(self) -> int:
@@ -152,11 +166,14 @@ class Agenda:
         return bool(self._live)
 
     def __contains__(self, item: object) -> bool:
-        return isinstance(item, Item) and self._live.get(item.serial) is item
+        if not isinstance(item, Item):
+            return False
+        entry = self._live.get(item.serial)
+        return entry is not None and entry[2] is item
 
     def __iter__(self) -> Iterator[Item]:
         """The items in agenda order (best first)."""
-        return iter(sorted(self._live.values(), key=order_of))
+        return (e[2] for e in sorted(self._live.values()))
 
     def __eq__(self, other: object) -> bool:
         if isinstance(other, Agenda):

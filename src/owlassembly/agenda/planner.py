@@ -19,7 +19,7 @@ from ..classexpr import And, Card, Named, OneOf, Or, Some, Value, inv, is_restri
 from ..reasoning.core import Reasoner
 from ..reasoning.explain import Classify, Individual, Individuals, Specify
 from ..reasoning.notation import expr_str
-from .items import Agenda, Desc, Item, ItemKind, is_individual_domain, order_of
+from .items import Agenda, Desc, Item, ItemKind, is_individual_domain
 from .specification import Defer, Pick, Restrict, resolve
 from .strategy import CriterionKind, Pattern, Strategy
 
@@ -105,7 +105,10 @@ class Planner:
         #: individual — (sharing a decision, _update_specify), and by subject (siblings)
         self._by_cause: dict = {}
         self._by_subject: dict = {}
-        self._seq = 0  # insertion sequence (Item.order)
+        self._seq = 0  # insertion sequence (the second half of an item's order on the agenda)
+        #: serial -> the latest version of an item that has been changed (_evolve): an item that
+        #: is the cause of others (detach items) is read as it is now, not as it was then
+        self._versions: dict[int, Item] = {}
         self._subject_types: dict = {}  # subject -> (node stamp, asserted types) (_update_specify)
         self.serial = 0
         self.last_subject: int | None = None
@@ -163,14 +166,45 @@ class Planner:
         c = cause if isinstance(cause, tuple) else ("item", cause.serial)
         return (kind, e.subject, prop, dom, c)
 
-    def wrap(self, e, cause, depth: int) -> Item:
+    def wrap(self, e, cause, depth: int, local: tuple | None = None, inner: tuple | None = None) -> Item:
         self.serial += 1
         if type(e) is Classify:
-            return Item(self.serial, ItemKind.CLASSIFY, e.subject, self.RDF_TYPE, e.cls, 1, depth, cause)
+            return Item(self.serial, ItemKind.CLASSIFY, e.subject, self.RDF_TYPE, e.cls, 1, depth, cause,
+                        local=local, inner=inner)
         if type(e) is Specify:
             kind = ItemKind.DECOMPOSE if self.decomposable(e.prop) else ItemKind.INTEGRATE
-            return Item(self.serial, kind, e.subject, e.prop, e.domain, e.count, depth, cause)
-        return Item(self.serial, ItemKind.DETACH, e.subject, e.prop, e.value, e.count, depth, cause)
+            return Item(self.serial, kind, e.subject, e.prop, e.domain, e.count, depth, cause, local=local, inner=inner)
+        return Item(self.serial, ItemKind.DETACH, e.subject, e.prop, e.value, e.count, depth, cause,
+                    local=local, inner=inner)
+
+    def latest(self, item: Item) -> Item:
+        """The latest version of an item (it may have changed since ``item`` was taken)."""
+        return self._versions.get(item.serial, item)
+
+    def _evolve(self, item: Item, **changes) -> Item:
+        """A new version of ``item`` with ``changes``; on the agenda, it takes the old one's place
+        (and its place in the indexes)."""
+        new = item.evolve(**changes)
+        self._versions[new.serial] = new
+        if self.agenda.current(item.serial) is not None:
+            # on the agenda only the domain and the cardinality change: the indexes keep their
+            # order (the cause index drops an item whose domain is decided)
+            assert "subject" not in changes and "prop" not in changes, "an item on the agenda keeps its subject and property"
+            old_key, new_key = item.key(), new.key()
+            if old_key != new_key:
+                self._keys[old_key] -= 1
+                self._keys[new_key] += 1
+            group = self._by_cause.get((_cause_key(item.cause), item.prop))
+            if group is not None and item.serial in group:
+                if is_individual_domain(new.domain):
+                    del group[item.serial]
+                else:
+                    group[item.serial] = new
+            same = self._by_subject.get(item.subject)
+            if same is not None and item.serial in same:
+                same[item.serial] = new
+            self.agenda.swap(new)
+        return new
 
     def matches(self, item: Item, pat: Pattern, subject: int | None) -> bool:
         r = self.r
@@ -201,9 +235,8 @@ class Planner:
         if any(self.matches(item, p, item.subject) for p in focus):
             return True
         if item.prop < 0:
-            probe = Item(0, item.kind, item.subject, inv(item.prop), item.domain, 1, 0, None)
             for t in self.r.most_specific_types(item.subject):
-                probe.domain = t
+                probe = Item(0, item.kind, item.subject, inv(item.prop), t, 1, 0, None)
                 if any(self.matches(probe, p, None) for p in focus):
                     return True
         return False
@@ -250,17 +283,17 @@ class Planner:
     def insert(self, item: Item) -> None:
         """Sorted insertion before the first element the item strictly beats (FIFO among equals):
         the agenda is kept in (vector descending, insertion sequence) order (:class:`Agenda`)."""
-        item.vector = self.vector(item)
         self._seq += 1
-        item.order = (Desc(item.vector), self._seq)
         self._track(item, 1)
-        self.agenda.push(item)
+        self.agenda.push(item, (Desc(self.vector(item)), self._seq))
 
     def _present(self, key) -> bool:
         return self._keys.get(key, 0) > 0
 
-    def _set_agenda(self, items: list[Item]) -> None:
-        self.agenda.replace(items)
+    def _retain(self, keep) -> None:
+        """Keep the agenda items for which ``keep(item)`` is true, and rebuild the indexes."""
+        self.agenda.retain(keep)
+        items = list(self.agenda)
         self._keys = Counter(it.key() for it in items)
         self._reserved.clear()
         self._reserved.update(it.subject for it in items if _reserves(it))
@@ -278,9 +311,7 @@ class Planner:
         for e, loc, *route in pairs:
             if self._present(self._key_of(e, cause)):
                 continue
-            it = self.wrap(e, cause, depth)
-            it.local = loc if loc != cause else None
-            it.inner = route[0] if route else None
+            it = self.wrap(e, cause, depth, loc if loc != cause else None, route[0] if route else None)
             if focus_check and not self.in_focus(it):
                 continue
             self.insert(it)
@@ -337,7 +368,7 @@ class Planner:
             if cause.serial in seen:
                 return False
             seen.add(cause.serial)
-            return self.valid(cause, seen)
+            return self.valid(self.latest(cause), seen)
         if item.local is not None:
             if item.inner is not None and type(item.local[1]) is Some:
                 # the route's own requirement, as long as the local one is unmet
@@ -381,10 +412,10 @@ class Planner:
         while self.agenda:
             item = self.agenda.pop()
             self._track(item, -1)
-            item.inhibition += 1
+            item = self._evolve(item, inhibition=item.inhibition + 1)
             if self.valid(item):
                 if self.integrate_first:
-                    self._freshest_alternative(item)
+                    item = self._freshest_alternative(item)
                 return item
             cause = item.cause
             if isinstance(cause, tuple):
@@ -396,20 +427,21 @@ class Planner:
                 self.add_local(pairs, cause, item.depth, focus_check=False)
         return None
 
-    def _freshest_alternative(self, item: Item) -> None:
+    def _freshest_alternative(self, item: Item) -> Item:
         """Later planning attempts: a decompose item derived from a nested requirement that
         several individuals can meet (a sub-assemblage sharing either part of a connection) takes
         the first of the alternatives as they are now, not as they were when the item was derived
         (the connection may have got its other parts since)."""
         if item.kind is not ItemKind.DECOMPOSE or not isinstance(item.cause, tuple):
-            return
+            return item
         for e in self.r.up_to(*item.cause):
             if type(e) is not Specify or e.prop != item.prop or e.domain != item.domain:
                 continue
             if e.subject != item.subject and not self._present(
                     (item.kind, e.subject, item.prop, item.domain, item.key()[4])):
-                item.subject = e.subject
-            return
+                return self._evolve(item, subject=e.subject)
+            return item
+        return item
 
     # ------------------------------------------------------------------ perform
     def siblings(self, item: Item) -> list[Item]:
@@ -417,7 +449,7 @@ class Planner:
         sub- or super-property of the item's, in agenda order."""
         tb = self.tb
         out = [item]
-        same = sorted(self._by_subject.get(item.subject, {}).values(), key=order_of)
+        same = sorted(self._by_subject.get(item.subject, {}).values(), key=self.agenda.order)
         for it in same:
             if it is item or it.kind is not item.kind:
                 continue
@@ -648,7 +680,7 @@ class Planner:
         cause = self._cause_str(item)
         if not is_individual_domain(dom) and is_restriction(dom) and item.kind in (ItemKind.INTEGRATE,):
             # restrict instead of specify: the computed domain is not atomic
-            item.domain = dom
+            item = self._evolve(item, domain=dom)
             self.insert(item)
             return Step(len(self.steps) + 1, desc, item.kind, item.subject, item.prop, item.domain, cause,
                         Outcome.RESTRICTED, (), (), note="domain restricted")
@@ -661,7 +693,8 @@ class Planner:
             elif type(d) is Restrict:
                 dom = d.domain
             elif type(d) is Defer:
-                item.domain = dom if not is_individual_domain(item.domain) else item.domain
+                if not is_individual_domain(item.domain):
+                    item = self._evolve(item, domain=dom)
                 self.insert(item)
                 return Step(len(self.steps) + 1, desc, item.kind, item.subject, item.prop, item.domain, cause,
                             Outcome.DEFERRED, (), (), note=f"deferred: {d.reason}")
@@ -771,7 +804,7 @@ class Planner:
     def _update(self, item: Item, sibs: list[Item], selection: list[int]) -> None:
         n = len(selection)
         if item.kind is ItemKind.CLASSIFY:
-            self._set_agenda([it for it in self.agenda if not (it.kind is ItemKind.CLASSIFY and it.subject == item.subject)])
+            self._retain(lambda it: not (it.kind is ItemKind.CLASSIFY and it.subject == item.subject))
             depth = item.depth if (isinstance(item.cause, tuple) and item.cause[0] == item.subject) else item.depth + 1
             self.add_object(item.subject, depth)
             return
@@ -779,21 +812,23 @@ class Planner:
             for s in sibs:
                 if s.card <= n:
                     self._remove(s)
-                    self._set_agenda([it for it in self.agenda if not (it.cause is s.cause or
-                                   (isinstance(it.cause, Item) and isinstance(s.cause, Item) and it.cause is s.cause))])
+                    ck = _cause_key(s.cause)
+                    self._retain(lambda it, ck=ck: _cause_key(it.cause) != ck)
                 else:
-                    s.card -= n
+                    self._evolve(s, card=s.card - n)
             return
         for s in sibs:
             if s.card <= n:
                 if self._update_specify(s, selection):
                     self._remove(s)
             else:
-                s.card -= n
+                self._evolve(s, card=s.card - n)
 
     def _remove(self, item: Item) -> None:
-        if self.agenda.discard(item):
-            self._track(item, -1)
+        cur = self.agenda.current(item.serial)  # the version on the agenda
+        if cur is not None:
+            self.agenda.discard(cur)
+            self._track(cur, -1)
 
     def _update_specify(self, x: Item, selection: list[int]) -> bool:
         r = self.r
@@ -829,11 +864,9 @@ class Planner:
                     r.decomposable(o, p_inv, t, 1) for t in ts or (r.THING,)) for o in selection)
             if ok and all(r.specializable(s_, Value(it.prop, o)) for o in selection):
                 decided.append(it)
+        decision = Individual(selection[0]) if len(selection) == 1 else Individuals(tuple(selection))
         for it in decided:
-            self._keys[it.key()] -= 1
-            it.domain = Individual(selection[0]) if len(selection) == 1 else Individuals(tuple(selection))
-            self._keys[it.key()] += 1
-            group.pop(it.serial, None)  # decided: no longer open
+            self._evolve(it, domain=decision)  # decided: no longer open (_track)
         # (b) refine: selected values not yet in the sibling's domain must explain why
         if is_individual_domain(x.domain):
             return True
@@ -849,18 +882,17 @@ class Planner:
             for e, loc, inner in ups:
                 if self._present(self._key_of(e, x.cause)):
                     continue
-                it = self.wrap(e, x.cause, x.depth)
                 if loc == (o, x.domain):
-                    it.local, it.inner = need, inner or loc
+                    it = self.wrap(e, x.cause, x.depth, need, inner or loc)
                 else:
-                    it.local, it.inner = loc, inner
+                    it = self.wrap(e, x.cause, x.depth, loc, inner)
                 self.insert(it)
         return True
 
     def _cause_str(self, item: Item) -> str:
         c = item.cause
         if isinstance(c, Item):
-            return f"item #{c.serial}: {c.describe(self.kb)}"
+            return f"item #{c.serial}: {self.latest(c).describe(self.kb)}"
         assert c is not None, "a probe item is never performed"
         x, res = c
         text = self._expr_text.get(res)
