@@ -159,9 +159,6 @@ class AssemblyModel:
                             out[b] = None
         return list(out)
 
-    def parents(self, b: int) -> list[int]:
-        return [a for a in self.assemblages() if b in self.subassemblages(a)]
-
     # ------------------------------------------------------------------ completeness
     def _relevant_prop(self, p: int) -> bool:
         base = p if p >= 0 else inv(p)
@@ -374,9 +371,6 @@ class AssemblyModel:
                     out.update(dict.fromkeys(self.r.values(part, self.hasAffordance)))
         return list(out)
 
-    # ------------------------------------------------------------------ blocking / fixtures
-    def blocked_by_established(self, aff: int) -> bool:
-        return any(self.connection_established(c) for c in self.r.values(aff, inv(self.blocks)))
-
+    # ------------------------------------------------------------------ fixtures
     def is_fixed_part(self, p: int) -> bool:
         return self.r.is_instance(p, self.FIXED)
