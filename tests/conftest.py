@@ -8,6 +8,7 @@ is missing, unless ``OWLASSEMBLY_REQUIRE_FIXTURES=1`` (CI), in which case they f
 from __future__ import annotations
 
 import os
+import tempfile
 import textwrap
 from pathlib import Path
 
@@ -17,6 +18,10 @@ from owlassembly.kb import KnowledgeBase
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 EX = "http://example.org/t#"
+
+# The tests' closure cache lives beside the other temporary files, not in the user's
+# ~/.cache/owlassembly (shared by the xdist workers and by runs; bounded by the cache's LRU).
+os.environ.setdefault("OWLASSEMBLY_CACHE_DIR", os.path.join(tempfile.gettempdir(), f"owlassembly-test-cache-{os.getuid()}"))
 
 TTL_PREFIXES = f"""\
 @prefix rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#> .

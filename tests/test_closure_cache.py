@@ -157,3 +157,30 @@ def test_the_knowrob_closure_round_trips(cachedir, knowrob_dir):
     b = KnowledgeBase.from_files(files, [str(knowrob_dir)])
     assert state(a) == state(b)
     assert a.tbox.named_classes == b.tbox.named_classes
+
+
+def test_the_cache_is_bounded_least_recently_used_first(cachedir, closure, tmp_path, monkeypatch):
+    """Writing a closure beyond MAX_ENTRIES removes the least recently used one; a hit is a use."""
+    main, pkg = closure
+    monkeypatch.setattr(C, "MAX_ENTRIES", 2)
+    roots = []
+    for i in range(3):  # three requests (different package-path lists): three cache entries
+        extra = tmp_path / f"extra{i}"
+        extra.mkdir()
+        roots.append([str(extra), *pkg])
+    KnowledgeBase.from_files([main], roots[0])
+    KnowledgeBase.from_files([main], roots[1])
+    files = sorted(cachedir.glob("closure-*.json"), key=lambda f: f.stat().st_mtime_ns)
+    assert len(files) == 2
+    first, second = files
+    os.utime(first, ns=(1, 1))
+    os.utime(second, ns=(2, 2))
+    seen = parses(monkeypatch)
+    KnowledgeBase.from_files([main], roots[0])  # a hit: roots[0]'s entry is now the newest
+    assert not seen and first.stat().st_mtime_ns > second.stat().st_mtime_ns
+    KnowledgeBase.from_files([main], roots[2])  # a new entry: the least recently used goes
+    left = set(cachedir.glob("closure-*.json"))
+    assert len(left) == 2 and first in left and second not in left
+    monkeypatch.setattr(C, "MAX_BYTES", 1)  # only the one just written survives a tiny budget
+    KnowledgeBase.from_files([main], [str(tmp_path), *pkg])
+    assert len(list(cachedir.glob("closure-*.json"))) == 1

@@ -35,6 +35,10 @@ from .loader import read_bounded
 FORMAT = 1
 #: closures whose files add up to fewer bytes are not cached
 MIN_BYTES = 64 * 1024
+#: the cache keeps at most this many closures and this many bytes: writing a new one removes the
+#: least recently used (a hit counts as a use), so the directory never grows without bound
+MAX_ENTRIES = 64
+MAX_BYTES = 256 * 1024 * 1024
 
 
 def cache_dir() -> str | None:
@@ -190,6 +194,8 @@ def lookup(key: dict, resolver, policy):
                 return None
     except Exception:  # unreadable now, refused, ...: a miss (the normal load reports it)
         return None
+    with contextlib.suppress(OSError):
+        os.utime(path)  # used now: the last to be evicted (_evict)
     return entry
 
 
@@ -237,9 +243,31 @@ def save(key: dict, docs, resolutions, report, terms, initial_terms: int, triple
         os.chmod(tmp, 0o600)
         os.replace(tmp, path)
         tmp = None
+        _evict(d, keep=path)
     except (OSError, TypeError, ValueError):
         pass
     finally:
         if tmp is not None:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
+
+
+def _evict(d: str, keep: str) -> None:
+    """Remove the least recently used closures of directory d beyond :data:`MAX_ENTRIES` or
+    :data:`MAX_BYTES` (never ``keep``, the one just written)."""
+    entries = []
+    with os.scandir(d) as it:
+        for e in it:
+            if e.name.startswith("closure-") and e.name.endswith(".json") and e.is_file(follow_symlinks=False):
+                try:
+                    st = e.stat(follow_symlinks=False)
+                except OSError:
+                    continue
+                entries.append((st.st_mtime_ns, e.name, st.st_size, e.path))
+    entries.sort(reverse=True)  # newest first; ties by name, so the order is defined
+    total = 0
+    for i, (_m, _n, size, path) in enumerate(entries):
+        total += size
+        if path != keep and (i >= MAX_ENTRIES or total > MAX_BYTES):
+            with contextlib.suppress(OSError):
+                os.unlink(path)
