@@ -592,21 +592,30 @@ class Planner:
         entry = self._cands.get(key)
         if entry is None or entry[0] != token:
             cands = list(r.iter_instances(domain))
-            entry = self._cands[key] = [token, cands, dict.fromkeys(range(len(cands))), {}]
-        _token, cands, free, sole = entry
+            entry = self._cands[key] = [token, cands, range(len(cands)), set(), {}]
+        _token, cands, order, held, sole = entry
+        if len(held) > 64 and 2 * len(held) > len(order):
+            # a new list (a walk under way keeps the old one); held indexes stay held
+            order = entry[2] = [i for i in order if i not in held]
         mine = sole.get(s)
-        for i in (heapq.merge(list(free), sorted(mine)) if mine else list(free)):
-            o = cands[i]
-            if i not in free:
-                yield o  # held by s alone
+        # a walk costs what it tests, not the instances the domain has: the caller stops at the
+        # first candidate that fits. (index, 0): in store order; (index, 1): held by s alone
+        walk = (heapq.merge(((i, 0) for i in order), ((i, 1) for i in sorted(mine))) if mine
+                else ((i, 0) for i in order))
+        for i, alone in walk:
+            if alone:
+                yield cands[i]
                 continue
+            if i in held:
+                continue
+            o = cands[i]
             if p >= 0:
                 spec = not generic and self.options.ifp_after_specialization
                 holders = self._ifp_holders(self._orient(s, p, o)[1] if spec else p, o)
                 if holders:
                     # held through p (or its specialisation) by a subject: never a candidate
                     # again while the token holds, but to a sole holder (see above)
-                    del free[i]
+                    held.add(i)
                     if len(holders) == 1:
                         sole.setdefault(next(iter(holders)), []).append(i)
                     if s not in holders or len(holders) > 1:

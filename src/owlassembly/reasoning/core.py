@@ -360,11 +360,14 @@ class Reasoner:
         if names:
             subjects = self.store.subjects
             rdf_type = self.RDF_TYPE
+            # a subject told to be of a named sub-class of a named class is its instance: no test
+            # (with 100,000 distractor parts, the test was most of the planning time)
+            told = type(cls) is Named
             for sub in tb.named_subclasses(names[0]):
                 for x in subjects(rdf_type, sub):
                     if x not in seen:
                         seen.add(x)
-                        if is_instance(x, cls):
+                        if told or is_instance(x, cls):
                             yield x
             return
         # no named class to start from: subjects whose type is not a named class first, then
