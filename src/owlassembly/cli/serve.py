@@ -9,6 +9,7 @@ import secrets
 import sys
 
 from .. import limits
+from . import ros
 from .common import Command
 
 DEFAULT_HOST = "127.0.0.1"
@@ -64,6 +65,7 @@ def _setup(parser: argparse.ArgumentParser) -> None:
                         help="allow binding a non-loopback address (plain HTTP: put TLS in front of it)")
     parser.add_argument("--log-level", default="warning",
                         choices=("critical", "error", "warning", "info", "debug", "trace"))
+    ros.add_ros_args(parser, service=True)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -101,8 +103,18 @@ def _run(args: argparse.Namespace) -> int:
     except ImportError as e:  # pragma: no cover - dependencies are declared
         print(f"error: the service needs fastapi and uvicorn ({e})", file=sys.stderr)
         return 1
-    app = create_app(args.db, token, data_roots=args.data_roots, max_body=args.max_body,
-                     read_timeout=args.read_timeout, max_live_tasks=args.max_live_tasks, init=args.init)
+    if args.foxglove is not None and args.foxglove == args.port:
+        print(f"error: --foxglove {args.foxglove} is the service's --port; choose another port", file=sys.stderr)
+        return 1
+    watcher = ros.service_watcher(args)   # --record / --foxglove (exit 1 on a bad directory or a port in use)
+    try:
+        app = create_app(args.db, token, data_roots=args.data_roots, max_body=args.max_body,
+                         read_timeout=args.read_timeout, max_live_tasks=args.max_live_tasks, init=args.init,
+                         watcher=watcher)
+    except BaseException:
+        if watcher is not None:
+            watcher.close()
+        raise
     where = f"http://{'[' + host + ']' if ':' in host else host}:{args.port}"
     roots = ", ".join(app.state.policy.roots)
     print(f"owlassembly service on {where} (journal {os.path.abspath(args.db)}; reads files under {roots})",

@@ -10,6 +10,7 @@ from ..loop import AssemblyTask, FaultSpec, simulate
 from ..loop.failures import MAX_RETRIES, RETRY_BUDGET
 from ..loop.simulation import FAULT_HELP
 from ..models.sources import require_target
+from . import ros
 from .common import Command, add_source_args, load_from_args
 
 EXIT_UNFINISHED = 3
@@ -38,6 +39,7 @@ def _setup(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--format", choices=("text", "json"), default="text",
                         help="json: the timeline (action id, designator, outcome, retries, replans) and a summary "
                              "(finished, actions, failures by kind)")
+    ros.add_ros_args(parser)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -48,16 +50,24 @@ def _run(args: argparse.Namespace) -> int:
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    loaded = load_from_args(args)
-    kb, target, strategy = loaded.kb, require_target(loaded), loaded.strategy
-    task = AssemblyTask(kb, target, strategy=strategy, max_retries=args.max_retries, retry_budget=args.retry_budget)
+    live = ros.prepare(args)   # --record / --foxglove: checked before anything is loaded
     try:
-        spec.check(task)
-    except ValueError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    cells: list = []
-    ok, lines = simulate(task, spec, seed=args.seed, max_actions=args.max_actions, cell_out=cells)
+        loaded = load_from_args(args)
+        kb, target, strategy = loaded.kb, require_target(loaded), loaded.strategy
+        task = AssemblyTask(kb, target, strategy=strategy, max_retries=args.max_retries,
+                            retry_budget=args.retry_budget)
+        try:
+            spec.check(task)
+        except ValueError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        cells: list = []
+        if live is not None:
+            live.start(task, ros.source_of(args, target, strategy))
+        ok, lines = simulate(task, spec, seed=args.seed, max_actions=args.max_actions, cell_out=cells)
+    finally:
+        if live is not None:
+            live.finish()
     if args.format == "json":
         cell = cells[0]
         json.dump({"finished": ok, "account": task.account(), "summary": cell.summary(ok),

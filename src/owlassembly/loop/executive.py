@@ -8,9 +8,12 @@ perception raises :class:`BeliefConflictError` and changes nothing.
 
 from __future__ import annotations
 
+import functools
+import inspect
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from ..agenda import load_strategy
 from ..assembly.actions import ActionPlanner, AssembleAction, plan_actions
@@ -83,6 +86,53 @@ class Event:
     data: dict = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class TaskUpdate:
+    """What one completed operation of the executive interface did, for the task's observers
+    (:meth:`AssemblyTask.observe`): the operation (``next_action``, ``report``, ``perceive``,
+    ``switch_strategy``), its arguments by name, what it returned (an :class:`ActionRequest`,
+    :class:`NoAction`, :class:`ReportResult` or ``None``) and the timeline entries it added."""
+
+    operation: str
+    args: dict
+    result: Any
+    events: tuple[Event, ...]
+
+
+#: an observer of a task: called after each completed operation (never for one that raised)
+TaskObserver = Callable[["AssemblyTask", TaskUpdate], None]
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def _operation(fn: _F) -> _F:
+    """Mark a public operation of :class:`AssemblyTask`: when the outermost one returns, the
+    task's observers get a :class:`TaskUpdate` with the timeline entries added since the last one.
+    An operation that raises notifies nobody (its entries go out with the next one that returns,
+    unless the caller rolls the task back, as the service does)."""
+    sig = inspect.signature(fn)
+
+    @functools.wraps(fn)
+    def wrapper(self, *args, **kwargs):
+        self._depth = getattr(self, "_depth", 0) + 1
+        try:
+            result = fn(self, *args, **kwargs)
+        finally:
+            self._depth -= 1
+        if self._depth == 0 and self.observers:
+            bound = sig.bind(self, *args, **kwargs)
+            bound.apply_defaults()
+            named = {k: v for k, v in bound.arguments.items() if k != "self"}
+            start = min(self._observed, len(self.timeline))
+            self._observed = len(self.timeline)
+            update = TaskUpdate(fn.__name__, named, result, tuple(self.timeline[start:]))
+            for observer in list(self.observers):
+                observer(self, update)
+        return result
+
+    return wrapper  # type: ignore[return-value]
+
+
 class AssemblyTask:
     """One assembly task for a target class (or an existing partial assemblage) under a strategy.
 
@@ -134,6 +184,10 @@ class AssemblyTask:
         # the belief state's frames (paper §3): poses in the frame each object is fixed in
         self.beliefs = AssemblyBeliefs(self.plan.model)
         self.pose_events: list = list(self.beliefs.events)
+        #: called after each completed operation (:meth:`observe`)
+        self.observers: list[TaskObserver] = []
+        self._observed = 0     # timeline entries handed to the observers so far
+        self._depth = 0        # nesting of operations (report calls perceive)
 
     # ------------------------------------------------------------------ planning
     @property
@@ -196,6 +250,23 @@ class AssemblyTask:
                       + ", ".join(self.kb.name(p) for p in suspects))
             self._refresh()
 
+    def observe(self, observer: TaskObserver) -> Callable[[], None]:
+        """Call ``observer(task, update)`` after each completed operation (a :class:`TaskUpdate`
+        with the timeline entries it added; those logged before, e.g. the initial plan, are in
+        ``task.timeline``). Returns a function that removes the observer. The belief frames have
+        listeners of their own (``task.beliefs.frames.subscribe``) for the pose events within an
+        operation."""
+        if not self.observers:
+            self._observed = len(self.timeline)
+        self.observers.append(observer)
+
+        def remove() -> None:
+            if observer in self.observers:
+                self.observers.remove(observer)
+
+        return remove
+
+    @_operation
     def switch_strategy(self, iri: str) -> None:
         """Strategies can be switched mid-task (paper §5.2); the next replanning uses it."""
         check_strategy(self.kb, iri)
@@ -215,6 +286,7 @@ class AssemblyTask:
         m = self.model
         return [a for a in self.scope if m.is_assemblage(a) and not m.established(a)]
 
+    @_operation
     def next_action(self) -> ActionRequest | NoAction:
         m = self.model
         if self.gave_up:
@@ -298,6 +370,7 @@ class AssemblyTask:
                 lines.append(f"  - {kb.name(u.individual)} does not satisfy {expr_str(kb, u.restriction)}: {u.reason}")
         return "\n".join(lines)
 
+    @_operation
     def report(self, action_id: str, success: bool, details: dict | None = None) -> ReportResult:
         """Update the beliefs after an action: connection established, or record the failure and
         handle it by the failure model (:mod:`owlassembly.loop.failures`): transient failures are
@@ -508,6 +581,7 @@ class AssemblyTask:
         self.replan(f"avoid {self.kb.name(part)}: {why}")
 
     # ------------------------------------------------------------------ perception
+    @_operation
     def perceive(self, event: dict) -> ReportResult:
         """Beliefs change: parts appear or vanish, are retyped, poses change, someone else connects
         or detaches parts. Planning continues from the new beliefs."""
@@ -524,7 +598,7 @@ class AssemblyTask:
             msg, replan = h(event)
         if kind != "pose-changed":
             self.no_alternative.clear()   # the parts changed: a part without alternative may have one now
-        self._log("perceive", msg, event=kind)
+        self._log("perceive", msg, event=kind, perception=dict(event))
         if replan:
             self.replan(msg)
         return ReportResult(True, replan, msg, tuple(ch))

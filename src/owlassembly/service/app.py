@@ -224,20 +224,22 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
                heartbeat: float = 15.0, verify_each: bool = True, data_roots=None,
                max_body: int = limits.MAX_BODY_BYTES, read_timeout: float | None = limits.READ_TIMEOUT_S,
                max_file_bytes: int = limits.MAX_ONTOLOGY_BYTES, max_live_tasks: int = limits.MAX_LIVE_TASKS,
-               init: bool = False) -> FastAPI:
+               init: bool = False, watcher=None) -> FastAPI:
     """The service over the journal at ``db_path``; requests must carry ``Bearer token``.
 
     ``data_roots``: the directories task files may come from (default: the package roots);
     ``max_body``: the largest request body in bytes; ``read_timeout``: seconds to read one file;
     ``max_live_tasks``: tasks kept in memory (the least recently used beyond it is evicted and
-    resumed from the journal when used again); ``init``: accept an empty or emptied journal file."""
+    resumed from the journal when used again); ``init``: accept an empty or emptied journal file;
+    ``watcher``: told of every task (:class:`~owlassembly.service.TaskManager`), closed when the
+    service stops (``serve --record/--foxglove``: :class:`owlassembly.ros.service.ServiceRos`)."""
     if not token:
         raise ValueError("the service needs a non-empty token")
     if max_body < 1:
         raise ValueError("max_body must be at least 1 byte")
     journal = Journal(db_path, init=init)
     policy = service_policy(data_roots, read_timeout=read_timeout, max_bytes=max_file_bytes)
-    manager = TaskManager(journal, verify_each=verify_each, policy=policy, max_live=max_live_tasks)
+    manager = TaskManager(journal, verify_each=verify_each, policy=policy, max_live=max_live_tasks, watcher=watcher)
     expected = token.encode("utf-8")
 
     @asynccontextmanager
@@ -245,7 +247,11 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
         try:
             yield
         finally:
-            journal.close()
+            try:
+                if watcher is not None:
+                    watcher.close()
+            finally:
+                journal.close()
 
     app = FastAPI(title="owlassembly executive service", version=engine_version(), lifespan=lifespan,
                   description=(__doc__ or "").strip(), openapi_url=None, docs_url=None, redoc_url=None)

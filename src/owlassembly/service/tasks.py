@@ -323,13 +323,17 @@ class TaskManager:
     resumes from the journal, by replay, when it is next used)."""
 
     def __init__(self, journal: Journal, *, verify_each: bool = True, policy: FilePolicy | None = None,
-                 max_live: int = limits.MAX_LIVE_TASKS) -> None:
+                 max_live: int = limits.MAX_LIVE_TASKS, watcher=None) -> None:
         if max_live < 1:
             raise ValueError("max_live must be at least 1")
         self.journal = journal
         self.verify_each = verify_each
         self.policy = policy if policy is not None else service_policy()
         self.max_live = max_live
+        #: told of every task object this process holds (``watcher.attach(task_id, task, spec)``
+        #: after a create and after a resume by replay, ``watcher.forget(task_id)`` after a delete):
+        #: the recordings and the live view of ``serve --record/--foxglove`` (``ros.service``)
+        self.watcher = watcher
         self._lock = threading.Lock()
         self._live: OrderedDict[str, LiveTask] = OrderedDict()   # least recently used first
         self._quarantined: dict[str, str] = {}
@@ -355,6 +359,9 @@ class TaskManager:
             if live.task is None:
                 try:
                     self._resume(live)
+                    if self.watcher is not None:
+                        assert live.task is not None and live.spec is not None
+                        self.watcher.attach(task_id, live.task, live.spec.to_json())
                 except CorruptRecord as e:
                     self._quarantine(task_id, str(e))
                     raise TaskQuarantined(self._quarantined[task_id]) from None
@@ -426,6 +433,8 @@ class TaskManager:
         if live is not None:
             with live.lock:  # wait for an operation in progress
                 live.evicted = True
+        if self.watcher is not None:
+            self.watcher.forget(task_id)
         if not self.journal.delete_task(task_id) and quarantined is None:
             raise TaskNotFound(task_id)
 
@@ -458,6 +467,8 @@ class TaskManager:
         live.events = [event_json(i, e) for i, e in enumerate(task.timeline)]
         with self._lock:
             self._live[tid] = live
+        if self.watcher is not None:
+            self.watcher.attach(tid, task, spec.to_json())
         self._evict_idle(keep=tid)
         return live
 
