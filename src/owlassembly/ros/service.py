@@ -85,9 +85,11 @@ class ServiceRos:
             if w is not None and not w.closed:
                 w.attach(task)
             else:
-                first = task_id not in self.segments
-                self.watches[task_id] = TaskWatch(task, self._sinks(task_id, task), task_id=task_id,
-                                                  clock=wall_clock, history=first, observe=False)
+                sinks = self._sinks(task_id, task)
+                # the timeline so far goes into the task's first bag only (later ones continue it)
+                first = self.root is None or self.segments.get(task_id) == 1
+                self.watches[task_id] = TaskWatch(task, sinks, task_id=task_id, clock=wall_clock, history=first,
+                                                  observe=False)
             self._tasks[task_id] = task
             self._removers[task_id] = task.observe(functools.partial(self._update, task_id))
 
