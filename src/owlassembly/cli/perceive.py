@@ -8,9 +8,8 @@ import json
 import sys
 from typing import Any
 
-from ..errors import OwlAssemblyError
 from ..loop import AssemblyTask, NoAction
-from ..models.sources import load_source, require_target
+from ..models.sources import require_target
 from .common import Command, add_source_args, load_from_args
 from .ros import RosExtraMissing
 
@@ -27,34 +26,18 @@ def _setup(parser: argparse.ArgumentParser) -> None:
 def _run(args: argparse.Namespace) -> int:
     """Replay the perceptions recorded in a rosbag2 bag into a task and re-plan it offline."""
     try:
-        from ..ros.bag import read_source
-        from ..ros.replay import read_perceptions
+        from ..ros.replay import read_perceptions, recorded_model, replay
     except ImportError as e:
         raise RosExtraMissing(f"perceive --from-bag needs the 'ros' extra ({e.name or e}): "
                               "pip install 'owlassembly[ros]'") from None
     recorded = read_perceptions(args.from_bag, args.topic)
     if args.files or args.product:
-        loaded = load_from_args(args)
-        source = "the command line"
+        loaded, source = load_from_args(args), "the command line"
     else:
-        src = read_source(args.from_bag) or {}
-        if not (src.get("product") or src.get("files")):
-            raise OwlAssemblyError(f"--from-bag {args.from_bag}: the bag does not say which model it was recorded "
-                                   "with; give FILE... or --product (and --target)")
-        loaded = load_source(src.get("files") or (), product=src.get("product"),
-                             package_paths=src.get("package_paths") or None, catalog=src.get("catalog"),
-                             target=args.target or src.get("target"), strategy=args.strategy or src.get("strategy"))
+        loaded = recorded_model(args.from_bag, target=args.target, strategy=args.strategy)
         source = "the bag's metadata (owlassembly.source)"
     task = AssemblyTask(loaded.kb, require_target(loaded), strategy=loaded.strategy)
-    results: list[dict[str, Any]] = []
-    for rp in recorded:
-        try:
-            res = task.perceive(dict(rp.event))
-            results.append({"stamp": rp.stamp, "perception": rp.event, "accepted": True,
-                            "replanned": res.replanned, "message": res.message})
-        except OwlAssemblyError as e:
-            results.append({"stamp": rp.stamp, "perception": rp.event, "accepted": False, "replanned": False,
-                            "message": str(e)})
+    results: list[dict[str, Any]] = replay(task, recorded)
     nxt = task.next_action()
     nxt_json = {"done": nxt.done, "reason": nxt.reason} if isinstance(nxt, NoAction) else nxt.to_json(task.kb)
     accepted = sum(1 for r in results if r["accepted"])

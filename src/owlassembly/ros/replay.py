@@ -25,6 +25,9 @@ from rosbags.rosbag2 import Reader, ReaderError
 from rosbags.typesys import get_types_from_msg
 
 from ..errors import OwlAssemblyError
+from ..loop.executive import AssemblyTask
+from ..models.sources import Loaded, load_source
+from .bag import read_source
 from .messages import EVENT, typestore
 from .scene import TOPIC_EVENTS
 
@@ -96,4 +99,30 @@ def _perception(msg, msgtype: str, stamp: int) -> dict | None:
     return ev
 
 
-__all__ = ["BagReadError", "RecordedPerception", "read_perceptions"]
+def recorded_model(path: str | os.PathLike, *, target: str | None = None, strategy: str | None = None) -> Loaded:
+    """The model a bag was recorded with (its ``owlassembly.source``), loaded."""
+    src = read_source(path) or {}
+    if not (src.get("product") or src.get("files")):
+        raise BagReadError(f"--from-bag {path}: the bag does not say which model it was recorded with; give "
+                           "FILE... or --product (and --target)")
+    return load_source(src.get("files") or (), product=src.get("product"),
+                       package_paths=src.get("package_paths") or None, catalog=src.get("catalog"),
+                       target=target or src.get("target"), strategy=strategy or src.get("strategy"))
+
+
+def replay(task: AssemblyTask, recorded: list[RecordedPerception]) -> list[dict]:
+    """Feed the perceptions to the task in order; one result each (a rejected one is reported and
+    the replay goes on): ``{stamp, perception, accepted, replanned, message}``."""
+    out: list[dict] = []
+    for rp in recorded:
+        try:
+            res = task.perceive(dict(rp.event))
+            out.append({"stamp": rp.stamp, "perception": rp.event, "accepted": True, "replanned": res.replanned,
+                        "message": res.message})
+        except OwlAssemblyError as e:
+            out.append({"stamp": rp.stamp, "perception": rp.event, "accepted": False, "replanned": False,
+                        "message": str(e)})
+    return out
+
+
+__all__ = ["BagReadError", "RecordedPerception", "read_perceptions", "recorded_model", "replay"]
