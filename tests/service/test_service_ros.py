@@ -121,3 +121,18 @@ def test_serve_refuses_bad_options(tmp_path, capsys):
     assert "--record" in capsys.readouterr().err
     assert main(["serve", "--db", str(tmp_path / "j.sqlite3"), "--port", "9999", "--foxglove", "9999"]) == 1
     assert "--foxglove 9999 is the service's --port" in capsys.readouterr().err
+
+
+def test_a_failing_recording_never_fails_an_operation(start_server, tmp_path, monkeypatch, caplog):
+    from owlassembly.ros import bag as bagmod
+
+    def full(self, *a, **k):
+        raise bagmod.RecordError("--record: cannot write: No space left on device")
+
+    monkeypatch.setattr(bagmod.BagSink, "action", full)
+    server = start_server(tmp_path / "journal.sqlite3", watcher=ServiceRos(tmp_path / "bags"))
+    with server.client() as c:
+        tid = c.post("/tasks", json={"product": "plane"}).json()["id"]
+        drive(c, tid)
+        assert c.get(f"/tasks/{tid}").json()["done"]
+    assert "recording stopped" in caplog.text and "No space left" in caplog.text

@@ -60,7 +60,8 @@ def add_ros_args(parser: argparse.ArgumentParser, *, service: bool = False) -> N
                         "(Open connection → Foxglove WebSocket): the same topics plus /owlassembly/scene")
     if not service:
         g.add_argument("--pace", metavar="SECONDS", type=_seconds, default=None,
-                       help=f"wait this long after each action (default {LIVE_PACE:g} with --foxglove, else 0)")
+                       help=f"with --foxglove: wait this long after each reported action, so a viewer can follow "
+                            f"(default {LIVE_PACE:g})")
         g.add_argument("--foxglove-wait", metavar="SECONDS", type=_seconds, default=0.0,
                        help="with --foxglove: wait up to this long for a viewer to subscribe before the run starts")
         g.add_argument("--foxglove-hold", metavar="SECONDS", type=_seconds, default=0.0,

@@ -12,17 +12,21 @@ is operated on again after that, or after a restart of the service, continues in
 from __future__ import annotations
 
 import functools
+import logging
 import os
 import threading
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..errors import OwlAssemblyError
 from .bag import BagSink, RecordError
 from .live import LiveServer
 from .scene import Sink, TaskWatch, wall_clock
 
 if TYPE_CHECKING:
     from ..loop.executive import AssemblyTask, TaskUpdate
+
+log = logging.getLogger("owlassembly.service")
 
 
 def check_bag_root(path: str | os.PathLike) -> Path:
@@ -82,28 +86,46 @@ class ServiceRos:
             if callable(old):
                 old()
             w = self.watches.get(task_id)
-            if w is not None and not w.closed:
-                w.attach(task)
-            else:
-                sinks = self._sinks(task_id, task)
-                # the timeline so far goes into the task's first bag only (later ones continue it)
-                first = self.root is None or self.segments.get(task_id) == 1
-                self.watches[task_id] = TaskWatch(task, sinks, task_id=task_id, clock=wall_clock, history=first,
-                                                  observe=False)
+            try:
+                if w is not None and not w.closed:
+                    w.attach(task)
+                else:
+                    sinks = self._sinks(task_id, task)
+                    # the timeline so far goes into the task's first bag only (later ones continue it)
+                    first = self.root is None or self.segments.get(task_id) == 1
+                    self.watches[task_id] = TaskWatch(task, sinks, task_id=task_id, clock=wall_clock,
+                                                      history=first, observe=False)
+            except (OSError, OwlAssemblyError) as e:   # the task goes on; its recording does not
+                log.error("task %s: cannot record: %s", task_id, e)
+                self._drop(task_id)
             self._tasks[task_id] = task
             self._removers[task_id] = task.observe(functools.partial(self._update, task_id))
 
     def _update(self, task_id: str, task: AssemblyTask, update: TaskUpdate) -> None:
+        """Runs inside the service's operation: a recording that fails (a full disk) is stopped
+        and logged, never failing the operation."""
         with self.lock:
-            w = self.watches.get(task_id)
-            if w is None or w.closed:
-                if not update.events:
-                    return
-                w = self.watches[task_id] = TaskWatch(task, self._sinks(task_id, task), task_id=task_id,
-                                                      clock=wall_clock, history=False, observe=False)
-            w.update(task, update)
-            if task.done() or task.gave_up:
-                w.close()   # the recording of the finished task is complete
+            try:
+                w = self.watches.get(task_id)
+                if w is None or w.closed:
+                    if not update.events:
+                        return
+                    w = self.watches[task_id] = TaskWatch(task, self._sinks(task_id, task), task_id=task_id,
+                                                          clock=wall_clock, history=False, observe=False)
+                w.update(task, update)
+                if task.done() or task.gave_up:
+                    w.close()   # the recording of the finished task is complete
+            except (OSError, OwlAssemblyError) as e:
+                log.error("task %s: recording stopped: %s", task_id, e)
+                self._drop(task_id)
+
+    def _drop(self, task_id: str) -> None:
+        w = self.watches.pop(task_id, None)
+        if w is not None:
+            try:
+                w.close()
+            except (OSError, OwlAssemblyError) as e:
+                log.error("task %s: closing its recording: %s", task_id, e)
 
     def forget(self, task_id: str) -> None:
         """The task was deleted: close its recording, take it off the live view."""
