@@ -19,6 +19,7 @@ need("rosbags")
 need("foxglove")
 
 from foxglove_client import collect, decoder
+from test_bag import read_bag
 
 from owlassembly.cli import main
 from owlassembly.loop import AssemblyTask, simulate
@@ -41,7 +42,10 @@ def check_channels(channels: dict, got: dict, frames: set[str]) -> None:
     assert set(got) >= TOPICS, f"no messages on {TOPICS - set(got)}"
     assert channels["/tf"]["schemaName"] == "tf2_msgs/msg/TFMessage"
     assert channels["/owlassembly/scene"]["schemaName"] == "foxglove.SceneUpdate"
-    decoded = {t: [decoder(channels[t])(d) for d in got[t]] for t in TOPICS}
+    # every action and event; of the state topics (published at each change and every second) the
+    # first and the last 10
+    decoded = {t: [decoder(channels[t])(d) for d in (got[t] if t in ("/owlassembly/actions", "/owlassembly/events")
+                                                     else got[t][:10] + got[t][-10:])] for t in TOPICS}
     seen = {x.child_frame_id for m in decoded["/tf"] + decoded["/tf_static"] for x in m.transforms}
     assert seen <= frames and seen
     assert all(m.markers for m in decoded["/owlassembly/markers"])
@@ -69,14 +73,17 @@ def test_simulate_foxglove_cli(tmp_path):
             proc.kill()
     assert proc.returncode == 0, err
     assert f"ws://127.0.0.1:{port}" in err
-    loaded = load_source(product="plane")
-    task = AssemblyTask(loaded.kb, loaded.target)
-    simulate(task, "slip=0.3", seed=2)
-    frames = {*task.beliefs.frames.objects(), *task.beliefs.frames.links()}
+    # the run's bag (--record) carries the same messages as the live view
+    recorded = read_bag(tmp_path / "bag")
+    frames = {x.child_frame_id for topic, _t, _s, m in recorded if topic in ("/tf", "/tf_static") for x in m.transforms}
+    assert "gripper" in frames
     check_channels(channels, got, frames)
     events = [decoder(channels["/owlassembly/events"])(d) for d in got["/owlassembly/events"]]
-    assert [e.text for e in events] == [e.text for e in task.timeline], "every event, live"
-    assert (tmp_path / "bag" / "metadata.yaml").is_file()
+    bag_events = [m for topic, _t, _s, m in recorded if topic == "/owlassembly/events"]
+    assert [e.text for e in events] == [e.text for e in bag_events], "every event, live"
+    assert {e.kind for e in events} >= {"plan", "failure", "success"}
+    actions = [decoder(channels["/owlassembly/actions"])(d) for d in got["/owlassembly/actions"]]
+    assert [a.id for a in actions] == [m.id for topic, _t, _s, m in recorded if topic == "/owlassembly/actions"]
 
 
 def test_live_server_in_process_republishes_for_late_viewers():

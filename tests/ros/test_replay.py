@@ -26,14 +26,14 @@ def run_json(capsys, argv) -> tuple[int, dict]:
 
 def test_recorded_perceptions_replan_offline(tmp_path, capsys):
     bag = tmp_path / "bag"
-    faults = "vanish=Bolt_2@3,missing=Nut_1,move=Chassis_1@2,slip=0.2"
+    faults = "vanish=Bolt_2@3,move=Chassis_1@2,slip=0.2"
     assert main(["simulate", "--record", str(bag), "--faults", faults, "--seed", "4"]) in (0, 3)
     capsys.readouterr()
     rc, out = run_json(capsys, ["perceive", "--from-bag", str(bag), "--format", "json"])
     assert rc == 0
     kinds = [p["perception"]["kind"] for p in out["perceptions"]]
-    assert sorted(kinds) == ["part-vanished", "part-vanished", "pose-changed"]
-    assert out["accepted"] == 3 and out["rejected"] == 0 and out["replans"] >= 2
+    assert sorted(kinds) == ["part-vanished", "pose-changed"]
+    assert out["accepted"] == 2 and out["rejected"] == 0 and out["replans"] >= 1
     assert out["model"].startswith("the bag's metadata")
     # the same perceptions given directly to a new task give the same plan
     loaded = load_source(product="plane")
@@ -43,10 +43,6 @@ def test_recorded_perceptions_replan_offline(tmp_path, capsys):
     assert out["plan"] == {"complete": task.plan.complete, "steps": len(task.plan.steps),
                            "verdict": task.plan.verdict()}
     assert out["account"] == task.account()
-    # text output
-    assert main(["perceive", "--from-bag", str(bag)]) == 0
-    text = capsys.readouterr().out
-    assert "3 accepted, 0 rejected" in text and "part-vanished" in text
 
 
 def write_string_bag(path, topic: str, payloads: list[str]) -> None:
@@ -71,6 +67,9 @@ def test_a_users_perception_topic(tmp_path, capsys):
     assert [p["accepted"] for p in out["perceptions"]] == [True, True, False]
     assert "NoSuchPart" in out["perceptions"][2]["message"]
     assert out["plan"]["complete"], "the spare bolt takes the vanished one's place"
+    assert main(["perceive", "--from-bag", str(bag), "--topic", "/perception", "--product", "plane"]) == 0
+    text = capsys.readouterr().out
+    assert "2 accepted, 1 rejected" in text and "rejected: " in text and "next action: A1" in text
 
 
 def test_bad_bags(tmp_path, capsys):

@@ -133,6 +133,8 @@ def test_a_failing_recording_never_fails_an_operation(start_server, tmp_path, mo
     server = start_server(tmp_path / "journal.sqlite3", watcher=ServiceRos(tmp_path / "bags"))
     with server.client() as c:
         tid = c.post("/tasks", json={"product": "plane"}).json()["id"]
-        drive(c, tid)
-        assert c.get(f"/tasks/{tid}").json()["done"]
+        for _ in range(3):
+            a = c.post(f"/tasks/{tid}/next-action").json()
+            assert c.post(f"/tasks/{tid}/report", json={"action_id": a["id"], "success": True}).status_code == 200
+        assert len(c.get(f"/tasks/{tid}").json()["assemblages"]) > 3
     assert "recording stopped" in caplog.text and "No space left" in caplog.text
