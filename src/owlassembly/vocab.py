@@ -149,6 +149,13 @@ OAG = ClosedNamespace(AGENDA_NS, (
     "itemDomain", "itemProperty", "method", "pattern", "priority", "selection", "specification",
     "usesStrategy"))
 
+#: the shared world model on a SPARQL store (``owlassembly.sharedstore``): the cell graph's
+#: metadata (its version, TBox graph, target), the transaction log, and the agents' claims
+STORE_NS = PROJECT_ONTOLOGIES + "store#"
+OAS = ClosedNamespace(STORE_NS, (
+    "agent", "beliefVersion", "claimedBy", "heldBy", "initialGraph", "logGraph", "prefixes", "strategy",
+    "target", "taskRoot", "tboxGraph", "Transaction"))
+
 WELL_KNOWN_PREFIXES = {
     "rdf": RDF, "rdfs": RDFS, "owl": OWL, "xsd": XSD,
     "knowrob": KR, "kr": KR, "knowrob_assembly": KA, "ka": KA,

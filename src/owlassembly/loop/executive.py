@@ -222,14 +222,14 @@ class AssemblyTask:
         if self.done():
             return NoAction(True, f"{self.kb.name(self.root)} is assembled "
                                   f"({len(self.scope)} assemblages established)")
-        if self.to_detach:
+        if self.to_detach and self._available(self.to_detach[0][0]):
             return self._issue(self._detach_action(*self.to_detach[0]))
         order = [a for a in self.order if a in self.scope] + [a for a in self.scope if a not in self.order]
         waiting = []
         ready: list[tuple[int, int, AssembleAction]] = []   # (failures so far, position, action)
         ap = ActionPlanner(m)
         for a in order:
-            if m.established(a) or not m.is_assemblage(a):
+            if m.established(a) or not m.is_assemblage(a) or not self._available(a):
                 continue
             if not m.specified(a):
                 waiting.append(a)
@@ -259,6 +259,12 @@ class AssemblyTask:
         if not self.plan.complete:
             return NoAction(False, self.plan.verdict())
         return NoAction(False, self.why_waiting(waiting))
+
+    def _available(self, a: int) -> bool:
+        """May this task act on assemblage ``a`` now? Always, for one agent; a task sharing the cell
+        with other agents (:class:`~owlassembly.loop.shared.SharedAssemblyTask`) leaves what they
+        claimed."""
+        return True
 
     def _issue(self, act, attempt: int | None = None) -> ActionRequest:
         if attempt is None:
