@@ -153,7 +153,7 @@ OAG = ClosedNamespace(AGENDA_NS, (
 #: metadata (its version, TBox graph, target), the transaction log, and the agents' claims
 STORE_NS = PROJECT_ONTOLOGIES + "store#"
 OAS = ClosedNamespace(STORE_NS, (
-    "agent", "beliefVersion", "claimedBy", "heldBy", "initialGraph", "logGraph", "prefixes", "strategy",
+    "agent", "beliefVersion", "claimedBy", "fixedBy", "heldBy", "initialGraph", "logGraph", "prefixes", "strategy",
     "target", "taskRoot", "tboxGraph", "Transaction"))
 
 WELL_KNOWN_PREFIXES = {

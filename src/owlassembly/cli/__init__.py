@@ -20,13 +20,13 @@ import sys
 from .. import __version__
 from ..errors import OwlAssemblyError
 from ..models.sources import NoTargetError
-from . import bench, explain, lint, load, plan, query, serve, simulate, validate
+from . import bench, explain, lint, load, plan, query, serve, simulate, store, validate
 from .common import EXIT_BAD_INPUT, EXIT_USAGE, Command
 
 #: every sub-command, in the order they appear in ``--help``
 COMMANDS: tuple[Command, ...] = (*load.COMMANDS, *plan.COMMANDS, *lint.COMMANDS, *explain.COMMANDS,
                                  *query.COMMANDS, *bench.COMMANDS, *simulate.COMMANDS, *serve.COMMANDS,
-                                 *validate.COMMANDS)
+                                 *store.COMMANDS, *validate.COMMANDS)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -11,6 +11,7 @@ from ..loop.failures import MAX_RETRIES, RETRY_BUDGET
 from ..loop.simulation import FAULT_HELP
 from ..models.sources import require_target
 from .common import Command, add_source_args, load_from_args
+from .storeopts import add_store_args, simulate_team, uses_store
 
 EXIT_UNFINISHED = 3
 
@@ -38,6 +39,10 @@ def _setup(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--format", choices=("text", "json"), default="text",
                         help="json: the timeline (action id, designator, outcome, retries, replans) and a summary "
                              "(finished, actions, failures by kind)")
+    parser.add_argument("--agents", type=int, default=1, metavar="N",
+                        help="executives (arms) sharing the cell, each on its own thread and replica of the shared "
+                             "beliefs (default 1); the JSON adds the makespan in action rounds and the critical path")
+    add_store_args(parser)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -48,6 +53,11 @@ def _run(args: argparse.Namespace) -> int:
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    if args.agents < 1:
+        print("error: --agents must be at least 1", file=sys.stderr)
+        return 2
+    if args.agents > 1 or uses_store(args):
+        return simulate_team(args, spec)
     loaded = load_from_args(args)
     kb, target, strategy = loaded.kb, require_target(loaded), loaded.strategy
     task = AssemblyTask(kb, target, strategy=strategy, max_retries=args.max_retries, retry_budget=args.retry_budget)

@@ -95,7 +95,7 @@ class TeamResult:
 
 
 def critical_path(task: SharedAssemblyTask, initially_established: set[int]) -> int:
-    """The longest chain of assemblages to build under the root (sub-assemblages first)."""
+    """The longest chain of assemblages of the task to build, each after its sub-assemblages."""
     m = task.model
     memo: dict[int, int] = {}
 
@@ -109,7 +109,7 @@ def critical_path(task: SharedAssemblyTask, initially_established: set[int]) -> 
         memo[a] = below + (0 if a in initially_established else 1)
         return memo[a]
 
-    return cp(task.root)
+    return max((cp(a) for a in task.scope), default=0)
 
 
 def run_team(make_endpoint: Callable[[str], Endpoint], graph: str, *, agents: int = 2,
@@ -274,7 +274,8 @@ def _rounds(team: list[Agent], cell0: SimulatedCell, lines: list[str], max_actio
                 "kind": "action", "round": rounds, "agent": ag.name, "id": req.id,
                 "type": "Detach" if isinstance(act, DetachAction) else "AssembleTwoParts",
                 "assemblage": kb.text(act.assemblage), "part": kb.text(act.mobile),
-                "parts": [kb.text(p) for p in ag.task._action_parts(req)],   # type: ignore[union-attr]
+                "takes": [kb.text(p) for p in ag.task.claimed_parts[req.id][0]],   # type: ignore[union-attr]
+                "builds_on": [kb.text(p) for p in ag.task.claimed_parts[req.id][1]],   # type: ignore[union-attr]
                 "designator": act.designator(kb), "outcome": outcome, "attempt": req.attempt,
                 "retries": req.attempt - 1, "replanned": res.replanned, "message": res.message})
             executed += 1
