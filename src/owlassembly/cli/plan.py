@@ -13,6 +13,7 @@ from ..assembly.planning import plan
 from ..models.sources import require_target
 from ..validator import validate_final
 from .common import Command, add_source_args, load_from_args
+from .storeopts import add_store_args, planning_source
 
 EXIT_UNREACHABLE = 3
 #: the planner called the plan complete, the independent validator rejected it (a bug)
@@ -25,13 +26,14 @@ def _setup_plan(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--steps", "-v", action="store_true", dest="steps",
                         help="text output: also print the agenda trace (every step with the triples it "
                              "asserted and retracted)")
+    add_store_args(parser)
 
 
 def _run_plan(args: argparse.Namespace) -> int:
     """Plan a target assemblage class: steps in the paper's notation, then the verdict."""
 
     t0 = time.perf_counter()
-    loaded = load_from_args(args)
+    loaded, run_plan, store_info = planning_source(args, load_from_args, plan)
     kb, target, strategy = loaded.kb, require_target(loaded), loaded.strategy
     load_s = time.perf_counter() - t0
     for r in kb.reports:  # what `owlassembly load` reports as warnings, here too
@@ -41,10 +43,12 @@ def _run_plan(args: argparse.Namespace) -> int:
         for iri, importer in r.unresolved_imports:
             print(f"warning: {importer}: owl:imports {iri} is not resolved (add --package-path DIR or "
                   "--catalog FILE; `owlassembly load` lists what was loaded)", file=sys.stderr)
-    result = plan(kb, target, root=args.root, strategy=strategy, max_steps=args.max_steps)
+    result = run_plan(kb, target, root=args.root, strategy=strategy, max_steps=args.max_steps)
     result.timing["load_s"] = load_s
     data = result.to_json()
     data["actions"] = designators_json(result)
+    if store_info is not None:
+        data["store"] = store_info()
     report = None
     if result.complete:
         # the verdict "complete" must be certified by the independent validator

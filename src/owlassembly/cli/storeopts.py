@@ -11,6 +11,7 @@ import sys
 from ..models.sources import Loaded, load_source
 from ..sharedstore import DEFAULT_GRAPH, CellGraphs, EmbeddedEndpoint, Endpoint, connect, endpoint_urls, store_load
 from ..sharedstore.replica import Replica
+from ..terms import IRI
 
 #: how long an executive retries a store that stopped answering mid-run
 STORE_RETRY_S = 60.0
@@ -138,3 +139,32 @@ def simulate_team(args: argparse.Namespace, spec) -> int:
         print(f"makespan {res.makespan} action rounds (critical path {res.critical_path}); {n} actions by "
               f"{len(res.agents)} agent(s); store version {res.version}, {conflicts} version conflict(s) resolved")
     return 0 if res.finished else 3
+
+
+def planning_source(args: argparse.Namespace, load_from_args, plan_fn):
+    """``(loaded, plan, store_info)`` for ``owlassembly plan``: without ``--store`` the files'
+    knowledge base and the planner as they are; with it the cell's replica, a planner whose
+    result is committed to the store as one transaction (recording the task's root when the plan
+    is complete), and a function giving the store's side of the JSON."""
+    if not uses_store(args):
+        return load_from_args(args), plan_fn, None
+    replica, loaded = open_replica(args)
+    kb = loaded.kb
+
+    def run(kb_, target, *, root=None, **kw):
+        root = root or replica.meta_text("taskRoot")
+        result = replica.transact(lambda: plan_fn(kb_, target, root=root, **kw), what="plan",
+                                  meta=lambda r: {"taskRoot": IRI(kb.text(r.root))} if r.complete else {})
+        # continuing the cell's task: what an earlier plan created there is this plan's too (its actions)
+        given = {x for x in (kb.terms.find(t) for t in replica.base_subjects) if x is not None}
+        m = result.model
+        for a in m.assemblages():
+            if a not in given and a not in result.created:
+                result.created.append(a)
+        return result
+
+    def info() -> dict:
+        return {"graph": replica.graph, "version": replica.version,
+                "transactions": [tx for tx, _v in replica.transactions], **replica.stats.to_json()}
+
+    return loaded, run, info

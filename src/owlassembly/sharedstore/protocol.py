@@ -169,7 +169,7 @@ class HttpEndpoint(Endpoint):
         if r.status_code in (401, 403):
             raise StoreProtocolError(f"{url} refused the {what} (HTTP {r.status_code}): the store needs credentials "
                                      "this client does not send")
-        if r.status_code in (404, 405, 406, 415):
+        if r.status_code in (404, 405, 406, 415, 501) or "html" in r.headers.get("content-type", ""):
             raise StoreProtocolError(
                 f"{url} is not a SPARQL 1.1 {what} endpoint (HTTP {r.status_code}); give the server's base URL "
                 "with --store (Oxigraph layout: /query, /update, /store) or its endpoints with --store-query "

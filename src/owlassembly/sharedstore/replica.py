@@ -35,6 +35,7 @@ acknowledged is lost, and an update resent after an outage is never applied twic
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import re
 import threading
@@ -130,6 +131,21 @@ def _to_ox(t: Term):
 def nt(t: Term) -> str:
     """A term in N-Triples (also SPARQL) syntax."""
     return str(_to_ox(t))
+
+
+@functools.lru_cache(maxsize=4096)
+def _canonical_literal(lexical: str, datatype: str, language: str | None) -> Literal:
+    store = ox.Store()
+    store.add(ox.Quad(ox.NamedNode("urn:x"), ox.NamedNode("urn:x"), _to_ox(Literal(lexical, datatype, language))))
+    return _from_ox(next(iter(store)).object)   # type: ignore[return-value]
+
+
+def canonical(t: Term) -> Term:
+    """The term as the store keeps it: a SPARQL store may normalise literals (Oxigraph writes
+    ``"0.50"^^xsd:double`` as ``"0.5"``); the replica's mirror of the cell must match what it reads."""
+    if type(t) is Literal and t.datatype.startswith(V.XSD) and t.datatype != V.XSD + "string":
+        return _canonical_literal(t.lexical, t.datatype, t.language)
+    return t
 
 
 def parse_ntriples(text: str) -> list[TermTriple]:
@@ -337,6 +353,7 @@ class Replica:
         rows = self.endpoint.select(f"SELECT ?v WHERE {{ GRAPH <{self.graph}> {{ <{self.graph}> "
                                     f"<{V.OAS.beliefVersion}> ?v }} }}")
         if len(rows) != 1:
+            self._fetch_cell()     # no such graph, or not a cell: its own message
             raise GraphNotFoundError(f"graph <{self.graph}> lost its oas:beliefVersion: it was changed by "
                                      "something else than owlassembly (load it again with `owlassembly store load`)")
         try:
@@ -429,6 +446,7 @@ class Replica:
             if any(type(x) is BNode for x in t):
                 raise StoreError(f"{what or 'an operation'} changed a triple with a blank node "
                                  f"({' '.join(map(str, t))}), which cannot be written to a shared store")
+        meta = {k: v for k, v in meta.items() if self.meta.get(k) != [v]}
         if not adds and not dels and not meta:
             return
         g, log = self.graphs.cell, self.graphs.log
@@ -451,8 +469,8 @@ class Replica:
         if not applied:
             raise _Conflict
         self.version = new
-        self.mirror.difference_update(dels)     # type: ignore[arg-type]
-        self.mirror.update(adds)                # type: ignore[arg-type]
+        self.mirror.difference_update(tuple(map(canonical, t)) for t in dels)
+        self.mirror.update(tuple(map(canonical, t)) for t in adds)   # type: ignore[misc]
         for k, v in meta.items():
             self.meta[k] = [v]
         self.stats.commits += 1
@@ -488,5 +506,5 @@ def connect(urls, *, retry_for: float = 60.0, on_outage=None, on_resume=None) ->
 
 
 __all__ = ["DEFAULT_GRAPH", "CellGraphs", "ConflictLimitError", "GraphNotFoundError", "OwlAssemblyError",
-           "Replica", "StoreStats", "check_iri", "connect", "individuals", "natural_order", "parse_ntriples",
+           "Replica", "StoreStats", "canonical", "check_iri", "connect", "individuals", "natural_order", "parse_ntriples",
            "split_beliefs", "store_load", "to_ntriples"]
