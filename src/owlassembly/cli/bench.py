@@ -22,6 +22,7 @@ from ..bench import faults, growth, pddl
 from ..bench import harness as H
 from ..bench import loop as bench_loop
 from ..bench import service as bench_service
+from ..bench import sharedstore as bench_store
 from ..bench.harness import MODELS, machine
 from ..bench.plot import plot_figure7
 from .common import EXIT_OK, Command
@@ -129,6 +130,12 @@ def _setup(parser: argparse.ArgumentParser) -> None:
     sv.add_argument("--tasks", type=int, default=10, help="concurrent tasks, one client each (default 10)")
     sv.add_argument("--duration", type=float, default=20.0, help="seconds measured (default 20)")
     sv.add_argument("--json", metavar="FILE", help="write the record to FILE")
+    ss = sub.add_parser("store", help="the shared store: plan time on a replica, makespans, concurrent tasks")
+    ss.add_argument("--url", default=None, help="an Oxigraph-style store (default: start `oxigraph serve` here)")
+    ss.add_argument("--model", default="knowrob", help="what `plan` measures (default knowrob: BattatPlaneBody)")
+    ss.add_argument("--repeat", type=int, default=5, help="runs of the plan measurement (default 5)")
+    ss.add_argument("--tasks", type=int, default=10, help="concurrent tasks (default 10)")
+    ss.add_argument("--json", metavar="FILE", help="write the record to FILE")
     pl = sub.add_parser("plot", help="draw Figure 7 from JSON records")
     pl.add_argument("files", nargs="+", metavar="FILE.json")
     pl.add_argument("--out", required=True, metavar="FILE.png")
@@ -237,6 +244,12 @@ def _run(args: argparse.Namespace) -> int:
         print(bench_loop.table(rows))
         if args.json:
             _write_json(args.json, recs, _meta(args))
+        return EXIT_OK
+    if cmd == "store":
+        srec = bench_store.run(args.url, model=args.model, repeat=args.repeat, tasks=args.tasks)
+        print(bench_store.table(srec))
+        if args.json:
+            _write_json(args.json, [srec], _meta(args))
         return EXIT_OK
     if cmd == "service":
         rec = bench_service.run(args.product, args.tasks, args.duration)

@@ -6,11 +6,13 @@ named graph) and ``--store-retry SECONDS``. Without ``--store`` nothing changes.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 from ..models.sources import Loaded, load_source
 from ..sharedstore import DEFAULT_GRAPH, CellGraphs, EmbeddedEndpoint, Endpoint, connect, endpoint_urls, store_load
 from ..sharedstore.replica import Replica
+from ..sharedstore.team import run_team
 from ..terms import IRI
 
 #: how long an executive retries a store that stopped answering mid-run
@@ -92,10 +94,6 @@ class FaultSpecError(ValueError):
 
 def simulate_team(args: argparse.Namespace, spec) -> int:
     """``simulate --agents N`` and ``simulate --store URL``: executives on a shared cell."""
-    import json
-
-    from ..sharedstore.team import run_team
-
     if uses_store(args):
         first = endpoint(args, retry=False)
         try:

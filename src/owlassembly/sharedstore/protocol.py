@@ -27,6 +27,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import pyoxigraph as ox
+
 from ..errors import OwlAssemblyError
 
 N_TRIPLES = "application/n-triples"
@@ -118,7 +120,7 @@ class HttpEndpoint(Endpoint):
     def __init__(self, urls: EndpointURLs, *, timeout: float = 30.0, retry_for: float = 60.0,
                  on_outage: OutageFn | None = None, on_resume: Callable[[float], None] | None = None,
                  headers: dict[str, str] | None = None) -> None:
-        import httpx   # the `store` extra
+        import httpx  # the `store` extra
 
         self._httpx = httpx
         self.urls = urls
@@ -241,8 +243,6 @@ class EmbeddedEndpoint(Endpoint):
     name = "embedded store"
 
     def __init__(self) -> None:
-        import pyoxigraph as ox
-
         self._ox = ox
         self.store = ox.Store()
         self.requests = 0

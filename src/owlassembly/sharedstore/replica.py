@@ -55,7 +55,7 @@ from ..service.tasks import _restore as service_restore
 from ..service.tasks import _snapshot as service_snapshot
 from ..store import Change, Op
 from ..terms import IRI, BNode, Literal, Term
-from .protocol import Endpoint, StoreError
+from .protocol import Endpoint, HttpEndpoint, StoreError
 
 if TYPE_CHECKING:
     from ..loop.executive import AssemblyTask
@@ -194,7 +194,8 @@ def split_beliefs(kb: KnowledgeBase) -> tuple[list[TermTriple], list[TermTriple]
     node (what the agents change); the TBox graph the rest."""
     inds = individuals(kb)
     term = kb.terms.term
-    tbox, cell = [], []
+    tbox: list[TermTriple] = []
+    cell: list[TermTriple] = []
     for s, p, o in kb.store.match():
         t = (term(s), term(p), term(o))
         (cell if s in inds and not kb.terms.is_bnode(o) else tbox).append(t)
@@ -497,8 +498,6 @@ def _restore(task: Any, snap: dict) -> None:
 
 def connect(urls, *, retry_for: float = 60.0, on_outage=None, on_resume=None) -> Endpoint:
     """An HTTP endpoint for the URLs (see :func:`~owlassembly.sharedstore.protocol.endpoint_urls`)."""
-    from .protocol import HttpEndpoint
-
     try:
         return HttpEndpoint(urls, retry_for=retry_for, on_outage=on_outage, on_resume=on_resume)
     except ImportError as e:  # pragma: no cover - the `store` extra

@@ -26,6 +26,7 @@ import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 from ..errors import OwlAssemblyError
@@ -141,7 +142,7 @@ def run_team(make_endpoint: Callable[[str], Endpoint], graph: str, *, agents: in
             def opened(name=name, on_event=on_event) -> Replica:
                 ep = make_endpoint(name)
                 if hasattr(ep, "on_outage"):
-                    ep.on_outage = lambda msg, _d: on_event("outage", msg)       # type: ignore[attr-defined]
+                    ep.on_outage = lambda msg, _d: on_event("outage", msg)
                     ep.on_resume = lambda s: on_event("resumed", f"the store answers again (after {s:.1f} s)")  # type: ignore[attr-defined]
                 r = Replica(ep, graph, agent=name, on_event=on_event)
                 r.open()
@@ -150,7 +151,7 @@ def run_team(make_endpoint: Callable[[str], Endpoint], graph: str, *, agents: in
             replica = pool.submit(opened).result()
             ag = Agent(name, pool, replica)
             team.append(ag)
-            ag.task = ag.call(lambda ag=ag: _create(ag, target, strategy, max_retries, retry_budget))
+            ag.task = ag.call(partial(_create, ag, target, strategy, max_retries, retry_budget))
             ag.replica.task = ag.task
         lead = team[0]
         if check_faults is not None:
@@ -159,7 +160,8 @@ def run_team(make_endpoint: Callable[[str], Endpoint], graph: str, *, agents: in
         lead.cell = cell0
         for ag in team[1:]:
             def cell(ag=ag) -> SimulatedCell:
-                c = SimulatedCell(ag.task, FaultSpec(), seed)   # type: ignore[arg-type]
+                assert ag.task is not None
+                c = SimulatedCell(ag.task, FaultSpec(), seed)
                 c.faults, c.rng = spec, cell0.rng                 # one world
                 return c
             ag.cell = ag.call(cell)
@@ -194,6 +196,12 @@ def _create(ag: Agent, target: str | None, strategy: str | None, max_retries, re
 
     return r.transact(create, what=f"{ag.name}: plan",
                       meta=lambda t: {"taskRoot": IRI(kb.text(t.root))})
+
+
+def _synced_done(ag: Agent) -> bool:
+    ag.replica.sync()
+    assert ag.task is not None
+    return ag.task.done()
 
 
 def _claim(ag: Agent) -> ActionRequest | NoAction:
@@ -240,13 +248,13 @@ def _rounds(team: list[Agent], cell0: SimulatedCell, lines: list[str], max_actio
         reqs: list[tuple[Agent, ActionRequest]] = []
         reasons = []
         for ag in team:
-            na = ag.call(lambda ag=ag: _claim(ag))
+            na = ag.call(partial(_claim, ag))
             if isinstance(na, ActionRequest):
                 reqs.append((ag, na))
             else:
                 reasons.append((ag, na))
         if not reqs:
-            done = all(ag.call(lambda ag=ag: (ag.replica.sync(), ag.task.done())[1]) for ag in team)  # type: ignore[union-attr]
+            done = all(ag.call(partial(_synced_done, ag)) for ag in team)
             if done:
                 finished = True
                 last_reason = next((na.reason for _ag, na in reasons if na.done), "assembled")
@@ -264,8 +272,8 @@ def _rounds(team: list[Agent], cell0: SimulatedCell, lines: list[str], max_actio
             assert ag.cell is not None
             kb = ag.replica.kb
             assert kb is not None
-            ok, details = ag.call(lambda ag=ag, req=req: ag.cell.execute(req))   # type: ignore[union-attr]
-            res = ag.call(lambda ag=ag, req=req, ok=ok, details=details: _report(ag, req, ok, details))
+            ok, details = ag.call(partial(ag.cell.execute, req))
+            res = ag.call(partial(_report, ag, req, ok, details))
             outcome = "ok" if ok else details["reason"]
             act = req.action
             lines.append(f"{rounds:3d} {ag.name} {req.id} {act.summary(kb)}")
