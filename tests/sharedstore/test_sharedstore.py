@@ -244,11 +244,13 @@ def test_agents_on_generated_products(seed, tmp_path):
     certify(ep2)
 
 
-def test_enough_arms_reach_the_critical_path():
+@pytest.mark.parametrize("product,agents", [("car", 2), ("car", 4), ("plane", 2)])
+def test_enough_arms_reach_the_critical_path(product, agents):
     ep = EmbeddedEndpoint()
-    loaded_cell(ep, product="car")
-    res = _team(ep, 4)
+    loaded_cell(ep, product=product)
+    res = _team(ep, agents)
     assert res.finished and res.makespan == res.critical_path
+    _check_team(res, agents)
 
 
 @pytest.mark.parametrize("faults,seed", [("slip=0.3", 1), ("slip=0.3", 4), ("spare=car:Wheel,missing=Wheel_2", 0),
@@ -309,6 +311,10 @@ def test_unreachable_store_is_a_clear_error(capsys):
     assert code == 1 and "does not answer" in err and "Traceback" not in err
     code = main(["simulate", "--agents", "2", "--store", "http://127.0.0.1:9"])
     assert code == 1 and "does not answer" in capsys.readouterr().err
+    code = main(["serve", "--store", "http://127.0.0.1:9", "--db", "/nonexistent/x.sqlite3", "--token", "t" * 32])
+    assert code == 1 and "does not answer" in capsys.readouterr().err
+    code = main(["store", "load", "--store", "ftp://127.0.0.1:9"])
+    assert code == 1 and "expected an http://" in capsys.readouterr().err
 
 
 def test_non_sparql_server_is_a_clear_error(tmp_path, capsys):

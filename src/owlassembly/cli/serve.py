@@ -10,6 +10,7 @@ import sys
 
 from .. import limits
 from .common import Command
+from .storeopts import add_store_args, serve_store, uses_store
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8765
@@ -64,6 +65,7 @@ def _setup(parser: argparse.ArgumentParser) -> None:
                         help="allow binding a non-loopback address (plain HTTP: put TLS in front of it)")
     parser.add_argument("--log-level", default="warning",
                         choices=("critical", "error", "warning", "info", "debug", "trace"))
+    add_store_args(parser)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -101,8 +103,9 @@ def _run(args: argparse.Namespace) -> int:
     except ImportError as e:  # pragma: no cover - dependencies are declared
         print(f"error: the service needs fastapi and uvicorn ({e})", file=sys.stderr)
         return 1
+    store = serve_store(args) if uses_store(args) else None
     app = create_app(args.db, token, data_roots=args.data_roots, max_body=args.max_body,
-                     read_timeout=args.read_timeout, max_live_tasks=args.max_live_tasks, init=args.init)
+                     read_timeout=args.read_timeout, max_live_tasks=args.max_live_tasks, init=args.init, store=store)
     where = f"http://{'[' + host + ']' if ':' in host else host}:{args.port}"
     roots = ", ".join(app.state.policy.roots)
     print(f"owlassembly service on {where} (journal {os.path.abspath(args.db)}; reads files under {roots})",

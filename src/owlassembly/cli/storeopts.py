@@ -166,3 +166,14 @@ def planning_source(args: argparse.Namespace, load_from_args, plan_fn):
                 "transactions": [tx for tx, _v in replica.transactions], **replica.stats.to_json()}
 
     return loaded, run, info
+
+
+def serve_store(args: argparse.Namespace) -> tuple:
+    """``(make_endpoint, graph)`` for ``serve --store``: the store answers SPARQL now (the cell may
+    be loaded later, by the first task)."""
+    first = endpoint(args, retry=False)
+    try:
+        first.ask("ASK {}")
+    finally:
+        first.close()
+    return (lambda _name: endpoint(args)), graph_of(args)

@@ -23,8 +23,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from ..assembly.actions import ActionPlanner
 from ..assembly.beliefs import AssemblyBeliefs
 from ..classexpr import inv
+from ..errors import OwlAssemblyError
 from ..vocab import OAS
 from .executive import ActionRequest, AssemblyTask
 from .failures import DetachAction
@@ -114,16 +116,20 @@ class SharedAssemblyTask(AssemblyTask):
         return list(seen)
 
     def _parts_of(self, a: int) -> tuple[list[int], list[int]]:
-        """``(taken, fixed)`` parts of building assemblage ``a``: the mobile part with what moves
-        with it, and the other parts of its connection."""
+        """``(taken, fixed)`` parts of building assemblage ``a``: the mobile part the action would
+        move, with what moves with it, and the other parts of its connection."""
         m = self.model
         c = m.connection(a)
         if c is None:
             return [], []
         parts = m.connection_parts(c)
-        mobile = next((p for p in parts if not m.is_fixed_part(p)), parts[0] if parts else None)
         if self.to_detach and self.to_detach[0][0] == a:
-            mobile = self.to_detach[0][1]
+            mobile: int | None = self.to_detach[0][1]
+        else:
+            try:
+                mobile = ActionPlanner(m).action_for(a, 0).mobile
+            except OwlAssemblyError:   # not executable yet: next_action says why
+                return [], []
         if mobile is None:
             return [], parts
         taken = self.moving_group(mobile)
@@ -166,7 +172,7 @@ class SharedAssemblyTask(AssemblyTask):
                   + ", ".join(self.kb.name(p) for p in taken)
                   + (f"; builds on {', '.join(self.kb.name(p) for p in steady)}" if steady else ""), id=req.id)
 
-    def release(self, req: ActionRequest) -> None:
+    def release(self, req: ActionRequest | None = None) -> None:
         """Release every claim of this agent (on the action's assemblage and on any part)."""
         st = self.kb.store
         for p in (self._claimed_p, self._held_p, self._fixed_p):

@@ -36,6 +36,7 @@ from ..errors import BeliefConflictError, OwlAssemblyError
 from ..loop.executive import MAX_RETRIES
 from ..models import PRODUCTS
 from .journal import CorruptRecord, Journal, JournalError
+from .shared import SharedTaskManager
 from .tasks import ResumeError, TaskManager, TaskNotFound, engine_version, service_policy
 
 log = logging.getLogger("owlassembly.service")
@@ -224,20 +225,26 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
                heartbeat: float = 15.0, verify_each: bool = True, data_roots=None,
                max_body: int = limits.MAX_BODY_BYTES, read_timeout: float | None = limits.READ_TIMEOUT_S,
                max_file_bytes: int = limits.MAX_ONTOLOGY_BYTES, max_live_tasks: int = limits.MAX_LIVE_TASKS,
-               init: bool = False) -> FastAPI:
+               init: bool = False, store: tuple | None = None) -> FastAPI:
     """The service over the journal at ``db_path``; requests must carry ``Bearer token``.
 
     ``data_roots``: the directories task files may come from (default: the package roots);
     ``max_body``: the largest request body in bytes; ``read_timeout``: seconds to read one file;
     ``max_live_tasks``: tasks kept in memory (the least recently used beyond it is evicted and
-    resumed from the journal when used again); ``init``: accept an empty or emptied journal file."""
+    resumed from the journal when used again); ``init``: accept an empty or emptied journal file;
+    ``store``: ``(make_endpoint, graph)`` — the tasks are executives on that shared cell
+    (:mod:`owlassembly.service.shared`)."""
     if not token:
         raise ValueError("the service needs a non-empty token")
     if max_body < 1:
         raise ValueError("max_body must be at least 1 byte")
     journal = Journal(db_path, init=init)
     policy = service_policy(data_roots, read_timeout=read_timeout, max_bytes=max_file_bytes)
-    manager = TaskManager(journal, verify_each=verify_each, policy=policy, max_live=max_live_tasks)
+    if store is None:
+        manager = TaskManager(journal, verify_each=verify_each, policy=policy, max_live=max_live_tasks)
+    else:
+        manager = SharedTaskManager(journal, make_endpoint=store[0], graph=store[1], verify_each=verify_each,
+                                    policy=policy, max_live=max_live_tasks)
     expected = token.encode("utf-8")
 
     @asynccontextmanager

@@ -480,8 +480,7 @@ class TaskManager:
             snap = _snapshot(task)
             n_events = len(task.timeline)
             try:
-                with kb.store.transaction() as ch:
-                    answer, result = apply_operation(task, op, args)
+                answer, result, ch = self._operate(live, op, args)
             except OwlAssemblyError:
                 _restore(task, snap)
                 raise
@@ -511,6 +510,13 @@ class TaskManager:
                 answer["changes"] = rec.changes
             answer["operation"] = rec.seq
             return answer
+
+    def _operate(self, live: LiveTask, op: str, args: dict) -> tuple[dict, dict, builtins.list]:
+        """Run one operation in a store transaction: ``(answer, result, changes)``."""
+        assert live.task is not None
+        with live.task.kb.store.transaction() as ch:
+            answer, result = apply_operation(live.task, op, args)
+        return answer, result, ch
 
     def read(self, task_id: str, fn):
         """``fn(live)`` under the task's lock (for state, plan and queries)."""

@@ -274,6 +274,8 @@ class Replica:
         self.task: AssemblyTask | None = None
         #: the transactions this replica committed: (id, version)
         self.transactions: list[tuple[str, int]] = []
+        #: the local changes of the last operation :meth:`transact` committed
+        self.last_changes: list[Change] = []
 
     # ---------------------------------------------------------------- reading
     def _fetch_cell(self) -> tuple[int, dict[str, list[Term]], set[TermTriple]]:
@@ -418,6 +420,7 @@ class Replica:
                     with st.transaction() as ch:
                         result = op()
                     self._write(ch, what, meta(result) if meta is not None else {})
+                self.last_changes = list(ch)
                 return result
             except _Conflict:
                 if task is not None and snap is not None:
