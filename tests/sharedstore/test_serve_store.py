@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-from optional_extras import need
 
+from optional_extras import need
 from owlassembly.sharedstore import HttpEndpoint, Replica, endpoint_urls
 from owlassembly.validator import validate_plan
 

@@ -17,6 +17,7 @@ import pytest
 
 from owlassembly.cli import main
 from owlassembly.loop.simulation import FaultSpec
+from owlassembly.models import KNOWROB_PLANE_FILE, KNOWROB_PLANE_TARGET
 from owlassembly.models.generate import random_product, to_yaml
 from owlassembly.models.sources import load_source
 from owlassembly.sharedstore import (
@@ -381,3 +382,46 @@ def test_unreachable_during_retry_budget_raises():
     with pytest.raises(StoreUnavailableError, match="does not answer for"):
         ep.ask("ASK {}")
     assert time.monotonic() - t0 < 5
+
+
+def test_knowrob_plane_one_and_two_agents_on_oxigraph(oxigraph, knowrob_dir):
+    """The KnowRob BattatPlaneBody (the paper's plane, 27,000 triples) through a real server."""
+    loaded = load_source([knowrob_dir / KNOWROB_PLANE_FILE], package_paths=[str(knowrob_dir)],
+                         target=KNOWROB_PLANE_TARGET)
+    runs = {}
+    for agents in (1, 2):
+        store_load(http(oxigraph), loaded, CellGraphs.of(CELL))
+        res = run_team(lambda _n: http(oxigraph), CELL, agents=agents)
+        assert res.finished, res.account
+        _check_team(res, agents)
+        runs[agents] = res
+        certify(http(oxigraph))
+    assert runs[1].makespan == 9 and runs[2].makespan == runs[2].critical_path == 8
+
+
+def test_an_update_whose_answer_is_lost_is_applied_once(oxigraph):
+    """The server applied the update but the answer never came: the update is sent again, its version
+    check fails, the transaction log says it was applied — it counts once."""
+    import httpx
+
+    ep = http(oxigraph)
+    loaded_cell(ep, product="car")
+    r = Replica(http(oxigraph, retry_for=10.0), CELL)
+    kb = r.open().kb
+    real = r.endpoint._client.request
+    lost = []
+
+    def request(method, url, **kw):
+        resp = real(method, url, **kw)
+        if url.endswith("/update") and not lost:
+            lost.append(url)
+            raise httpx.ReadError("the answer was lost")
+        return resp
+
+    r.endpoint._client.request = request
+    r.transact(lambda: kb.store.add(kb.terms.iri("urn:x:once"), kb.terms.iri("urn:p"), kb.terms.literal("1")))
+    assert lost and r.version == 1 and r.stats.commits == 1
+    assert r.remote_version() == 1     # applied once: the resent update changed nothing
+    fresh = Replica(http(oxigraph), CELL)
+    fresh.open()
+    assert fresh.mirror == r.mirror
