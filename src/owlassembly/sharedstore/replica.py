@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import hashlib
 import json
 import re
 import threading
@@ -168,10 +169,48 @@ def _natural(t: Term) -> tuple:
     return (type(t).__name__, tuple(int(x) if x.isdigit() else x for x in _DIGITS.split(text)), str(t))
 
 
+def _bnode_labels(triples: list[TermTriple], rounds: int = 5) -> dict[Term, str]:
+    """A label for each blank node that does not depend on the server's labels: its neighbourhood
+    (the properties and terms around it, refined ``rounds`` times, as colour refinement does) —
+    an OWL restriction is told apart by what it restricts and whose superclass it is, a list cell
+    by its place in the list."""
+    bnodes = {x for t in triples for x in (t[0], t[2]) if type(x) is BNode}
+    if not bnodes:
+        return {}
+    out: dict[Term, list[tuple[str, Term]]] = {b: [] for b in bnodes}
+    inc: dict[Term, list[tuple[str, Term]]] = {b: [] for b in bnodes}
+    for s, p, o in triples:
+        if s in out:
+            out[s].append((str(p), o))
+        if o in inc:
+            inc[o].append((str(p), s))
+    label: dict[Term, str] = dict.fromkeys(bnodes, "")
+
+    def k(x: Term) -> str:
+        return label[x] if type(x) is BNode else str(x)
+
+    for _ in range(rounds):
+        label = {b: hashlib.sha256(repr((sorted((p, k(o)) for p, o in out[b]),
+                                         sorted((p, k(x)) for p, x in inc[b]))).encode()).hexdigest()
+                 for b in bnodes}
+    return label
+
+
 def natural_order(triples: Iterable[TermTriple]) -> list[TermTriple]:
-    """A defined order (names with numbers in numeric order: ``Bolt_2`` before ``Bolt_10``): the
-    store keeps no order, the replica's enumeration order must not depend on the server."""
-    return sorted(triples, key=lambda t: (_natural(t[0]), _natural(t[1]), _natural(t[2])))
+    """A defined order (names with numbers in numeric order: ``Bolt_2`` before ``Bolt_10``; blank
+    nodes by their neighbourhood, not by the server's labels): the store keeps no order, the
+    replica's enumeration order must not depend on the server."""
+    triples = list(triples)
+    blabel = _bnode_labels(triples)
+    keys: dict[Term, tuple] = {}
+
+    def key(t: Term) -> tuple:
+        x = keys.get(t)
+        if x is None:
+            x = keys[t] = ("BNode", blabel[t], str(t)) if t in blabel else _natural(t)
+        return x
+
+    return sorted(triples, key=lambda t: (key(t[0]), key(t[1]), key(t[2])))
 
 
 # ------------------------------------------------------------------------------ store load
