@@ -11,6 +11,7 @@ import sys
 from .. import limits
 from . import ros
 from .common import Command
+from .storeopts import add_store_args, serve_store, uses_store
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8765
@@ -65,6 +66,7 @@ def _setup(parser: argparse.ArgumentParser) -> None:
                         help="allow binding a non-loopback address (plain HTTP: put TLS in front of it)")
     parser.add_argument("--log-level", default="warning",
                         choices=("critical", "error", "warning", "info", "debug", "trace"))
+    add_store_args(parser)
     ros.add_ros_args(parser, service=True)
 
 
@@ -106,11 +108,16 @@ def _run(args: argparse.Namespace) -> int:
     if args.foxglove is not None and args.foxglove == args.port:
         print(f"error: --foxglove {args.foxglove} is the service's --port; choose another port", file=sys.stderr)
         return 1
+    store = serve_store(args) if uses_store(args) else None
+    if store is not None and (args.record is not None or args.foxglove is not None):
+        print("error: --record and --foxglove follow tasks on the embedded store; leave them out with --store",
+              file=sys.stderr)
+        return 1
     watcher = ros.service_watcher(args)   # --record / --foxglove (exit 1 on a bad directory or a port in use)
     try:
         app = create_app(args.db, token, data_roots=args.data_roots, max_body=args.max_body,
                          read_timeout=args.read_timeout, max_live_tasks=args.max_live_tasks, init=args.init,
-                         watcher=watcher)
+                         watcher=watcher, store=store)
     except BaseException:
         if watcher is not None:
             watcher.close()

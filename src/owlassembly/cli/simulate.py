@@ -12,6 +12,7 @@ from ..loop.simulation import FAULT_HELP
 from ..models.sources import require_target
 from . import ros
 from .common import Command, add_source_args, load_from_args
+from .storeopts import add_store_args, simulate_team, uses_store
 
 EXIT_UNFINISHED = 3
 
@@ -39,6 +40,10 @@ def _setup(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--format", choices=("text", "json"), default="text",
                         help="json: the timeline (action id, designator, outcome, retries, replans) and a summary "
                              "(finished, actions, failures by kind)")
+    parser.add_argument("--agents", type=int, default=1, metavar="N",
+                        help="executives (arms) sharing the cell, each on its own thread and replica of the shared "
+                             "beliefs (default 1); the JSON adds the makespan in action rounds and the critical path")
+    add_store_args(parser)
     ros.add_ros_args(parser)
 
 
@@ -50,6 +55,15 @@ def _run(args: argparse.Namespace) -> int:
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    if args.agents < 1:
+        print("error: --agents must be at least 1", file=sys.stderr)
+        return 2
+    if args.agents > 1 or uses_store(args):
+        if args.record is not None or args.foxglove is not None:
+            print("error: --record and --foxglove follow one executive on the embedded store; "
+                  "leave them out with --agents or --store", file=sys.stderr)
+            return 2
+        return simulate_team(args, spec)
     live = ros.prepare(args)   # --record / --foxglove: checked before anything is loaded
     try:
         loaded = load_from_args(args)
