@@ -1,8 +1,8 @@
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
-# every extra the tests exercise: the service, pictures, the PDDL baseline, lint and types
-EXTRAS ?= test,service,plot,bench,dev
+# every extra the tests exercise: the service, pictures, the PDDL baseline, the OWL 2 syntaxes, lint and types
+EXTRAS ?= test,service,plot,bench,owl2,dev
 # pytest workers (pytest-xdist); `make test JOBS=0` runs in one process
 JOBS   ?= auto
 

@@ -13,6 +13,7 @@ class LoadError(OwlAssemblyError, ValueError):
     def __init__(self, message: str, *, file: str | None = None, line: int | None = None,
                  column: int | None = None, hint: str | None = None) -> None:
         self.file, self.line, self.column, self.hint = file, line, column, hint
+        self.message = message
         where = file or "<input>"
         if line is not None:
             where += f":{line}"

@@ -6,7 +6,9 @@ Only a load into a fresh knowledge base uses it (the ids then only depend on the
 hit every file is still read under the load's :class:`~owlassembly.ontology.loader.FilePolicy`
 and hashed, and every import is resolved again; any difference (a file edited, a new file that
 now shadows an import, a symbolic link moved) is a miss, and the closure is loaded and cached
-anew. Parsing is what is saved (pyoxigraph, and rdflib for the RDF/XML pyoxigraph rejects).
+anew. Parsing is what is saved (pyoxigraph, rdflib for the RDF/XML pyoxigraph rejects, and
+py-horned-owl for functional syntax, OWL/XML and Manchester syntax). Import resolutions are
+checked with their importer, so a Protégé catalog beside an importing file that changed is a miss.
 
 Where and how: ``$OWLASSEMBLY_CACHE_DIR``, else ``$XDG_CACHE_HOME/owlassembly``, else
 ``~/.cache/owlassembly``; ``OWLASSEMBLY_CACHE=0`` switches it off. The directory is created
@@ -29,8 +31,8 @@ import tempfile
 
 from .. import limits, terms
 from ..terms import BNode, Literal
-from . import loader
-from .loader import read_bounded
+from . import loader, owl2, syntax
+from .files import read_bounded
 
 FORMAT = 1
 #: closures whose files add up to fewer bytes are not cached
@@ -52,8 +54,8 @@ _VERSIONS: list | None = None
 
 def _versions() -> list:
     """What the cached content depends on besides the files: the parsers and this package's
-    loading code (pyoxigraph's version; rdflib's and our modules' size and mtime, which any
-    upgrade or edit changes; importlib.metadata costs a quarter of a second to import)."""
+    loading code (pyoxigraph's version; rdflib's, py-horned-owl's and our modules' size and mtime,
+    which any upgrade or edit changes; importlib.metadata costs a quarter of a second to import)."""
     global _VERSIONS
     if _VERSIONS is None:
         import importlib.util
@@ -61,11 +63,18 @@ def _versions() -> list:
         import pyoxigraph
 
         out: list = [getattr(pyoxigraph, "__version__", None)]
-        try:
-            spec = importlib.util.find_spec("rdflib")
-        except (ImportError, ValueError):
-            spec = None
-        for path in ((spec.origin if spec else None), loader.__file__, terms.__file__, __file__):
+        paths: list[str | None] = []
+        for module in ("rdflib", "pyhornedowl"):
+            try:
+                spec = importlib.util.find_spec(module)
+            except (ImportError, ValueError):
+                spec = None
+            paths.append(spec.origin if spec else None)
+            if module == "pyhornedowl" and spec and spec.origin:   # the native parser beside __init__
+                d = os.path.dirname(spec.origin)
+                paths += sorted(os.path.join(d, n) for n in os.listdir(d) if n.endswith((".so", ".pyd")))
+        paths += [loader.__file__, owl2.__file__, syntax.__file__, terms.__file__, __file__]
+        for path in paths:
             try:
                 st = os.stat(path) if path else None
                 out.append([st.st_size, st.st_mtime_ns] if st else None)
@@ -185,8 +194,8 @@ def lookup(key: dict, resolver, policy):
             data = read_bounded(given, policy)
             if hashlib.sha256(data).hexdigest() != sha:
                 return None
-        for imp, _importer, target in entry["resolutions"]:
-            if resolver.resolve(imp) != target:
+        for imp, importer, target in entry["resolutions"]:
+            if resolver.resolve(imp, importer) != target:
                 return None
     except Exception:  # unreadable now, refused, ...: a miss (the normal load reports it)
         return None

@@ -1,9 +1,13 @@
 """Parse documents and follow owl:imports transitively, never over the network.
 
-pyoxigraph parses (fast); for RDF/XML that it rejects (it does not accept single-quoted DTD
+Every standard OWL 2 syntax is read, told from the content (:mod:`.syntax`): RDF/XML, Turtle and
+N-Triples by pyoxigraph (fast); for RDF/XML that it rejects (it does not accept single-quoted DTD
 entity values, which two KnowRob files use) rdflib parses the same bytes, and when both fail the
-error carries rdflib's line and column. Loading is all-or-nothing: documents are parsed into
-plain term tuples first, and only a fully successful load touches the knowledge base.
+error carries rdflib's line and column. OWL functional syntax, OWL/XML and Manchester syntax by
+py-horned-owl (:mod:`.owl2`, the extra ``owl2``). Imports resolve over package roots, catalogs
+given, and the Protégé catalog (``catalog-v001.xml``) beside the importing file. Loading is
+all-or-nothing: documents are parsed into plain term tuples first, and only a fully successful
+load touches the knowledge base.
 """
 
 from __future__ import annotations
@@ -11,8 +15,7 @@ from __future__ import annotations
 import hashlib
 import os
 import re
-import stat
-import time
+import xml.parsers.expat as expat
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlparse
@@ -23,6 +26,10 @@ from .. import limits
 from ..errors import ImportResolutionError, LoadError
 from ..terms import IRI, BNode, Literal, Term
 from ..vocab import OWL_IMPORTS, OWL_ONTOLOGY, RDF_LANGSTRING, RDF_TYPE, XSD_STRING
+from . import owl2
+from .catalogs import read_catalog
+from .files import CLI_POLICY, FilePolicy, read_bounded
+from .syntax import SUPPORTED_TEXT, Syntax, detect
 
 RawTriple = tuple[Term, Term, Term]
 
@@ -31,10 +38,6 @@ class _TermTooLong(Exception):
     def __init__(self, n: int, what: str = "a literal", limit: int = limits.MAX_LITERAL_CHARS) -> None:
         self.n, self.what, self.limit = n, what, limit
 
-_FORMATS = {
-    ".owl": "xml", ".rdf": "xml", ".xml": "xml", ".rdfxml": "xml",
-    ".ttl": "turtle", ".turtle": "turtle", ".nt": "nt",
-}
 
 
 @dataclass
@@ -46,6 +49,8 @@ class Document:
     parser: str
     #: SHA-256 of the bytes parsed (the closure cache checks files against it)
     sha256: str = ""
+    #: the syntax it was read in (:class:`~owlassembly.ontology.syntax.Syntax` label)
+    syntax: str = ""
 
 
 @dataclass
@@ -57,100 +62,6 @@ class LoadReport:
     unresolved_imports: list[tuple[str, str]] = field(default_factory=list)  # (IRI, importer)
     triples_added: int = 0
 
-# ---------------------------------------------------------------------------------- reading files
-@dataclass(frozen=True)
-class FilePolicy:
-    """What a load may read. The command line reads what its user names (``roots=None``); the
-    service only regular files inside its data roots, within a time limit, and never quotes a
-    file's content in an error (``quote_content=False``)."""
-
-    roots: tuple[str, ...] | None = None      # real paths; a file must be inside one of them
-    max_bytes: int = limits.MAX_ONTOLOGY_BYTES
-    regular_only: bool = False
-    timeout: float | None = None
-    quote_content: bool = True
-    #: the package paths a load uses when it names none (the service: its data roots)
-    default_package_paths: tuple[str, ...] = ()
-
-    @classmethod
-    def inside(cls, roots, *, also=(), **kw) -> FilePolicy:
-        """Regular files inside ``roots`` (the default package paths) and ``also``."""
-        real = tuple(os.path.realpath(os.fspath(r)) for r in roots)
-        return cls(real + tuple(os.path.realpath(os.fspath(r)) for r in also), regular_only=True,
-                   quote_content=False, default_package_paths=real, **kw)
-
-    def allows(self, path: str) -> bool:
-        """Is ``path`` (after resolving symbolic links and '..') inside a root?"""
-        if self.roots is None:
-            return True
-        real = os.path.realpath(path)
-        return any(real == r or real.startswith(r.rstrip(os.sep) + os.sep) for r in self.roots)
-
-    def check(self, path: str, what: str = "ontology file") -> None:
-        if "\x00" in path:
-            raise LoadError(f"the {what} path contains a NUL character", file=repr(path)[1:-1])
-        if not self.allows(path):
-            raise LoadError(f"this {what} is outside the data roots the service reads", file=path,
-                            hint="put it under a --data-root directory of `owlassembly serve`")
-
-
-CLI_POLICY = FilePolicy()
-
-
-def read_bounded(path: str, policy: FilePolicy = CLI_POLICY, *, what: str = "ontology file",
-                 max_bytes: int | None = None) -> bytes:
-    """The bytes of a file, refusing (LoadError) what the policy does not allow: a path outside the
-    roots, a file that is not a regular file (service), more than ``max_bytes``, a read slower than
-    the timeout. Devices and FIFOs never block a service thread (opened non-blocking, then refused)."""
-    policy.check(path, what)
-    limit = policy.max_bytes if max_bytes is None else max_bytes
-    flags = os.O_RDONLY | getattr(os, "O_CLOEXEC", 0)
-    if policy.regular_only:
-        flags |= getattr(os, "O_NONBLOCK", 0)
-    try:
-        fd = os.open(path, flags)
-    except FileNotFoundError:
-        raise LoadError("no such file", file=path,
-                        hint="check the path or the --package-path roots" if what == "ontology file" else None) from None
-    except IsADirectoryError:
-        raise LoadError(f"is a directory, not a file ({what} expected)", file=path) from None
-    except OSError as e:
-        raise LoadError(f"cannot read {what}: {e.strerror}", file=path) from None
-    try:
-        st = os.fstat(fd)
-        if stat.S_ISDIR(st.st_mode):
-            raise LoadError(f"is a directory, not a file ({what} expected)", file=path)
-        if policy.regular_only and not stat.S_ISREG(st.st_mode):
-            raise LoadError(f"not a regular {what} (devices, pipes and sockets are not read)", file=path)
-        if stat.S_ISREG(st.st_mode) and st.st_size > limit:
-            raise _too_big(path, what, limit)
-        deadline = time.monotonic() + policy.timeout if policy.timeout else None
-        chunks, n = [], 0
-        while True:
-            try:
-                b = os.read(fd, min(1 << 20, limit + 1 - n))
-            except BlockingIOError:  # pragma: no cover - regular files do not block
-                raise LoadError(f"not a regular {what}", file=path) from None
-            except OSError as e:
-                raise LoadError(f"cannot read {what}: {e.strerror}", file=path) from None
-            if not b:
-                break
-            chunks.append(b)
-            n += len(b)
-            if n > limit:
-                raise _too_big(path, what, limit)
-            if deadline is not None and time.monotonic() > deadline:
-                raise LoadError(f"reading the {what} took longer than {policy.timeout:g} s", file=path)
-        return b"".join(chunks)
-    finally:
-        os.close(fd)
-
-
-def _too_big(path: str, what: str, limit: int) -> LoadError:
-    return LoadError(f"the {what} is larger than {limit // limits.MiB} MiB, the limit for one {what}",
-                     file=path, hint="split it into several files" if what == "ontology file" else None)
-
-
 # ---------------------------------------------------------------------------------- RDF/XML pre-scan
 _ENTITY_REF = re.compile(r"&([^\s&;#]+);")
 
@@ -159,15 +70,13 @@ class _Refused(Exception):
     pass
 
 
-def check_xml(data: bytes, path: str) -> None:
+def check_xml(data: bytes, path: str, syntax: Syntax = Syntax.RDF_XML) -> None:
     """Refuse an XML document before any RDF parser sees it: malformed XML (expat's message and
     position), external entities, and DTD entity expansion beyond the bounds of
     :mod:`owlassembly.limits` (billion laughs, quadratic blowup). One bounded pass of expat:
     each declared entity's expanded length is computed from the lengths of the entities it uses
     (without expanding anything), and the text the document expands to is counted as expat
     produces it, stopping at the bound."""
-    import xml.parsers.expat as expat
-
     lengths: dict[str, int] = {}
     budget = len(data) + limits.MAX_ENTITY_EXPANSION
     total = [0]
@@ -224,15 +133,11 @@ def check_xml(data: bytes, path: str) -> None:
         if "amplification" in msg:
             raise LoadError(f"refused: DTD entities expand too much ({msg})", file=path, line=e.lineno,
                             hint="remove the DTD entities or declare them with short values") from None
-        raise LoadError(f"malformed RDF/XML: {msg}", file=path, line=e.lineno, column=e.offset,
-                        hint="fix the XML, e.g. open and save it in Protégé") from None
+        raise LoadError(f"malformed {syntax.label}: {msg}", file=path, line=e.lineno, column=e.offset,
+                        hint=syntax.advice if syntax is Syntax.RDF_XML else "fix the XML, e.g. open and save it "
+                        "in Protégé") from None
     except RecursionError:  # pragma: no cover - expat is not recursive
         raise LoadError("refused: the XML nests too deeply", file=path) from None
-
-
-def _format_of(path: str) -> str:
-    ext = os.path.splitext(path)[1].lower()
-    return _FORMATS.get(ext, "xml")
 
 
 def _convert_ox(term, doc_tag: str) -> Term:
@@ -328,34 +233,60 @@ def check_turtle_nesting(data: bytes, path: str) -> None:
 
 
 def parse_document(path: str | os.PathLike, doc_tag: str = "d0", policy: FilePolicy = CLI_POLICY) -> Document:
-    """Parse one file into term triples. Raises :class:`LoadError` naming file, line and column.
+    """Parse one file into term triples. Raises :class:`LoadError` naming file, line and column,
+    the syntax tried and advice for it.
 
-    The file is read within the bounds of ``policy`` (size, roots, regular files, time), and an
-    RDF/XML document is pre-scanned (:func:`check_xml`) before any parser runs."""
+    The syntax is told from the content (:func:`owlassembly.ontology.syntax.detect`). The file is
+    read within the bounds of ``policy`` (size, roots, regular files, time); an XML document is
+    pre-scanned (:func:`check_xml`), Turtle and the OWL text syntaxes for their nesting (and the
+    OWL syntaxes for literal and IRI lengths), before any parser runs. Functional syntax, OWL/XML
+    and Manchester syntax go through py-horned-owl (:mod:`owlassembly.ontology.owl2`) to RDF/XML."""
     path = os.fspath(path)
     data = read_bounded(path, policy)
-    fmt = _format_of(path)
+    syntax, from_content = detect(data, path)
+    if from_content:
+        return _parse(data, path, syntax, doc_tag, policy)
+    try:
+        return _parse(data, path, syntax, doc_tag, policy)
+    except LoadError as e:
+        raise LoadError(f"{e.message} (the content looks like no OWL 2 syntax; {syntax.label} was tried "
+                        f"because of the file name; supported: {SUPPORTED_TEXT})", file=e.file, line=e.line,
+                        column=e.column, hint=e.hint) from None
+
+
+def _parse(data: bytes, path: str, syntax: Syntax, doc_tag: str, policy: FilePolicy) -> Document:
     base = Path(path).resolve().as_uri()
     parser = "pyoxigraph"
-    if fmt == "xml":
-        check_xml(data, path)
-    elif fmt == "turtle":
+    if syntax in (Syntax.RDF_XML, Syntax.OWL_XML):
+        check_xml(data, path, syntax)
+    elif syntax is Syntax.TURTLE:
         check_turtle_nesting(data, path)
-    oxfmt = {"xml": ox.RdfFormat.RDF_XML, "turtle": ox.RdfFormat.TURTLE, "nt": ox.RdfFormat.N_TRIPLES}[fmt]
+    if syntax in (Syntax.FUNCTIONAL, Syntax.MANCHESTER):
+        owl2.check_text(data, path, syntax)
+    elif syntax is Syntax.OWL_XML:
+        owl2.check_owl_xml_terms(data, path)
+    source: bytes | str = data
+    if syntax.horned is not None:
+        source = owl2.to_rdfxml(data, path, syntax, policy)
+        parser = "py-horned-owl"
+    oxfmt = {Syntax.TURTLE: ox.RdfFormat.TURTLE, Syntax.NTRIPLES: ox.RdfFormat.N_TRIPLES}.get(syntax, ox.RdfFormat.RDF_XML)
     try:
         try:
             triples = [(_convert_ox(q.subject, doc_tag), _convert_ox(q.predicate, doc_tag),
                         _convert_ox(q.object, doc_tag))
-                       for q in ox.parse(data, format=oxfmt, base_iri=base)]
+                       for q in ox.parse(source, format=oxfmt, base_iri=base)]
         except SyntaxError as e:
-            if fmt != "xml":
+            if syntax.horned is not None:  # pragma: no cover - py-horned-owl's own RDF/XML
+                raise LoadError(f"{syntax.label} converted to RDF/XML does not parse: {e}", file=path) from None
+            if syntax is not Syntax.RDF_XML:
                 line, col = None, None
                 if isinstance(e.args[-1], tuple) and len(e.args[-1]) >= 3:
                     line, col = e.args[-1][1], e.args[-1][2]
                 msg = str(e.args[0]) if e.args else str(e)
                 if not policy.quote_content:
                     msg = "syntax error (the service does not quote file content)"
-                raise LoadError(f"malformed {fmt}: {msg}", file=path, line=line, column=col) from None
+                raise LoadError(f"malformed {syntax.label}: {msg}", file=path, line=line, column=col,
+                                hint=syntax.advice if syntax is Syntax.NTRIPLES else None) from None
             # pyoxigraph gives no position for RDF/XML and rejects some valid DTDs: let rdflib try.
             parser = "rdflib"
             triples = _parse_rdflib(data, path, "xml", doc_tag, base, policy)
@@ -379,22 +310,46 @@ def parse_document(path: str | os.PathLike, doc_tag: str = "d0", policy: FilePol
                 onts.append(s.value)
             elif p.value == OWL_IMPORTS and type(o) is IRI:
                 imports.append(o.value)
-    return Document(path, triples, onts, imports, parser, hashlib.sha256(data).hexdigest())
+    return Document(path, triples, onts, imports, parser, hashlib.sha256(data).hexdigest(), syntax.label)
+
+
+#: the catalog Protégé reads beside an ontology file
+PROTEGE_CATALOG = "catalog-v001.xml"
 
 
 class Resolver:
-    """Maps import IRIs to files: ``package://PKG/PATH`` against package roots (searched in order,
-    like ROS_PACKAGE_PATH), other IRIs through a catalog (IRI -> file) or ontologies already seen."""
+    """Maps import IRIs to files: the catalog given (IRI -> file), then the Protégé catalog
+    ``catalog-v001.xml`` beside the importing file (as Protégé does; read once per directory,
+    within the policy), then ``package://PKG/PATH`` against package roots (searched in order,
+    like ROS_PACKAGE_PATH) and ``file:`` IRIs; otherwise ontologies already seen."""
 
     def __init__(self, package_paths=(), catalog: dict[str, str] | None = None,
-                 policy: FilePolicy = CLI_POLICY) -> None:
+                 policy: FilePolicy = CLI_POLICY, *, local_catalogs: bool = True) -> None:
         self.package_paths = [os.fspath(p) for p in package_paths]
         self.catalog = dict(catalog or {})
         self.policy = policy
+        self.local_catalogs = local_catalogs
+        self._dir_catalogs: dict[str, tuple[str | None, dict[str, str]]] = {}
 
-    def resolve(self, iri: str) -> str | None:
+    def local_catalog(self, importer: str | None) -> tuple[str | None, dict[str, str]]:
+        """``(path, mapping)`` of the Protégé catalog beside ``importer`` (``(None, {})`` if none)."""
+        if importer is None or not self.local_catalogs:
+            return None, {}
+        d = os.path.dirname(os.path.abspath(importer))
+        if d not in self._dir_catalogs:
+            path = os.path.join(d, PROTEGE_CATALOG)
+            if os.path.isfile(path) and self.policy.allows(path):
+                self._dir_catalogs[d] = (path, read_catalog(path, self.policy))
+            else:
+                self._dir_catalogs[d] = (None, {})
+        return self._dir_catalogs[d]
+
+    def resolve(self, iri: str, importer: str | None = None) -> str | None:
         if iri in self.catalog:
             return self.catalog[iri]
+        local = self.local_catalog(importer)[1]
+        if iri in local:
+            return local[iri]
         u = urlparse(iri)
         if u.scheme == "package":
             rel = (u.netloc + u.path).lstrip("/")
@@ -446,7 +401,7 @@ class Loader:
                 known[ont] = path
                 report.ontologies[ont] = path
             for imp in doc.imports:
-                target = self.resolver.resolve(imp)
+                target = self.resolver.resolve(imp, path)
                 self.resolutions.append((imp, path, target))
                 if target is None and imp in known:
                     continue
@@ -455,7 +410,8 @@ class Loader:
                     msg = f"unresolved import <{imp}> (imported by {path})"
                     if self.strict:
                         raise ImportResolutionError(msg, file=path,
-                                                    hint="add a --package-path root or a catalog entry for it")
+                                                    hint="add a --package-path root or a catalog entry for it "
+                                                    f"(--catalog, or {PROTEGE_CATALOG} beside the importing file)")
                     report.warnings.append(msg + "; skipped, nothing is fetched over the network")
                     continue
                 visit(target, path, (*stack, real))
