@@ -120,6 +120,16 @@ AGENDA_ONTOLOGY = "http://owlassembly.org/ontology/agenda"
 AGENDA_NS = AGENDA_ONTOLOGY + "#"
 #: the prefix of every ontology the project itself defines (products may not use it)
 PROJECT_ONTOLOGIES = "http://owlassembly.org/ontology/"
+#: the project's vocabulary of planned and executed actions (what `plan --export-result` writes)
+PLAN_ONTOLOGY = "http://owlassembly.org/ontology/plan"
+PLAN_NS = PLAN_ONTOLOGY + "#"
+#: the optional alignment of the project's vocabulary with SOMA and DUL (KnowRob 2)
+SOMA_BRIDGE_ONTOLOGY = "http://owlassembly.org/ontology/soma-bridge"
+#: KnowRob 2's upper ontologies: DOLCE+DnS UltraLite and SOMA (the IRIs SOMA imports them by)
+DUL = "http://www.ontologydesignpatterns.org/ont/dul/DUL.owl#"
+DUL_ONTOLOGY = "http://www.ease-crc.org/ont/DUL.owl"
+SOMA = "http://www.ease-crc.org/ont/SOMA.owl#"
+SOMA_ALL_ONTOLOGY = "http://www.ease-crc.org/ont/SOMA-ALL.owl"
 
 #: the terms ``models/ontologies/assembly.ttl`` declares (a test keeps the two equal)
 OA = ClosedNamespace(ASSEMBLY_NS, (
@@ -162,4 +172,5 @@ WELL_KNOWN_PREFIXES = {
     "assembly_parts": "http://knowrob.org/kb/assembly_parts_test.owl#",
     "assemblages": "http://knowrob.org/kb/assemblages_test.owl#",
     "planning_test": "http://knowrob.org/kb/planning_test.owl#",
+    "dul": DUL, "soma": SOMA, "oap": PLAN_NS,
 }

@@ -3,6 +3,8 @@ constructs the planner supports, and carry the KnowRob axiom patterns (reference
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pyoxigraph as ox
 import pytest
 import rdflib
@@ -18,6 +20,7 @@ from owlassembly.models import (
     ontology_catalog,
     ontology_path,
 )
+from owlassembly.vocab import PLAN_ONTOLOGY, SOMA_BRIDGE_ONTOLOGY
 
 OWL = "http://www.w3.org/2002/07/owl#"
 RDFS = "http://www.w3.org/2000/01/rdf-schema#"
@@ -41,7 +44,7 @@ def test_parses_with_rdflib_and_pyoxigraph(name):
 
 def test_catalog_points_to_packaged_files():
     cat = ontology_catalog()
-    assert set(cat) == {ASSEMBLY_ONTOLOGY, AGENDA_ONTOLOGY}
+    assert set(cat) == {ASSEMBLY_ONTOLOGY, AGENDA_ONTOLOGY, PLAN_ONTOLOGY, SOMA_BRIDGE_ONTOLOGY}
     assert cat[ASSEMBLY_ONTOLOGY].endswith("models/ontologies/assembly.ttl")
     assert cat[AGENDA_ONTOLOGY].endswith("models/ontologies/agenda.ttl")
 
@@ -54,9 +57,16 @@ def test_load_without_warnings(kb):
     assert kb.tbox.problems == []
 
 
-def test_without_catalog_the_import_is_reported_not_fetched():
-    kb = KnowledgeBase.from_files([ontology_path("agenda")])
-    assert kb.reports[-1].unresolved_imports == [(ASSEMBLY_ONTOLOGY, ontology_path("agenda"))]
+def test_without_catalog_the_import_is_reported_not_fetched(tmp_path):
+    copy = tmp_path / "agenda.ttl"
+    copy.write_bytes(Path(ontology_path("agenda")).read_bytes())
+    kb = KnowledgeBase.from_files([copy])
+    assert kb.reports[-1].unresolved_imports == [(ASSEMBLY_ONTOLOGY, str(copy))]
+
+
+def test_the_catalog_beside_the_bundled_ontologies_is_used_as_protege_does():
+    kb = KnowledgeBase.from_files([ontology_path("agenda")], strict=True)
+    assert kb.ontologies[ASSEMBLY_ONTOLOGY] == ontology_path("assembly")
 
 
 @pytest.mark.parametrize("name,iri", [("assembly", ASSEMBLY_ONTOLOGY), ("agenda", AGENDA_ONTOLOGY)])
@@ -184,6 +194,7 @@ def test_protege_catalogs_resolve_the_bundled_iris(folder):
     root = ET.parse(base / "catalog-v001.xml").getroot()
     uris = {e.get("name"): (base / e.get("uri")).resolve()
             for e in root.iter("{urn:oasis:names:tc:entity:xmlns:xml:catalog}uri")}
-    assert set(uris) == {ASSEMBLY_ONTOLOGY, AGENDA_ONTOLOGY}
+    assert set(uris) == ({ASSEMBLY_ONTOLOGY, AGENDA_ONTOLOGY} | ({PLAN_ONTOLOGY, SOMA_BRIDGE_ONTOLOGY}
+                                                                if folder == "ontologies" else set()))
     for iri, path in uris.items():
         assert str(path) == str(Path(ontology_catalog()[iri]).resolve())

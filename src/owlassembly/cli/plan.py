@@ -9,6 +9,7 @@ import sys
 import time
 
 from ..assembly.actions import designators_json, designators_text
+from ..assembly.export import write_result
 from ..assembly.planning import plan
 from ..models.sources import require_target
 from ..validator import validate_final
@@ -22,6 +23,10 @@ EXIT_INVALID = 4
 def _setup_plan(parser: argparse.ArgumentParser) -> None:
     add_source_args(parser)
     parser.add_argument("--root", metavar="INDIVIDUAL", help="start from this existing (partial) assemblage")
+    parser.add_argument("--export-result", metavar="OUT.ttl", default=None,
+                        help="also write the final belief state (parts, connections, assemblages) and the "
+                             "planned actions as Turtle, in the project's vocabulary with the alignment to "
+                             "SOMA/DUL (KnowRob 2; load it next to SOMA to query it with SOMA's terms)")
     parser.add_argument("--steps", "-v", action="store_true", dest="steps",
                         help="text output: also print the agenda trace (every step with the triples it "
                              "asserted and retracted)")
@@ -52,6 +57,9 @@ def _run_plan(args: argparse.Namespace) -> int:
         report = validate_final(result.kb, data)
         data["validation"] = report.to_json()
         data["timing"]["validate_s"] = time.perf_counter() - t1
+    if args.export_result:
+        n = write_result(result, args.export_result)
+        print(f"wrote the result ({n} triples) to {args.export_result}", file=sys.stderr)
     if args.format == "json":
         json.dump(data, sys.stdout, indent=2)
         sys.stdout.write("\n")

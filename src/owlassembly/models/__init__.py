@@ -18,7 +18,7 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-from ..vocab import AGENDA_NS, AGENDA_ONTOLOGY, ASSEMBLY_NS, ASSEMBLY_ONTOLOGY, OAG
+from ..vocab import AGENDA_NS, AGENDA_ONTOLOGY, ASSEMBLY_NS, ASSEMBLY_ONTOLOGY, OAG, PLAN_ONTOLOGY, SOMA_BRIDGE_ONTOLOGY
 
 DEFAULT_STRATEGY = OAG.DefaultAssemblyStrategy
 
@@ -61,16 +61,18 @@ def _data_dir() -> Path:
 
 
 def ontology_path(name: str) -> str:
-    """Path of a bundled ontology file: ``assembly`` or ``agenda``."""
+    """Path of a bundled ontology file: ``assembly``, ``agenda``, ``plan`` (the vocabulary of a plan's
+    actions) or ``soma-bridge`` (the optional alignment with SOMA/DUL)."""
     path = _data_dir() / "ontologies" / f"{name}.ttl"
     if not path.is_file():
-        raise KeyError(f"unknown bundled ontology {name!r}; known: assembly, agenda")
+        raise KeyError(f"unknown bundled ontology {name!r}; known: assembly, agenda, plan, soma-bridge")
     return str(path)
 
 
 def ontology_catalog() -> dict[str, str]:
     """Bundled ontology IRIs -> packaged files, for ``KnowledgeBase.from_files(..., catalog=...)``."""
-    return {ASSEMBLY_ONTOLOGY: ontology_path("assembly"), AGENDA_ONTOLOGY: ontology_path("agenda")}
+    return {ASSEMBLY_ONTOLOGY: ontology_path("assembly"), AGENDA_ONTOLOGY: ontology_path("agenda"),
+            PLAN_ONTOLOGY: ontology_path("plan"), SOMA_BRIDGE_ONTOLOGY: ontology_path("soma-bridge")}
 
 
 def product_path(name: str, kind: str = "ttl") -> str:

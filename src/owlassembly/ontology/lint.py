@@ -8,6 +8,12 @@ on the raw triples for property declarations and literal values:
     a named class is (told) a sub-class of two classes declared disjoint (owl:disjointWith,
     owl:AllDisjointClasses), so it can have no instances. Reported at the most general class
     where the conflict appears (its sub-classes inherit it and are not reported again).
+``disjoint-types`` (error)
+    an individual is an instance of two classes declared disjoint: through its rdf:type
+    assertions, the rdfs:domain of the properties it has values of and the rdfs:range of those
+    it is a value of (super-properties and named inverses count), and the told super-classes of
+    all of them (the OWL 2 RL rules cax-sco, prp-dom, prp-rng, prp-spo1, prp-inv and cax-dw), so
+    the knowledge base is inconsistent. One finding per individual.
 ``filler-kind`` (error)
     a restriction stated on a class uses a filler that is disjoint with the rdfs:range of the
     property (ranges of super-properties count), e.g. ``needsAffordance only SomeConnection``
@@ -34,14 +40,14 @@ from typing import TYPE_CHECKING
 
 from ..classexpr import And, Card, Named, Not, Only, Or, Restriction, Some, Value, inv
 from ..reasoning.notation import expr_str
-from ..terms import IRI, Literal
+from ..terms import IRI, BNode, Literal
 from ..vocab import OWL, PROJECT_ONTOLOGIES, RDF, RDFS, XSD
 
 if TYPE_CHECKING:
     from ..kb import KnowledgeBase
 
 SEVERITIES = ("error", "warning")
-CODES = ("datatype-range", "disjoint-superclasses", "filler-kind", "non-simple-cardinality", "property-kind")
+CODES = ("datatype-range", "disjoint-superclasses", "disjoint-types", "filler-kind", "non-simple-cardinality", "property-kind")
 
 #: datatype -> its base type (XSD built-in derivation); rdfs:Literal is the top
 _XSD_BASE = {
@@ -262,6 +268,53 @@ class _Linter:
                      f"class {self.q(c)} is a sub-class of disjoint classes ({why}), so it can have no instances",
                      "remove the wrong rdfs:subClassOf (or the disjointness axiom if the classes may overlap)")
 
+    # ---------------------------------------------------------------- (1b) individuals
+    def check_disjoint_types(self) -> None:
+        tb, st, t = self.tb, self.store, self.terms
+        if not self.disjoint:
+            return
+        classes = set(tb.named_classes)
+        props = set(tb.properties)
+        reasons: dict[int, dict[object, str]] = {}   # individual -> class expression -> why
+
+        def note(x: int, e, why: str) -> None:
+            if x in classes or x in props or not (t.is_iri(x) or type(t.term(x)) is BNode):
+                return
+            for sup in tb.supers(e):
+                reasons.setdefault(x, {}).setdefault(sup, why)
+
+        for s, _p, o in st.match(None, self.type_id, None):
+            if o in classes:
+                note(s, Named(o), f"rdf:type {self.q(o)}")
+        for p in tb.object_properties | tb.datatype_properties:
+            doms = tb.declared_domains(p)
+            rngs = tb.declared_ranges(p) if p in tb.object_properties else ()
+            if not doms and not rngs:
+                continue
+            for s, _p, o in st.match(None, p, None):
+                for d in doms:
+                    note(s, d, f"the domain of {self.q(p)}")
+                for r in rngs:
+                    note(o, r, f"the range of {self.q(p)}")
+        for x in sorted(reasons, key=self.q):
+            got = reasons[x]
+            pairs = []
+            for a in got:
+                for b in self.disjoint.get(a, ()):
+                    if b in got and self.show(a) < self.show(b):
+                        pairs.append((a, b))
+            if not pairs:
+                continue
+            pairs.sort(key=lambda ab: (self.show(ab[0]), self.show(ab[1])))
+            why = "; ".join(f"{self.show(a)} (from {got[a]}) and {self.show(b)} (from {got[b]})"
+                            for a, b in pairs[:_MAX_LISTED])
+            more = f" and {len(pairs) - _MAX_LISTED} more pairs" if len(pairs) > _MAX_LISTED else ""
+            self.findings.append(Finding(
+                "disjoint-types", "error", self.iri(x) if t.is_iri(x) else self.q(x),
+                f"individual {self.q(x)} is an instance of disjoint classes: {why}{more}; the knowledge base "
+                "is inconsistent", "remove the wrong type assertion or property value (or the disjointness "
+                "axiom if the classes may overlap)"))
+
     # ---------------------------------------------------------------- (2) filler kind
     def ranges(self, p: int) -> tuple:
         rs = self.tb.declared_ranges(p)
@@ -439,6 +492,7 @@ class _Linter:
     # ---------------------------------------------------------------- run
     def run(self) -> list[Finding]:
         self.check_disjoint_superclasses()
+        self.check_disjoint_types()
         self.check_filler_kind()
         self.check_property_kind()
         self.check_datatype_range()
