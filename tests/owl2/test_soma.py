@@ -25,7 +25,7 @@ OWL = "http://www.w3.org/2002/07/owl#"
 #: the modules SOMA-ALL imports (with DUL); SOMA-HOME, SOMA-ELAN, SOMA-Allen and USD are not
 CLOSURE = ["SOMA-ALL", "SOMA-ACT", "DUL", "SOMA-PROC", "SOMA-OBJ", "SOMA", "SOMA-STATE", "SOMA-AGENT",
            "SOMA-IO", "SOMA-SAY", "SOMA-NEEM", "SOMA-WF"]
-MODULES = CLOSURE + ["SOMA-HOME", "SOMA-ELAN", "SOMA-Allen"]
+MODULES = [*CLOSURE, "SOMA-HOME", "SOMA-ELAN", "SOMA-Allen"]
 
 
 def test_soma_all_loads_the_whole_closure_with_counts_profile_and_unsupported(soma_dir, capsys):
