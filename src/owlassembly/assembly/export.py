@@ -4,7 +4,9 @@ planning — and the action designators, in the project's vocabulary (``oa:`` an
 ontology ``oap:``), with the alignment to SOMA/DUL (KnowRob 2).
 
 The document imports the models it was planned from, the plan ontology and the SOMA bridge
-(``models/ontologies/soma-bridge.ttl``); each action is also written the way SOMA describes
+(``models/ontologies/soma-bridge.ttl``). What the assembly ontology's property chains derive is
+written out: an assemblage's atomic parts (``oa:hasAtomicPart``, a ``dul:hasPart`` by the
+bridge) and its sub-assemblages (``dul:hasPart``). Each action is also written the way SOMA describes
 actions: a ``soma:PhysicalAction`` that ``dul:executesTask`` a ``soma:Assembling`` (or
 ``soma:Grasping``) task, ``dul:hasParticipant`` its parts, ``soma:hasExecutionState``
 ``soma:ExecutionState_Pending`` (planned) or ``..._Succeeded`` (executed). Loaded next to SOMA
@@ -21,7 +23,9 @@ from typing import TYPE_CHECKING
 
 import pyoxigraph as ox
 
+from ..classexpr import inv
 from ..errors import OwlAssemblyError
+from ..reasoning import Reasoner
 from ..terms import IRI, BNode, Literal
 from ..vocab import (
     AGENDA_NS,
@@ -95,6 +99,23 @@ def result_triples(plan: Plan, *, executed: bool = False) -> list[tuple]:
             if type(ot) is IRI and o not in inds and o not in classes:
                 continue   # a value that is no individual of the belief state
             out.add((terms.term(x), pt, ot))
+
+    # what the chains of the assembly ontology derive, materialised for readers without a reasoner:
+    # an assemblage's atomic parts (oa:hasAtomicPart, ⊑ dul:hasPart by the bridge) and its
+    # sub-assemblages (the assemblages it links: dul:hasPart)
+    r = Reasoner(kb)
+    atomic = terms.find_iri(ASSEMBLY_ONTOLOGY + "#hasAtomicPart")
+    linked_by = terms.find_iri(ASSEMBLY_ONTOLOGY + "#linkedByAssemblage")
+    uses = terms.find_iri(ASSEMBLY_ONTOLOGY + "#usesConnection")
+    if atomic is not None and uses is not None:
+        for x in sorted({s for s, _p, _o in st.match(None, uses, None)} & inds):
+            for v in r.values(x, atomic):
+                if v in inds:
+                    out.add((terms.term(x), terms.term(atomic), terms.term(v)))
+            if linked_by is not None:
+                for child in r.values(x, inv(linked_by)):
+                    if child in inds and child != x:
+                        out.add((terms.term(x), IRI(DUL + "hasPart"), terms.term(child)))
 
     base = kb.text(plan.root)
     onto = IRI(base + "_result")
