@@ -32,7 +32,7 @@ INSTALL_HINT = f"pip install 'owlassembly[{EXTRA}]'"
 
 # ---------------------------------------------------------------------------------- pre-scan
 #: strings, IRIs in angle brackets, comments, brackets and (Manchester) the operators that nest
-_TOKENS = re.compile(rb'"(?:[^"\\]|\\.)*"?|<[^<>\s"]*>|#[^\n]*|[()\[\]{},]|[A-Za-z_][\w\-.:]*')
+_TOKENS = re.compile(rb'"[^"\\]*(?:\\.[^"\\]*)*"?|<[^<>\s"]*>|#[^\n]*|[()\[\]{},]|[A-Za-z_][\w\-.:]*')
 #: Manchester operators whose operand can be another restriction without parentheses
 _NESTING_WORDS = frozenset((b"not", b"some", b"only", b"value", b"min", b"max", b"exactly", b"that",
                             b"inverse", b"Self"))
