@@ -132,7 +132,7 @@ class KnowledgeBase:
         r = entry["report"]
         return LoadReport(files=list(r["files"]), ontologies=dict(r["ontologies"]), warnings=list(r["warnings"]),
                           notes=list(r["notes"]), unresolved_imports=[tuple(u) for u in r["unresolved_imports"]],
-                          triples_added=r["triples_added"])
+                          triples_added=r["triples_added"], syntaxes=dict(r["syntaxes"]))
 
     def _loaded(self, report: LoadReport) -> LoadReport:
         for ont, path in report.ontologies.items():

@@ -32,6 +32,7 @@ def test_soma_all_loads_the_whole_closure_with_counts_profile_and_unsupported(so
     assert main(["load", "--format", "json", str(soma_dir / "SOMA-ALL.owl")]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["files"] == [str(soma_dir / f"{m}.owl") for m in CLOSURE]
+    assert set(data["syntaxes"].values()) == {"OWL functional syntax"}
     assert data["counts"] == {"files": 12, "triples": 7292, "classes": 582, "properties": 360, "individuals": 10}
     assert data["warnings"] == [] and data["unresolved_imports"] == []
     prof = data["profile"]
@@ -44,7 +45,7 @@ def test_soma_all_loads_the_whole_closure_with_counts_profile_and_unsupported(so
 def test_the_text_summary_names_the_files_and_counts(soma_dir, capsys):
     assert main(["load", str(soma_dir / "SOMA-ALL.owl")]) == 0
     out = capsys.readouterr().out
-    assert "files (12):" in out and "named classes: 582" in out and "unsupported constructs (2):" in out
+    assert "files (12):" in out and "syntaxes:      OWL functional syntax (12)" in out and "named classes: 582" in out and "unsupported constructs (2):" in out
 
 
 # ---------------------------------------------------------------------------------- nothing lost

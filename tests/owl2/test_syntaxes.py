@@ -83,7 +83,7 @@ def test_the_syntax_is_told_from_the_content(documents, syntax):
     data = documents[syntax].read_bytes()
     assert detect(data, str(documents[syntax])) == (syntax, True)
     doc = parse_document(documents[syntax])
-    assert doc.syntax == syntax.label
+    assert doc.syntax == syntax.title
     assert doc.parser == ("py-horned-owl" if syntax.horned else "pyoxigraph")
 
 

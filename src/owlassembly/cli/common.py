@@ -35,8 +35,10 @@ def add_common_load_args(parser: argparse.ArgumentParser, files_required: bool =
                          output: bool = True) -> None:
     """FILE..., --package-path DIR (repeatable), --catalog FILE, --strict (and --format text|json)."""
     parser.add_argument("files", nargs="+" if files_required else "*", metavar="FILE",
-                        help="ontology files (RDF/XML, Turtle or N-Triples) or product models in the "
-                             "authoring format (.yaml, compiled in memory; docs/authoring.md)")
+                        help="ontology files in any OWL 2 syntax, told from the content (RDF/XML, Turtle, "
+                             "N-Triples; OWL functional syntax, OWL/XML and Manchester syntax with the extra "
+                             "owl2) or product models in the authoring format (.yaml, compiled in memory; "
+                             "docs/authoring.md)")
     parser.add_argument("--package-path", action="append", dest="package_path", metavar="DIR", default=None,
                         help="root searched for package://PKG/PATH imports, in the order given (repeatable; "
                              "default: $OWLASSEMBLY_PACKAGE_PATH, else $OWLASSEMBLY_KNOWROB, else — in a "
@@ -44,7 +46,8 @@ def add_common_load_args(parser: argparse.ArgumentParser, files_required: bool =
     parser.add_argument("--catalog", metavar="FILE", default=None,
                         help="catalog mapping import IRIs to local files: a Protégé catalog-v001.xml "
                              "(<uri name=IRI uri=PATH/>) or a text file of 'IRI PATH' lines (# starts a "
-                             "comment); relative paths are relative to the catalog file")
+                             "comment); relative paths are relative to the catalog file. Without it, a "
+                             "catalog-v001.xml beside an importing file is used, as Protégé does")
     parser.add_argument("--strict", action="store_true", help="an unresolved owl:imports is an error")
     if output:
         parser.add_argument("--format", choices=("text", "json"), default="text", help="output format")

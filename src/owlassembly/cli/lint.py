@@ -34,7 +34,7 @@ def _subject(kb: KnowledgeBase, iri: str) -> str:
 
 
 def _run_lint(args: argparse.Namespace) -> int:
-    """Lint the TBox: disjoint super-classes, wrong filler kinds, property kinds, datatype ranges, non-simple cardinalities."""
+    """Lint the TBox and ABox: disjoint super-classes, individuals of disjoint classes, wrong filler kinds, property kinds, datatype ranges, non-simple cardinalities."""
 
     kb = load_kb_from_args(args)
     findings = lint(kb)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections import Counter
 
 from ..kb import KnowledgeBase
 from ..terms import IRI
@@ -19,6 +20,7 @@ def load_summary(kb: KnowledgeBase) -> dict:
     reports = kb.reports
     return {
         "files": [f for r in reports for f in r.files],
+        "syntaxes": {f: r.syntaxes.get(f, "") for r in reports for f in r.files},
         "counts": {"files": s.files, "triples": s.triples, "classes": s.classes,
                    "properties": s.properties, "individuals": s.individuals},
         "profile": dict(sorted(tb.profile.items())),
@@ -41,6 +43,9 @@ def format_load_text(data: dict, out) -> None:
     print(f"files ({c['files']}):", file=out)
     for f in data["files"]:
         print(f"  {f}", file=out)
+    counted = Counter(v for v in data.get("syntaxes", {}).values() if v)
+    if counted:
+        print("syntaxes:      " + ", ".join(f"{k} ({n})" for k, n in sorted(counted.items())), file=out)
     print(f"triples:       {c['triples']}", file=out)
     print(f"named classes: {c['classes']}", file=out)
     print(f"properties:    {c['properties']}", file=out)

@@ -159,6 +159,7 @@ def load_files(files: Iterable[str | os.PathLike], *, package_paths: Iterable[st
             r.files = [sources.get(x, x) for x in r.files]
             r.ontologies = {k: sources.get(v, v) for k, v in r.ontologies.items()}
             r.unresolved_imports = [(i, sources.get(x, x)) for i, x in r.unresolved_imports]
+            r.syntaxes = {sources.get(k, k): ("YAML product model" if k in sources else v) for k, v in r.syntaxes.items()}
         kb.ontologies.update({k: sources.get(v, v) for k, v in kb.ontologies.items()})
         kb.reports[0].warnings[:0] = warnings
     if ASSEMBLY_ONTOLOGY in kb.ontologies and AGENDA_ONTOLOGY not in kb.ontologies:

@@ -34,7 +34,7 @@ from ..terms import BNode, Literal
 from . import loader, owl2, syntax
 from .files import read_bounded
 
-FORMAT = 1
+FORMAT = 2
 #: closures whose files add up to fewer bytes are not cached
 MIN_BYTES = 64 * 1024
 
@@ -129,7 +129,9 @@ def _valid(entry, key: dict) -> bool:
                 and all(isinstance(k, str) and isinstance(v, str) for k, v in rep["ontologies"].items())
                 and isinstance(rep["unresolved_imports"], list)
                 and all(_is_str_list(u, 2) for u in rep["unresolved_imports"])
-                and isinstance(rep["triples_added"], int)):
+                and isinstance(rep["triples_added"], int)
+                and isinstance(rep["syntaxes"], dict)
+                and all(isinstance(k, str) and isinstance(v, str) for k, v in rep["syntaxes"].items())):
             return False
         if not isinstance(terms, list):
             return False
@@ -230,7 +232,7 @@ def save(key: dict, docs, resolutions, report, terms, initial_terms: int, triple
         "report": {"files": list(report.files), "ontologies": dict(report.ontologies),
                    "warnings": list(report.warnings), "notes": list(report.notes),
                    "unresolved_imports": [list(u) for u in report.unresolved_imports],
-                   "triples_added": report.triples_added},
+                   "triples_added": report.triples_added, "syntaxes": dict(report.syntaxes)},
         "terms": out_terms, "triples": triples,
     }
     d = os.path.dirname(path)

@@ -49,7 +49,7 @@ class Document:
     parser: str
     #: SHA-256 of the bytes parsed (the closure cache checks files against it)
     sha256: str = ""
-    #: the syntax it was read in (:class:`~owlassembly.ontology.syntax.Syntax` label)
+    #: the syntax it was read in (:attr:`~owlassembly.ontology.syntax.Syntax.title`)
     syntax: str = ""
 
 
@@ -61,6 +61,7 @@ class LoadReport:
     notes: list[str] = field(default_factory=list)
     unresolved_imports: list[tuple[str, str]] = field(default_factory=list)  # (IRI, importer)
     triples_added: int = 0
+    syntaxes: dict[str, str] = field(default_factory=dict)    # file -> the syntax it was read in
 
 # ---------------------------------------------------------------------------------- RDF/XML pre-scan
 _ENTITY_REF = re.compile(r"&([^\s&;#]+);")
@@ -310,7 +311,7 @@ def _parse(data: bytes, path: str, syntax: Syntax, doc_tag: str, policy: FilePol
                 onts.append(s.value)
             elif p.value == OWL_IMPORTS and type(o) is IRI:
                 imports.append(o.value)
-    return Document(path, triples, onts, imports, parser, hashlib.sha256(data).hexdigest(), syntax.label)
+    return Document(path, triples, onts, imports, parser, hashlib.sha256(data).hexdigest(), syntax.title)
 
 
 #: the catalog Protégé reads beside an ontology file
@@ -419,4 +420,5 @@ class Loader:
         for f in files:
             visit(os.fspath(f), None, ())
         report.files = [d.path for d in docs]
+        report.syntaxes = {d.path: d.syntax for d in docs}
         return docs, report

@@ -25,12 +25,13 @@ class SyntaxInfo:
     label: str       # in messages: "malformed {label}"
     advice: str      # the hint of a syntax error
     horned: str | None = None   # py-horned-owl's name of the serialisation, where it parses it
+    title: str | None = None    # in summaries (default: the label)
 
 
 class Syntax(Enum):
     RDF_XML = SyntaxInfo("RDF/XML", "fix the XML, e.g. open and save it in Protégé")
     TURTLE = SyntaxInfo("turtle", "check the statement before this position: a missing '.', ';' or "
-                        "an undeclared prefix")
+                        "an undeclared prefix", title="Turtle")
     NTRIPLES = SyntaxInfo("N-Triples", "each line is one '<s> <p> <o> .' triple with full IRIs")
     FUNCTIONAL = SyntaxInfo("OWL functional syntax", "check the parentheses and the axiom or class "
                             "expression at this position (e.g. a missing ')' or a misspelt constructor); "
@@ -43,6 +44,10 @@ class Syntax(Enum):
     @property
     def label(self) -> str:
         return self.value.label
+
+    @property
+    def title(self) -> str:
+        return self.value.title or self.value.label
 
     @property
     def advice(self) -> str:
