@@ -17,7 +17,6 @@ import os
 import re
 from dataclasses import dataclass
 from enum import Enum
-from xml.parsers import expat
 
 
 @dataclass(frozen=True)
@@ -84,27 +83,28 @@ _NT_LINE = re.compile(rb'(?:<[^>\s]*>|_:\S+)\s+<[^>\s]*>\s+(?:<[^>\s]*>|_:\S+|"(
                       rb'(?:@[A-Za-z\-]+|\^\^<[^>\s]*>)?)\s*\.\s*(?:#.*)?')
 
 
-class _Root(Exception):
-    def __init__(self, name: str, attrs: dict[str, str]) -> None:
-        self.name, self.attrs = name, attrs
+_START_TAG = re.compile(rb"<!--.*?-->|<!DOCTYPE[^\[>]*(?:\[.*?\]\s*)?>|<[?!][^>]*>|<([A-Za-z_][\w.\-]*(?::[A-Za-z_][\w.\-]*)?)((?:\s[^>]*)?)/?>", re.S)
+_ATTR = re.compile(rb"""([A-Za-z_][\w.\-]*(?::[A-Za-z_][\w.\-]*)?)\s*=\s*(?:"([^"]*)"|'([^']*)')""")
 
 
 def _xml_root(head: bytes) -> tuple[str, dict[str, str]] | None:
-    """The namespaced name (``NS LOCAL``) and attributes of the first element, if expat gets there."""
-    p = expat.ParserCreate(namespace_separator=" ")
-    p.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
+    """The namespaced name (``NS LOCAL``) and attributes (``NS LOCAL`` or ``LOCAL``) of the first
+    element, read off the bytes (no XML parser: no entity is expanded before the pre-scan)."""
+    for m in _START_TAG.finditer(head):
+        if m.group(1) is None:
+            continue   # comment, processing instruction, DOCTYPE (entity declarations)
+        name = m.group(1).decode("utf-8", "replace")
+        attrs = {a.group(1).decode("utf-8", "replace"): (a.group(2) or a.group(3) or b"").decode("utf-8", "replace")
+                 for a in _ATTR.finditer(m.group(2))}
+        ns = {k[6:] if k.startswith("xmlns:") else "": v for k, v in attrs.items() if k == "xmlns" or k.startswith("xmlns:")}
 
-    def start(name, attrs) -> None:
-        raise _Root(name, attrs)
+        def expand(q: str, default: bool, ns: dict[str, str] = ns) -> str:
+            pfx, _, local = q.rpartition(":")
+            uri = ns.get(pfx, "") if (pfx or default) else ""
+            return f"{uri} {local}" if uri else local
 
-    p.StartElementHandler = start
-    p.ExternalEntityRefHandler = lambda *a: 1   # never fetched
-    try:
-        p.Parse(head, False)
-    except _Root as r:
-        return r.name, r.attrs
-    except expat.ExpatError:
-        return None
+        return expand(name, True), {expand(k, False): v for k, v in attrs.items()
+                                    if k != "xmlns" and not k.startswith("xmlns:")}
     return None
 
 
@@ -117,7 +117,7 @@ def detect(data: bytes, path: str = "") -> tuple[Syntax, bool]:
     m = _COMMENT_OR_SPACE.match(head)
     start = head[m.end():] if m else head
     if _XML_START.match(start) and not _TURTLE_IRI_START.match(start):
-        root = _xml_root(data[:_HEAD_BYTES * 4])
+        root = _xml_root(head)
         if root is not None:
             name, attrs = root
             if name == _OWL_NS + " Ontology" and not any(a.startswith(_RDF_NS) for a in attrs):
