@@ -287,7 +287,7 @@ def _parse(data: bytes, path: str, syntax: Syntax, doc_tag: str, policy: FilePol
                 if not policy.quote_content:
                     msg = "syntax error (the service does not quote file content)"
                 raise LoadError(f"malformed {syntax.label}: {msg}", file=path, line=line, column=col,
-                                hint=syntax.advice if syntax is Syntax.NTRIPLES else None) from None
+                                hint=syntax.advice) from None
             # pyoxigraph gives no position for RDF/XML and rejects some valid DTDs: let rdflib try.
             parser = "rdflib"
             triples = _parse_rdflib(data, path, "xml", doc_tag, base, policy)
