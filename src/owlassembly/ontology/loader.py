@@ -303,6 +303,7 @@ def _parse(data: bytes, path: str, syntax: Syntax, doc_tag: str, policy: FilePol
         raise LoadError(f"refused: {e.what} of {e.n:,} characters, more than the limit of "
                         f"{e.limit:,}", file=path,
                         hint="keep large data out of the ontology and refer to it by IRI") from None
+    triples = _stable_blank_nodes(triples, doc_tag)
     onts: list[str] = []
     imports: list[str] = []
     for s, p, o in triples:
@@ -312,6 +313,25 @@ def _parse(data: bytes, path: str, syntax: Syntax, doc_tag: str, policy: FilePol
             elif p.value == OWL_IMPORTS and type(o) is IRI:
                 imports.append(o.value)
     return Document(path, triples, onts, imports, parser, hashlib.sha256(data).hexdigest(), syntax.title)
+
+
+def _stable_blank_nodes(triples: list[RawTriple], doc_tag: str) -> list[RawTriple]:
+    """Blank nodes renamed ``{doc_tag}.b{n}`` in the order they first occur: the parsers invent
+    random labels for anonymous nodes (nested RDF/XML elements, Turtle's ``[ ]``), and what
+    ``load`` and ``lint`` print must not change from run to run."""
+    names: dict[Term, BNode] = {}
+
+    def name(t: Term) -> Term:
+        if type(t) is not BNode:
+            return t
+        b = names.get(t)
+        if b is None:
+            b = names[t] = BNode(f"{doc_tag}.b{len(names)}")
+        return b
+
+    if not any(type(s) is BNode or type(o) is BNode for s, _p, o in triples):
+        return triples
+    return [(name(s), p, name(o)) for s, p, o in triples]
 
 
 #: the catalog Protégé reads beside an ontology file
