@@ -2,8 +2,8 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 # every extra the tests exercise: the service, pictures, the PDDL baseline, ROS 2 bags and Foxglove,
-# the shared store, lint and types
-EXTRAS ?= test,service,plot,bench,ros,store,dev
+# the shared store, the OWL 2 syntaxes, lint and types
+EXTRAS ?= test,service,plot,bench,ros,store,owl2,dev
 # pytest workers (pytest-xdist); `make test JOBS=0` runs in one process
 JOBS   ?= auto
 
