@@ -2,7 +2,9 @@
 # chassis, bottom wing, under body, upper body, motor grill, propeller, top wing, window, rear wing,
 # two front wheels, two rear wheels, five bolts and two nuts, plus holders. Parts are slid together
 # first and fixed with bolts and nuts afterwards. The top wing is a general class (TopWing) with two
-# variants, StraightWing and BacksweptWing; assemblages require the general class.
+# variants, StraightWing and BacksweptWing; assemblages require the general class. The target,
+# ToyPlane, is the last step, so every part of the plane is in it or in its sub-assemblages (the
+# propeller goes on before the upper body, the rear wing is bolted last).
 #
 # Differences to KnowRob's battat_toys.owl, on purpose: every grasp affordance has a grasp
 # specification, every part can be grasped, left/right features are distinct affordance types,
@@ -93,6 +95,7 @@ parts:
       - {name: UpperBodySlideInTopWingF, type: SlideInAffordanceF}
       - {name: UpperBodySlideInWindowF, type: SlideInAffordanceF}
       - {name: UpperBodyThreadWing, type: ScrewAffordanceF}
+      - {name: UpperBodyBoltHoleRear, type: ScrewAffordanceF, comment: The hole at the back of the upper body the bolt of the rear wing goes through.}
       - {name: UpperBodyThreadWindow, type: ScrewAffordanceF}
       - name: UpperBodyGraspLeft
         grasp: {kind: [PinchGrasp, SideGrasp], force: 12, opening: 0.045, contact: 0.0 0.02 0.01,
@@ -308,7 +311,8 @@ connections:
     transform: {reference: UnderBody, translation: 0.0 0.0 0.021, quaternion: 0.0 0.0 0.0 1.0}
   RearWingScrewedOnBody:
     kind: screw
-    consumes: [BoltThread, RearWingThreadBody]
+    comment: A bolt through the upper body into the rear wing.
+    consumes: [BoltThread, UpperBodyBoltHoleRear, RearWingThreadBody]
     transform: {reference: RearWing, translation: 0.01 0.0 0.012, quaternion: 0.0 0.0 0.0 1.0}
   TopWingSlideInBody:
     kind: slide
@@ -422,12 +426,15 @@ assemblages:
   MotorGrillOnUnderBody:
     connection: MotorGrillSlideInUnderBody
     requires: [UnderBodyOnFrame]
+  PropellerOnMotorGrill:
+    connection: PropellerSlideInMotorGrill
+    requires: [MotorGrillOnUnderBody]
+  PropellerFixedOnMotorGrill:
+    connection: PropellerScrewedOnMotorGrill
+    requires: [PropellerOnMotorGrill]
   UpperBodyOnUnderBody:
     connection: UpperBodySlideInFrame
-    requires: [MotorGrillOnUnderBody]
-  RearWingFixedOnBody:
-    connection: RearWingScrewedOnBody
-    requires: [UpperBodyOnUnderBody]
+    requires: [PropellerFixedOnMotorGrill]
   TopWingOnBody:
     connection: TopWingSlideInBody
     requires: [UpperBodyOnUnderBody]
@@ -440,22 +447,20 @@ assemblages:
   WindowFixedOnBody:
     connection: WindowScrewedOnBody
     requires: [WindowOnBody]
-  PropellerOnMotorGrill:
-    connection: PropellerSlideInMotorGrill
-    requires: [UpperBodyOnUnderBody]
-  PropellerFixedOnMotorGrill:
-    connection: PropellerScrewedOnMotorGrill
-    requires: [PropellerOnMotorGrill]
+  RearWingFixedOnBody:
+    connection: RearWingScrewedOnBody
+    requires: [WindowFixedOnBody]
 
   # ------------------------------------------------------------------ goals
   PlaneBody:
     extends: UpperBodyOnUnderBody
-    parents: [RearWingFixedOnBody, TopWingFixedOnBody]
-    comment: The body with the rear wing and the top wing fixed, without window and propeller (like KnowRob's BattatPlaneBodyWithoutWindow).
+    parents: [TopWingFixedOnBody]
+    comment: >-
+      The body with the propeller and the top wing fixed, without window and rear-wing bolt; a goal in the
+      middle of the tree, named by the assemblage built on it (parents:, like KnowRob's BattatPlaneBody).
   ToyPlane:
-    extends: UpperBodyOnUnderBody
-    parents: [RearWingFixedOnBody, WindowFixedOnBody, PropellerFixedOnMotorGrill]
-    comment: The finished toy plane.
+    extends: RearWingFixedOnBody
+    comment: The finished toy plane, the last step (the rear wing bolted to the body); every part is in it.
 
   # ------------------------------------------------------------------ parts on holders (not part of the product)
   ChassisOnHorizontalHolder:
