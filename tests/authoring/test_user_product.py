@@ -129,10 +129,11 @@ def test_repeat_writes_numbered_copies_with_their_own_requirements():
     table = m.assemblages["Table"]
     assert table.connection == "LegBolted"
     reqs = [r for r, _ in table.requires]
-    assert reqs == ["LegInserted1", "LegFixed1", "LegFixed2", "LegFixed3"]
-    assert [r for r, _ in m.assemblages["LegFixed2"].requires] == ["LegInserted3"]
-    assert len({r for a in ("LegFixed1", "LegFixed2", "LegFixed3") for r, _ in m.assemblages[a].requires}
-               | {"LegInserted1"}) == 4
+    assert reqs == ["LegInserted4", "LegFixed1", "LegFixed2", "LegFixed3"]   # the table is the fourth copy
+    for k in (1, 2, 3):      # copy k requires copy k
+        assert [r for r, _ in m.assemblages[f"LegFixed{k}"].requires] == [f"LegInserted{k}"]
+    assert (table.copy_number, m.assemblages["LegFixed2"].copy_number, m.assemblages["LegFixed"].copy_number) \
+        == (4, 2, None)
 
 
 def test_counted_requires_is_the_same_as_repeat():

@@ -9,7 +9,7 @@ import os
 from .. import limits
 from ..errors import LoadError
 from ..ontology.loader import read_bounded
-from .repeat import expand_counts
+from .repeat import bind_connection_copies, expand_counts
 from .schema import Model, compose_model
 from .validate import validate
 
@@ -31,6 +31,7 @@ def parse_model(text: str, file: str = "<input>") -> Model:
     """Compose and validate a product file's text."""
     model, target_where = compose_model(text, file)
     expand_counts(model)
+    bind_connection_copies(model)
     validate(model, target_where)
     return model
 

@@ -8,10 +8,15 @@ in, then fixed). This pass writes those copies before the model is checked and c
 * ``requires: [{type: X, count: n}]`` requires n fresh copies ``X1`` ... ``Xn`` of X, each with
   fresh copies of everything X requires (recursively);
 * ``A: {repeat: X, count: n}`` makes A the last of n copies of X: A has X's connection and parts
-  and requires fresh copies of what X requires plus n - 1 fresh copies of X.
+  and requires n - 1 fresh copies of X plus fresh copies of what X requires.
 
-Copies are numbered per type in file order, skipping names already taken. At most
-:data:`owlassembly.limits.MAX_ASSEMBLAGE_COPIES` copies are made for one product.
+Copies are numbered per type in file order, skipping names already taken; copy k of X requires
+copy k of what X requires (``LegFixed2`` requires ``LegInserted2``, the repeat's own type the last
+ones). At most :data:`owlassembly.limits.MAX_ASSEMBLAGE_COPIES` copies are made for one product.
+
+A connection type with one transform per copy (``transforms: [...]``, written as types N1 ... Nn
+by the reader) is then bound: copy k of an assemblage type uses Nk, the repeat's own type (the last
+copy) Nn, an assemblage type that is not a copy N1 (:func:`bind_connection_copies`).
 """
 
 from __future__ import annotations
@@ -66,7 +71,7 @@ def expand_counts(m: Model) -> None:
             src, name=new, requires=requires, parents=list(src.parents), counts={}, repeat=None,
             label=f"{src.label} ({i})" if src.label else None,
             comment=src.comment or f"Copy {i} of {base} (written by a count in the product file).",
-            copy_of=(base, i)))
+            copy_of=(base, i), copy_number=i))
         return new
 
     def expand(name: str, where: Where, stack: tuple[str, ...] = ()) -> None:
@@ -84,12 +89,14 @@ def expand_counts(m: Model) -> None:
             if src.extends is not None:
                 raise w.error(f"cannot repeat {x!r}: it extends {src.extends!r}; repeat an assemblage type with "
                               "a connection")
+            # the n - 1 copies first, so that copy k of X requires copy k of what X requires
+            copies = [(copy(x, w, stack), w) for _ in range(n - 1)]
             requires = [(copy(r, rw, stack), rw) for r, rw in src.requires]
-            requires += [(copy(x, w, stack), w) for _ in range(n - 1)]
             a.connection, a.connection_where = src.connection, src.connection_where or w
             a.parts = [dataclasses.replace(p) for p in src.parts] if src.parts is not None else None
-            a.requires = requires
+            a.requires = requires + copies
             a.repeat = None
+            a.copy_number = n
         if a.counts:
             requires = []
             for r, w in a.requires:
@@ -116,4 +123,20 @@ def expand_counts(m: Model) -> None:
     m.assemblages = out
 
 
-__all__ = ["expand_counts"]
+def bind_connection_copies(m: Model) -> None:
+    """Point each assemblage type that names a connection type with one transform per copy
+    (``transforms:``) at its copy: copy k at Nk, the last copy of a repeat at Nn, others at N1."""
+    for a in m.assemblages.values():
+        family = m.connection_families.get(a.connection or "")
+        if family is None:
+            continue
+        k = a.copy_number or 1
+        if k > len(family):
+            where = a.connection_where or a.where
+            raise where.error(f"connection type {a.connection!r} has {len(family)} transforms, one per copy, but "
+                              f"assemblage type {a.name!r} is copy {k}; give {a.connection!r} at least {k} "
+                              "transforms")
+        a.connection = family[k - 1]
+
+
+__all__ = ["bind_connection_copies", "expand_counts"]

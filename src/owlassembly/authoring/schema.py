@@ -165,6 +165,8 @@ class ConnectionType:
     label: str | None
     comment: str | None
     where: Where
+    #: ``transforms: [...]``: the connection type this one is a copy of, and which copy (1, 2, ...)
+    family: tuple[str, int] | None = None
 
 
 @dataclass
@@ -194,6 +196,9 @@ class AssemblageType:
     repeat: tuple[str, int, Where] | None = None
     #: the assemblage type this one was copied from (``count``/``repeat``), and which copy it is
     copy_of: tuple[str, int] | None = None
+    #: which copy this is, for a connection type with one transform per copy (``transforms:``):
+    #: a copy's number; the last copy, n, for ``repeat: X, count: n``
+    copy_number: int | None = None
 
 
 @dataclass
@@ -261,6 +266,8 @@ class Model:
     index: Index | None = None   # the validate.Index computed when the model was validated
     #: warnings of the checks (file:line: path: warning: ...), e.g. affordances no connection consumes
     warnings: list[str] = field(default_factory=list)
+    #: a connection type with ``transforms: [...]`` -> its copies N1 ... Nn (one per transform)
+    connection_families: dict[str, list[str]] = field(default_factory=dict)
 
 
 # ---------------------------------------------------------------------------------- YAML nodes
@@ -430,6 +437,10 @@ class Y:
         v = self.value()
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
             raise self.error(f"expected a whole number of at least 1, got {self._kind()}")
+        return self.count_of(v)
+
+    def count_of(self, v: int) -> int:
+        """Check a number of copies against the limits (and add it to the file's budget)."""
         if v > limits.MAX_COUNT:
             raise self.error(f"count {v} is more than the limit of {limits.MAX_COUNT}")
         self.budget[0] += v
@@ -531,6 +542,8 @@ class _Reader:
     def __init__(self, root: Y) -> None:
         self.root = root
         self.file = root.file
+        #: connection types with one transform per copy: name -> the copies' names
+        self.families: dict[str, list[str]] = {}
 
     # -- top level ------------------------------------------------------------------------
     def read(self) -> tuple[Model, Where]:
@@ -550,7 +563,7 @@ class _Reader:
         target = target_y.name("target")
         scene = self.scene(top["scene"]) if "scene" in top else None
         model = Model(name, ns, prefix, onto, label, comment, version, affordances, parts, connections,
-                      assemblages, target, scene, self.file)
+                      assemblages, target, scene, self.file, connection_families=self.families)
         return model, target_y.where
 
     def product(self, y: Y):
@@ -707,8 +720,11 @@ class _Reader:
                 raise LoadError(f"{cy.path}: connection type name {cname!r} is not a valid name", file=self.file,
                                 line=cy.keyline)
             f = cy.map("a connection type")
-            check_keys(cy, f, ("kind", "holder", "consumes", "blocks", "transform", "label", "comment"),
-                       ("kind", "consumes", "transform"))
+            check_keys(cy, f, ("kind", "holder", "consumes", "blocks", "transform", "transforms", "label",
+                               "comment"), ("kind", "consumes"))
+            if ("transform" in f) == ("transforms" in f):
+                raise cy.error("a connection type needs 'transform' (where the parts go) or 'transforms' (a "
+                               "list, one per copy of the assemblages that use it), exactly one of them")
             kind = f["kind"].text()
             if kind not in CONNECTION_KINDS:
                 raise unknown(f["kind"], "connection kind", kind, CONNECTION_KINDS)
@@ -716,18 +732,38 @@ class _Reader:
             if not consumes:
                 raise f["consumes"].error("a connection must consume at least one affordance")
             blocks = self.consumes(f["blocks"]) if "blocks" in f else []
-            ty = f["transform"]
-            tf = ty.map("a transform {reference, translation, quaternion}")
-            check_keys(ty, tf, ("reference", "translation", "quaternion"), ("reference",))
-            transform = Transform(tf["reference"].name("reference part type"),
-                                  tf["translation"].vector3("a translation 'x y z'") if "translation" in tf
-                                  else (0.0, 0.0, 0.0),
-                                  tf["quaternion"].quaternion() if "quaternion" in tf else (0.0, 0.0, 0.0, 1.0),
-                                  tf["reference"].where)
-            out[cname] = ConnectionType(cname, kind, f["holder"].flag() if "holder" in f else False, consumes,
-                                        blocks, transform, f["label"].text() if "label" in f else None,
-                                        f["comment"].text() if "comment" in f else None, cy.where)
+            holder = f["holder"].flag() if "holder" in f else False
+            label = f["label"].text() if "label" in f else None
+            comment = f["comment"].text() if "comment" in f else None
+            if "transform" in f:
+                out[cname] = ConnectionType(cname, kind, holder, consumes, blocks, self.transform(f["transform"]),
+                                            label, comment, cy.where)
+                continue
+            items = f["transforms"].seq("a list of transforms, one per copy")
+            if not items:
+                raise f["transforms"].error("'transforms' lists no transform")
+            f["transforms"].count_of(len(items))
+            names = []
+            for i, ty in enumerate(items, 1):
+                name = f"{cname}{i}"
+                if name in out:
+                    raise ty.error(f"connection type {name!r} (copy {i} of {cname!r}) is already defined")
+                out[name] = ConnectionType(name, kind, holder, consumes, blocks, self.transform(ty),
+                                           f"{label} ({i})" if label else None,
+                                           comment or f"Copy {i} of {cname} (one per transform in the product "
+                                                       "file).", cy.where, family=(cname, i))
+                names.append(name)
+            self.families[cname] = names
         return out
+
+    def transform(self, ty: Y) -> Transform:
+        tf = ty.map("a transform {reference, translation, quaternion}")
+        check_keys(ty, tf, ("reference", "translation", "quaternion"), ("reference",))
+        return Transform(tf["reference"].name("reference part type"),
+                         tf["translation"].vector3("a translation 'x y z'") if "translation" in tf
+                         else (0.0, 0.0, 0.0),
+                         tf["quaternion"].quaternion() if "quaternion" in tf else (0.0, 0.0, 0.0, 1.0),
+                         tf["reference"].where)
 
     # -- assemblages ------------------------------------------------------------------------
     def assemblages(self, y: Y) -> dict[str, AssemblageType]:
@@ -830,53 +866,96 @@ class _Reader:
     def scene(self, y: Y) -> Scene:
         f = y.map("a scene {parts, connections, assemblages}")
         check_keys(y, f, ("parts", "connections", "assemblages"), ("parts",))
+        #: a counted entry's name -> its count (``Bolt: {count: 5}`` makes Bolt_1 ... Bolt_5)
+        counted: dict[str, int] = {}
+
+        def check_name(name: str, ny: Y) -> None:
+            if not _NAME.match(name):
+                raise LoadError(f"{ny.path}: individual name {name!r} is not a valid name", file=self.file,
+                                line=ny.keyline)
+
+        def copies(name: str, ny: Y, fm: dict[str, Y]) -> list[tuple[str, int]]:
+            """(individual name, copy number, 0 for an entry without count) of one scene entry."""
+            if "count" not in fm:
+                return [(name, 0)]
+            n = fm["count"].count()
+            counted[name] = n
+            return [(f"{name}_{i}", i) for i in range(1, n + 1)]
+
+        def of_copy(ref: str, ry: Y, i: int, n: int, what: str) -> str:
+            """A reference inside copy i of a counted entry: the name of a counted entry of the same
+            count means its copy i."""
+            if ref not in counted:
+                return ref
+            if i == 0 or counted[ref] != n:
+                raise ry.error(f"{what} {ref!r} is a counted entry ({counted[ref]} copies {ref}_1 ...); name one "
+                               f"copy ({ref}_1), or give this entry the same count ({counted[ref]}) to take copy i "
+                               "in copy i")
+            return f"{ref}_{i}"
+
+        def add(table: dict, name: str, item: object, ny: Y, i: int, base: str) -> None:
+            if name in table:
+                what = f" (copy {i} of {base!r})" if i else " (a copy of a counted entry)"
+                raise ny.error(f"{name!r}{what} is already defined")
+            table[name] = item
+
         parts: dict[str, ScenePart] = {}
         for pname, py in f["parts"].map("a mapping of scene part names").items():
-            if not _NAME.match(pname):
-                raise LoadError(f"{py.path}: individual name {pname!r} is not a valid name", file=self.file,
-                                line=py.keyline)
+            check_name(pname, py)
             pf = py.map("a scene part {type, pose}")
-            check_keys(py, pf, ("type", "pose", "label", "count"), ("type",))
-            if "count" in pf:  # count: n -> the individuals NAME_1 ... NAME_n, all with this pose
-                n = pf["count"].count()
-                for i in range(1, n + 1):
-                    sp = ScenePart(f"{pname}_{i}", pf["type"].name("part type"),
-                                   self.pose(pf["pose"]) if "pose" in pf else None,
-                                   f"{pf['label'].text()} {i}" if "label" in pf else None, py.where)
-                    sp.type_where = pf["type"].where
-                    if sp.name in parts:
-                        raise py.error(f"scene part {sp.name!r} (copy {i} of {pname!r}) is already defined")
-                    parts[sp.name] = sp
-                continue
-            sp = ScenePart(pname, pf["type"].name("part type"), self.pose(pf["pose"]) if "pose" in pf else None,
-                           pf["label"].text() if "label" in pf else None, py.where)
-            sp.type_where = pf["type"].where
-            if pname in parts:
-                raise py.error(f"scene part {pname!r} is already defined (a copy of a counted entry)")
-            parts[pname] = sp
+            check_keys(py, pf, ("type", "pose", "poses", "label", "count"), ("type",))
+            made = copies(pname, py, pf)
+            poses: list[Pose | None]
+            if "poses" in pf:
+                if "pose" in pf:
+                    raise pf["poses"].error("give 'pose' (one for every copy) or 'poses' (one per copy), not both")
+                if "count" not in pf:
+                    raise pf["poses"].error("'poses' (one pose per copy) goes with 'count'; one part has 'pose'")
+                items = pf["poses"].seq()
+                if len(items) != len(made):
+                    raise pf["poses"].error(f"{len(items)} poses for {len(made)} copies; give one pose per copy")
+                poses = [self.pose(x) for x in items]
+            else:
+                poses = [self.pose(pf["pose"]) if "pose" in pf else None] * len(made)
+            for (name, i), pose in zip(made, poses, strict=True):
+                label = (f"{pf['label'].text()} {i}" if i else pf["label"].text()) if "label" in pf else None
+                sp = ScenePart(name, pf["type"].name("part type"), pose, label, py.where)
+                sp.type_where = pf["type"].where
+                add(parts, name, sp, py, i, pname)
         conns: dict[str, SceneConnection] = {}
         for cname, cy in (f["connections"].map().items() if "connections" in f else ()):
-            if not _NAME.match(cname):
-                raise LoadError(f"{cy.path}: individual name {cname!r} is not a valid name", file=self.file,
-                                line=cy.keyline)
+            check_name(cname, cy)
             cf = cy.map("a scene connection {type, parts}")
-            check_keys(cy, cf, ("type", "parts"), ("type", "parts"))
-            sc = SceneConnection(cname, cf["type"].name("connection type"),
-                                 self.names(cf["parts"], "scene part"), cy.where)
-            sc.type_where = cf["type"].where
-            conns[cname] = sc
+            check_keys(cy, cf, ("type", "parts", "count"), ("type", "parts"))
+            made = copies(cname, cy, cf)
+            listed = self.names(cf["parts"], "scene part")
+            ctype = cf["type"].name("connection type")
+            family = self.families.get(ctype)
+            if family is not None and "count" not in cf:
+                raise cf["type"].error(f"connection type {ctype!r} has one transform per copy; name one of "
+                                       f"{', '.join(family[:3])}{' ...' if len(family) > 3 else ''}, or give "
+                                       f"this entry a count (copy i is then of type {ctype}i)")
+            if family is not None and len(family) < len(made):
+                raise cf["type"].error(f"connection type {ctype!r} has {len(family)} transforms ({ctype}1 ...), one "
+                                       f"per copy, but this entry has {len(made)} copies")
+            for name, i in made:
+                ps = [(of_copy(n, cf["parts"], i, len(made), "scene part"), w) for n, w in listed]
+                sc = SceneConnection(name, family[i - 1] if family else ctype, ps, cy.where)
+                sc.type_where = cf["type"].where
+                add(conns, name, sc, cy, i, cname)
         assems: dict[str, SceneAssemblage] = {}
         for aname, ay in (f["assemblages"].map().items() if "assemblages" in f else ()):
-            if not _NAME.match(aname):
-                raise LoadError(f"{ay.path}: individual name {aname!r} is not a valid name", file=self.file,
-                                line=ay.keyline)
+            check_name(aname, ay)
             af = ay.map("a scene assemblage {type, connection, established}")
-            check_keys(ay, af, ("type", "connection", "established"), ("type", "connection"))
-            sa = SceneAssemblage(aname, af["type"].name("assemblage type"),
-                                 af["connection"].name("scene connection"),
-                                 af["established"].flag() if "established" in af else True, ay.where)
-            sa.type_where, sa.connection_where = af["type"].where, af["connection"].where
-            assems[aname] = sa
+            check_keys(ay, af, ("type", "connection", "established", "count"), ("type", "connection"))
+            made = copies(aname, ay, af)
+            conn = af["connection"].name("scene connection")
+            for name, i in made:
+                sa = SceneAssemblage(name, af["type"].name("assemblage type"),
+                                     of_copy(conn, af["connection"], i, len(made), "scene connection"),
+                                     af["established"].flag() if "established" in af else True, ay.where)
+                sa.type_where, sa.connection_where = af["type"].where, af["connection"].where
+                add(assems, name, sa, ay, i, aname)
         return Scene(parts, conns, assems, y.where)
 
 
