@@ -19,7 +19,7 @@ OWL_NI = "http://www.w3.org/2002/07/owl#NamedIndividual"
 # name: (part types, concrete part types, connection types, holder connection types, assemblage types,
 #        scene parts, scene affordances, scene connections, scene assemblages, target)
 EXPECTED = {
-    "plane": (23, 19, 28, 10, 25, 25, 84, 10, 0, "ToyPlane"),
+    "plane": (23, 19, 28, 10, 25, 25, 85, 10, 0, "ToyPlane"),
     "car": (9, 7, 7, 1, 7, 11, 29, 1, 1, "ToyCar"),
 }
 
@@ -264,7 +264,7 @@ def test_car_chassis_starts_on_an_established_holder_assemblage(car_kb):
 # ------------------------------------------------------------------------------ planning
 GOALS = {  # product, goal class: (assemblages incl. the goal, detach steps)
     ("plane", "ToyPlane"): (18, 5),
-    ("plane", "PlaneBody"): (14, 3),
+    ("plane", "PlaneBody"): (15, 3),
     ("plane", "RearWingWithFixedWheels"): (3, 1),
     ("car", "ToyCar"): (8, 0),
 }

@@ -288,28 +288,38 @@ def test_subassemblage_without_connection(plane):
     assert any("linksAssemblage some RearWingWithLeftWheel" in v.message for v in hits)
 
 
+@pytest.fixture(scope="module")
+def plane_body() -> tuple[KnowledgeBase, dict]:
+    """A plan of the plane's PlaneBody, a goal in the middle of the tree named by its parent."""
+    kb, _target, strategy = bundled_product("plane")
+    return bundled_product("plane")[0], plan_json(kb, PL + "PlaneBody", strategy)
+
+
 def without_partner(data: dict) -> dict:
-    """The plane plan without RearWingFixedOnBody (a linkedByAssemblage partner ToyPlane requires)."""
-    partner = assemblage(data, PL + "RearWingFixedOnBody")
-    gone = {partner["iri"], partner["connection"]}
+    """The PlaneBody plan without TopWingFixedOnBody (a linkedByAssemblage partner PlaneBody requires)
+    and the TopWingOnBody it is built on."""
+    gone = set()
+    for t in ("TopWingFixedOnBody", "TopWingOnBody"):
+        partner = assemblage(data, PL + t)
+        gone |= {partner["iri"], partner["connection"]}
     bad = copy.deepcopy(data)
     drop_asserted(bad, lambda t: t[0] in gone)
     bad["actions"] = [a for a in bad["actions"] if a["assemblage"] not in gone]
     return bad
 
 
-def test_complete_claim_without_required_linked_by_partner(plane):
-    kb, data = plane
+def test_complete_claim_without_required_linked_by_partner(plane_body):
+    kb, data = plane_body
     bad = without_partner(data)
     report = check(kb, bad)
     assert codes(report) == {"restriction", "target-not-reached"}
     root = data["root"]
     assert {v.subject for v in report.violations} == {root}
-    assert any("linkedByAssemblage exactly 1 RearWingFixedOnBody" in v.message for v in report.violations)
+    assert any("linkedByAssemblage exactly 1 TopWingFixedOnBody" in v.message for v in report.violations)
 
 
-def test_incomplete_plan_gets_structural_checks_only(plane):
-    kb, data = plane
+def test_incomplete_plan_gets_structural_checks_only(plane_body):
+    kb, data = plane_body
     partial = without_partner(data)
     partial["complete"] = False
     report = check(kb, partial)
