@@ -3,6 +3,7 @@ exits 0; `plan` says complete and validated)."""
 
 from __future__ import annotations
 
+import ast
 import re
 import shlex
 from pathlib import Path
@@ -45,6 +46,26 @@ def test_tutorial_command_runs(command, tmp_path, monkeypatch, capsys):
     assert code == 0, out + err
     if argv[1:2] == ["plan"] and "--format" not in argv:
         assert "complete:" in out and "validated: the independent plan validator agrees" in out
+
+
+def schema_keys() -> set[str]:
+    """Every key the reader accepts: the key tuples of its check_keys calls."""
+    tree = ast.parse((ROOT / "src" / "owlassembly" / "authoring" / "schema.py").read_text(encoding="utf-8"))
+    out: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "check_keys" and len(node.args) >= 3:
+            allowed = node.args[2]
+            assert isinstance(allowed, ast.Tuple)
+            out |= {e.value for e in allowed.elts if isinstance(e, ast.Constant)}
+    return out
+
+
+def test_every_key_the_reader_accepts_is_documented():
+    text = DOC.read_text(encoding="utf-8")
+    keys = schema_keys()
+    assert {"poses", "transforms", "repeat", "count"} <= keys
+    missing = sorted(k for k in keys if not re.search(rf"[`{{ ,]{k}\??[:`]", text))
+    assert not missing, missing
 
 
 def test_every_key_is_documented():
