@@ -168,7 +168,7 @@ class KnowledgeBase:
                                any(True for _ in self.store.match(None, None, tid)) or
                                any(True for _ in self.store.match(None, tid, None))):
             raise UnknownTermError(name, "IRI", hint=self._did_you_mean(full) + "check the spelling or the "
-                                   "prefix; `owlassembly load --list classes FILE` lists the names")
+                                   "prefix; `owlassembly load --list classes FILE` (or `--list individuals`) lists the names")
         return tid
 
     def _did_you_mean(self, full: str) -> str:

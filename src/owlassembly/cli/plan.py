@@ -32,15 +32,18 @@ def _run_plan(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     loaded = load_from_args(args)
-    kb, target, strategy = loaded.kb, require_target(loaded), loaded.strategy
+    kb = loaded.kb
     load_s = time.perf_counter() - t0
-    for r in kb.reports:  # what `owlassembly load` reports as warnings, here too
+    # what `owlassembly load` reports as warnings, here too, and before a missing target (an
+    # unresolved import may be why the target is not recorded)
+    for r in kb.reports:
         for w in r.warnings:
             if not w.startswith("unresolved import"):   # printed below, with what to do
                 print(w if ": warning: " in w else f"warning: {w}", file=sys.stderr)
         for iri, importer in r.unresolved_imports:
             print(f"warning: {importer}: owl:imports {iri} is not resolved (add --package-path DIR or "
                   "--catalog FILE; `owlassembly load` lists what was loaded)", file=sys.stderr)
+    target, strategy = require_target(loaded), loaded.strategy
     result = plan(kb, target, root=args.root, strategy=strategy, max_steps=args.max_steps)
     result.timing["load_s"] = load_s
     data = result.to_json()
