@@ -123,3 +123,18 @@ def test_bundled_targets_contain_every_part(capsys, product):
     spare = {"plane": set(), "car": {m.namespace + "CabrioBody_1"}}[product]
     assert listed == product_parts - spare
     assert len(listed) == {"plane": 20, "car": 9}[product]
+
+
+@pytest.mark.xfail(strict=True, reason="known gap (agenda detach, not authoring): taking a part out of a holder "
+                   "leaves the established scene assemblage on the emptied holder connection, and the validator "
+                   "rejects the plan (exit 4)")
+def test_an_established_holder_assemblage_whose_part_is_taken_out(capsys, tmp_path):
+    tray = (ROOT / "docs" / "examples" / "table_tray.yaml").read_text()
+    transforms = tray[tray.index("    transforms:\n      - {reference: BoltTray"):tray.index("assemblages:\n")]
+    text = tray.replace(transforms, "    transform: {reference: BoltTray}\n").replace(
+        "assemblages:\n  LegInserted:", "assemblages:\n  BoltStored: {connection: BoltInTray}\n  LegInserted:")
+    text += "  assemblages:\n    Stored: {type: BoltStored, connection: Bolt_InTray, count: 4}\n"
+    p = tmp_path / "stored.yaml"
+    p.write_text(text, encoding="utf-8")
+    code, out, err = run(capsys, "plan", str(p))
+    assert code == 0, out + err
