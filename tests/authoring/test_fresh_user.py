@@ -138,3 +138,13 @@ def test_an_established_holder_assemblage_whose_part_is_taken_out(capsys, tmp_pa
     p.write_text(text, encoding="utf-8")
     code, out, err = run(capsys, "plan", str(p))
     assert code == 0, out + err
+
+
+def test_make_run_prints_a_concise_validated_complete_plan(capsys):
+    """`make run` is `owlassembly plan` on the bundled plane: at most 40 lines, complete, validated."""
+    code, out, err = run(capsys, "plan")
+    assert code == 0, out + err
+    lines = out.splitlines()
+    assert len(lines) <= 40
+    assert "actions (18):" in lines and any(x.startswith("complete: ToyPlane_1 (ToyPlane)") for x in lines)
+    assert "validated: the independent plan validator agrees (0 violations)" in lines
