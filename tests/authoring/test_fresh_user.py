@@ -148,3 +148,12 @@ def test_make_run_prints_a_concise_validated_complete_plan(capsys):
     assert len(lines) <= 40
     assert "actions (18):" in lines and any(x.startswith("complete: ToyPlane_1 (ToyPlane)") for x in lines)
     assert "validated: the independent plan validator agrees (0 violations)" in lines
+
+
+def test_files_may_follow_the_options(capsys):
+    """`owlassembly query parts @root --recursive --plan desk.yaml`, as a user types it."""
+    code, out, err = run(capsys, "query", "parts", "@root", "--recursive", "--plan", str(DESK))
+    assert code == 0, out + err
+    assert out.startswith("Desk_1 contains 9 part(s)")
+    code, _, err = run(capsys, "plan", str(DESK), "--no-such-option")
+    assert code == 2 and "unrecognized arguments: --no-such-option" in err

@@ -50,7 +50,13 @@ def _version() -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
+        # files given after options (`query parts A --plan model.yaml`): argparse takes a command's
+        # positionals in one run, so a later FILE is left over; it is one of the command's files
+        if extra and isinstance(getattr(args, "files", None), list) and not any(x.startswith("-") for x in extra):
+            args.files.extend(extra)
+        elif extra:
+            parser.error("unrecognized arguments: " + " ".join(extra))
     except SystemExit as e:  # argparse: usage errors (2), --help (0)
         return e.code if isinstance(e.code, int) else EXIT_USAGE
     run = getattr(args, "_run", None)
