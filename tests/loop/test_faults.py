@@ -227,7 +227,7 @@ def test_no_stale_or_duplicate_assemblages_after_a_hub_is_replaced():
 
 def test_defective_part_without_spare_is_reported_not_missing():
     t = _task()
-    ok, lines, cell = _run(t, "defective=UpperBody_1@12")
+    ok, lines, cell = _run(t, "defective=UpperBody_1@14")   # after it is built in (action 13)
     assert not ok
     acc = t.account()
     assert "no UpperBody is left" in acc and "UpperBody_1 is defective" in acc, acc
