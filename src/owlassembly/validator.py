@@ -48,16 +48,13 @@ Goal and executability (reported only when the plan claims ``complete: true``):
 ``missing-action`` / ``duplicate-action`` / ``unneeded-action``
     a required assemblage that is not established initially has no action / more than one action;
     an action establishes an assemblage that the goal does not require (or that already exists).
-``sub-assemblage-reused``
-    one sub-assemblage would have to serve as the required sub-assemblage of several assemblages
-    built on one another (or twice for one assemblage). Each ``linksAssemblage some X`` in an
-    assemblage's ``usesConnection`` restriction asks for a sub-assemblage of its own: along a chain
-    of assemblages a₁ ⊃ a₂ ⊃ … (each the only candidate for a requirement of the one before), the
-    requirements of the chain need pairwise distinct assemblages, none of them on the chain below.
-    Reported when no such choice exists among the assemblages of the final state, e.g. three bolted
-    legs that each require ``some LegInserted`` while only two legs were inserted (the third is
-    bolted without ever being inserted). Chains are followed up to
-    :data:`MAX_REUSE_PATHS` of them; beyond that a note says the check was cut short.
+``action-bodies``
+    an action (``AssembleTwoParts``) joins more than two bodies: the parts its connection joins
+    fall, before the action, into more than two groups connected by established connections
+    (every fixed part is fixed to the world, so parts held by fixtures are one group with it). The
+    robot moves one body into another; with-parts that are not yet connected to each other would
+    have to be held in place together, e.g. a bolt through a leg that was never slid into its
+    socket because one inserted leg served several boltings' ``linksAssemblage some LegInserted``.
 ``action-order``
     an action comes before the action of one of its assemblage's sub-assemblages (b is a
     sub-assemblage of a if a's connection satisfies a ``linksAssemblage some X`` restriction with b,
@@ -115,10 +112,7 @@ STRUCTURAL_CODES = frozenset({"affordance-reused", "connection-reused", "connect
                               "part-reused"})
 ALL_CODES = STRUCTURAL_CODES | {
     "restriction", "target-not-reached", "missing-action", "duplicate-action", "unneeded-action",
-    "action-order", "action-parts", "fixture-not-released", "not-graspable", "sub-assemblage-reused"}
-
-#: the most chains of assemblages the sub-assemblage-reused check follows (it stops with a note)
-MAX_REUSE_PATHS = 10_000
+    "action-order", "action-parts", "fixture-not-released", "not-graspable", "action-bodies"}
 
 
 class PlanInputError(OwlAssemblyError, ValueError):
@@ -1190,128 +1184,6 @@ class _Validator:
                             f"{self.restriction_text(r, origin)}{more}")
         return required, sub_of
 
-    # -- check 3b (each required sub-assemblage is a sub-assemblage of its own)
-    def _slot_fillers(self, node: str, out: list[str]) -> None:
-        """The fillers X of ``linksAssemblage some X`` (or min/exact n) inside an intersection, once per
-        required sub-assemblage."""
-        g = self.g
-        members = g.first(node, OWL + "intersectionOf")
-        if members is not None:
-            for m in g.rdf_list(members):
-                self._slot_fillers(m, out)
-            return
-        pe = self.w.restriction_prop(node) if g.first(node, OWL + "onProperty") is not None else None
-        if pe is None or pe[1] or pe[0] not in self.links_props:
-            return
-        f = g.first(node, OWL + "someValuesFrom")
-        if f is not None:
-            out.append(f)
-            return
-        for kind in ("qualifiedCardinality", "minQualifiedCardinality"):
-            lit = g.first(node, OWL + kind)
-            f = g.first(node, OWL + "onClass")
-            n = literal_int(lit) if lit is not None else None
-            if n is not None and f is not None:
-                out.extend([f] * min(n, 64))
-
-    def required_slots(self, a: str) -> list[tuple[str, list[str]]]:
-        """(filler, candidate sub-assemblages) for every sub-assemblage ``a`` requires through its
-        connection: the assemblages of the filler class its connection links, other than ``a``."""
-        w = self.w
-        uses = set(w.onto.sub_props(self.v.usesConnection))
-        fillers: list[str] = []
-        for r, _origin in w.restrictions(a):
-            pe = w.restriction_prop(r)
-            if pe is None or pe[1] or pe[0] not in uses:
-                continue
-            f = self.g.first(r, OWL + "onClass") or self.g.first(r, OWL + "someValuesFrom")
-            if f is not None:
-                self._slot_fillers(f, fillers)
-        out: list[tuple[str, list[str]]] = []
-        conns = self.connection_of(a)
-        for f in fillers:
-            cands: dict[str, None] = {}
-            for c in conns:
-                for lp in sorted(self.links_props):
-                    for b in w.values(c, (lp, False)):
-                        if b != a and b in self.asm_set and w.is_instance(b, f):
-                            cands[b] = None
-            out.append((f, list(cands)))
-        return out
-
-    def check_reuse(self, required: list[str]) -> None:
-        slots = {a: self.required_slots(a) for a in required}
-        forced: dict[str, list[str]] = {}
-        has_parent: set[str] = set()
-        for a, ss in slots.items():
-            for _f, cands in ss:
-                if len(cands) == 1 and cands[0] in slots:
-                    forced.setdefault(a, []).append(cands[0])
-                    has_parent.add(cands[0])
-        paths = 0
-        reported: set[tuple[str, ...]] = set()
-
-        def check_path(path: list[str]) -> None:
-            # the requirements along the chain, without the ones the chain itself follows
-            items: list[tuple[int, str, list[str]]] = []
-            for i, a in enumerate(path):
-                below = set(path[i + 1:])
-                skipped = False
-                for f, cands in slots[a]:
-                    if not skipped and i + 1 < len(path) and cands == [path[i + 1]]:
-                        skipped = True
-                        continue
-                    items.append((i, f, [b for b in cands if b not in below]))
-            match: dict[str, int] = {}
-
-            def augment(k: int, seen: set[str]) -> bool:
-                for b in items[k][2]:
-                    if b in seen:
-                        continue
-                    seen.add(b)
-                    if b not in match or augment(match[b], seen):
-                        match[b] = k
-                        return True
-                return False
-
-            unmet = [k for k in range(len(items)) if not augment(k, set())]
-            if not unmet:
-                return
-            k = unmet[0]
-            i, f, _c = items[k]
-            same = [(j, cs) for j, g, cs in items if g == f]
-            owners = list(dict.fromkeys(path[j] for j, _ in same))
-            pool = list(dict.fromkeys(b for _, cs in same for b in cs))
-            key = tuple(owners)
-            if key in reported:
-                return
-            reported.add(key)
-            chain = " ⊃ ".join(short(x) for x in path[: max(j for j, _ in same) + 1])
-            self.report("sub-assemblage-reused", path[i],
-                        f"{_names(owners)} ({chain}: each built on the next) each require a sub-assemblage "
-                        f"{self.w.render(f)} of its own, but only {len(pool)} {'is' if len(pool) == 1 else 'are'} "
-                        f"available to them ({_names(pool) if pool else 'none'}): one sub-assemblage would be "
-                        "used by several of them")
-
-        def walk(path: list[str]) -> None:
-            nonlocal paths
-            if paths >= MAX_REUSE_PATHS:
-                return
-            kids = [b for b in forced.get(path[-1], []) if b not in path]
-            if not kids:
-                paths += 1
-                check_path(path)
-                return
-            for b in kids:
-                walk([*path, b])
-
-        for a in required:
-            if a not in has_parent:
-                walk([a])
-        if paths >= MAX_REUSE_PATHS:
-            self.notes.append(f"sub-assemblage-reused: checked the first {MAX_REUSE_PATHS:,} chains of "
-                              "assemblages only")
-
     # -- check 5 (actions)
     @staticmethod
     def _tag(k: int, act: _Action) -> str:
@@ -1406,9 +1278,58 @@ class _Validator:
                                             f"{short(f)} by established connection {short(e)}, which the action does "
                                             "not release (release_from_fixtures / take_out_of_holder) and the plan "
                                             "does not retract")
+            self._check_bodies(act, tag, c, current, conn_established)
             released |= current
             self._check_grasp(act, tag, m, c, movers, conn_established)
             established.add(a)
+
+    def _check_bodies(self, act: _Action, tag: str, c: str, releasing: set[str],
+                      conn_established: Callable[[str], bool]) -> None:
+        """The connection's parts form at most two bodies before the action (fixed parts: the world)."""
+        w, v = self.w, self.v
+        world = "\x00world"
+        body: dict[str, str] = {}
+
+        def reach(start: str) -> str:
+            """The body of a part: a representative of its connected group (fixed parts: the world)."""
+            if start in body:
+                return body[start]
+            if self.is_fixed(start):
+                body[start] = world
+                return world
+            group, todo, rep_ = [start], [start], start
+            seen = {start}
+            while todo:
+                q = todo.pop()
+                for aff in w.values(q, (v.hasAffordance, False)):
+                    for e in w.values(aff, (v.consumesAffordance, True)):
+                        if e == c or e in releasing or not conn_established(e):
+                            continue
+                        for q2 in self.parts(e):
+                            if q2 in seen:
+                                continue
+                            seen.add(q2)
+                            if self.is_fixed(q2):
+                                rep_ = world
+                                continue
+                            group.append(q2)
+                            todo.append(q2)
+            for q in group:
+                body[q] = rep_ if rep_ == world else start
+            return body[start]
+
+        joined = [act.part, *act.with_parts]
+        groups: dict[str, list[str]] = {}
+        for q in joined:
+            groups.setdefault(reach(q), []).append(q)
+        if len(groups) > 2:
+            mobile = body[act.part]
+            loose = [g for r, g in groups.items() if r != mobile]
+            self.report("action-bodies", act.assemblage,
+                        f"{tag} joins {len(groups)} bodies, not two: it moves {short(act.part)} into "
+                        + " and ".join(_names(g) for g in loose)
+                        + f", {len(loose)} bodies that no established connection or fixture holds together "
+                        "before it (a connection that should join them first is missing)")
 
     def _check_grasp(self, act: _Action, tag: str, m: str, c: str, movers: list[str],
                      conn_established: Callable[[str], bool]) -> None:
@@ -1445,7 +1366,6 @@ class _Validator:
         self.check_connections(complete)
         if complete:
             required, sub_of = self.check_goal()
-            self.check_reuse(required)
             self.check_actions(required, sub_of)
         else:
             self.notes.append("the plan is incomplete: only structural violations (affordance-reused, "
