@@ -870,6 +870,65 @@ def _parse_plan(data: object) -> _Plan:
 
 
 # ---------------------------------------------------------------------------------- validator
+_WORLD = "\x00world"
+
+
+class _Bodies:
+    """The bodies the parts form as the actions are replayed: a union-find over mobile parts joined
+    by established connections, with a count per body of its links to fixed parts (a body held by a
+    fixture is part of the world). Connections only become established; releases undo links to fixed
+    parts (a released link between two mobile parts keeps them in one body)."""
+
+    def __init__(self, v: _Validator, initial: list[str]) -> None:
+        self.v = v
+        self.parent: dict[str, str] = {}
+        self.held: dict[str, int] = {}       # root -> established links to fixed parts of the body
+        self.counted: set[str] = set()       # connections counted (established, not released)
+        self.establish(initial)
+
+    def find(self, q: str) -> str:
+        p = self.parent.setdefault(q, q)
+        while p != self.parent[p]:
+            self.parent[p] = self.parent[self.parent[p]]
+            p = self.parent[p]
+        self.parent[q] = p
+        return p
+
+    def establish(self, conns: Iterable[str]) -> None:
+        for e in conns:
+            if e in self.counted:
+                continue
+            self.counted.add(e)
+            parts = self.v.parts(e)
+            mobile = [q for q in parts if not self.v.is_fixed(q)]
+            fixed = len(parts) - len(mobile)
+            for q in mobile[1:]:
+                a, b = self.find(mobile[0]), self.find(q)
+                if a != b:
+                    self.parent[b] = a
+                    self.held[a] = self.held.get(a, 0) + self.held.pop(b, 0)
+            if mobile and fixed:
+                r = self.find(mobile[0])
+                self.held[r] = self.held.get(r, 0) + 1
+
+    def release(self, conns: Iterable[str]) -> None:
+        for e in conns:
+            if e not in self.counted:
+                continue
+            self.counted.discard(e)
+            parts = self.v.parts(e)
+            mobile = [q for q in parts if not self.v.is_fixed(q)]
+            if mobile and len(mobile) < len(parts):
+                r = self.find(mobile[0])
+                self.held[r] = self.held.get(r, 0) - 1
+
+    def body(self, q: str) -> str:
+        if self.v.is_fixed(q):
+            return _WORLD
+        r = self.find(q)
+        return _WORLD if self.held.get(r, 0) > 0 else r
+
+
 class _Validator:
     def __init__(self, g0: Graph, data: object) -> None:
         self.plan = _parse_plan(data)
@@ -1217,6 +1276,8 @@ class _Validator:
             us = self.users(c)
             return not us or any(u in established for u in us)
 
+        bodies = _Bodies(self, [e for e in self.used_connections_all() if conn_established(e)])
+
         for k, act in enumerate(acts):
             a, c, m = act.assemblage, act.connection, act.part
             tag = self._tag(k, act)
@@ -1278,58 +1339,34 @@ class _Validator:
                                             f"{short(f)} by established connection {short(e)}, which the action does "
                                             "not release (release_from_fixtures / take_out_of_holder) and the plan "
                                             "does not retract")
-            self._check_bodies(act, tag, c, current, conn_established)
+            bodies.release(current - released)
+            self._check_bodies(bodies, act, tag)
             released |= current
             self._check_grasp(act, tag, m, c, movers, conn_established)
             established.add(a)
+            bodies.establish([e for e in self.connection_of(a) if e not in released])
 
-    def _check_bodies(self, act: _Action, tag: str, c: str, releasing: set[str],
-                      conn_established: Callable[[str], bool]) -> None:
+    def _check_bodies(self, bodies: _Bodies, act: _Action, tag: str) -> None:
         """The connection's parts form at most two bodies before the action (fixed parts: the world)."""
-        w, v = self.w, self.v
-        world = "\x00world"
-        body: dict[str, str] = {}
-
-        def reach(start: str) -> str:
-            """The body of a part: a representative of its connected group (fixed parts: the world)."""
-            if start in body:
-                return body[start]
-            if self.is_fixed(start):
-                body[start] = world
-                return world
-            group, todo, rep_ = [start], [start], start
-            seen = {start}
-            while todo:
-                q = todo.pop()
-                for aff in w.values(q, (v.hasAffordance, False)):
-                    for e in w.values(aff, (v.consumesAffordance, True)):
-                        if e == c or e in releasing or not conn_established(e):
-                            continue
-                        for q2 in self.parts(e):
-                            if q2 in seen:
-                                continue
-                            seen.add(q2)
-                            if self.is_fixed(q2):
-                                rep_ = world
-                                continue
-                            group.append(q2)
-                            todo.append(q2)
-            for q in group:
-                body[q] = rep_ if rep_ == world else start
-            return body[start]
-
         joined = [act.part, *act.with_parts]
         groups: dict[str, list[str]] = {}
         for q in joined:
-            groups.setdefault(reach(q), []).append(q)
+            groups.setdefault(bodies.body(q), []).append(q)
         if len(groups) > 2:
-            mobile = body[act.part]
+            mobile = bodies.body(act.part)
             loose = [g for r, g in groups.items() if r != mobile]
             self.report("action-bodies", act.assemblage,
                         f"{tag} joins {len(groups)} bodies, not two: it moves {short(act.part)} into "
                         + " and ".join(_names(g) for g in loose)
                         + f", {len(loose)} bodies that no established connection or fixture holds together "
                         "before it (a connection that should join them first is missing)")
+
+    def used_connections_all(self) -> list[str]:
+        """Every connection of the final state (with the parts it joins)."""
+        out: dict[str, None] = {}
+        for e, _aff in self.w.pairs(self.v.consumesAffordance):
+            out[e] = None
+        return list(out)
 
     def _check_grasp(self, act: _Action, tag: str, m: str, c: str, movers: list[str],
                      conn_established: Callable[[str], bool]) -> None:
