@@ -20,8 +20,11 @@ $(BIN)/.installed: pyproject.toml
 run: $(BIN)/.installed
 	@$(BIN)/owlassembly plan
 
+# PYTHONDONTWRITEBYTECODE is cleared for the run: with it set (some shells and containers export
+# it) every pytest-xdist worker and every child process the tests start compiles the package and
+# re-rewrites the test modules from source on every run
 test: $(BIN)/.installed
-	$(BIN)/python -m pytest -n $(JOBS) --dist loadgroup
+	PYTHONDONTWRITEBYTECODE= $(BIN)/python -m pytest -n $(JOBS) --dist loadgroup
 
 lint: $(BIN)/.installed
 	$(BIN)/ruff check src tests benchmarks

@@ -2,7 +2,12 @@
 
 ``load_yaml_product`` compiles a product (a file of the authoring format, or a spec dict from
 :mod:`owlassembly.models.generate`) and loads it with the project's ontologies, as
-``tests/assembly/test_same_type.py`` does: ``(kb, target class IRI, strategy IRI)``.
+``tests/assembly/test_same_type.py`` does: ``(kb, target class IRI, strategy IRI)``. The compiled
+Turtle is written to a file named by its SHA-256 (under ``.pytest_cache/owlassembly/products`` of the
+checkout), so loading the same product again -- the validator's fresh knowledge base, the same
+Hypothesis example in the next run (the property tests are derandomized) -- finds its closure in the
+closure cache (``owlassembly.ontology.cache``, which re-reads and hashes every file) instead of
+parsing it again, and the cache does not grow by one entry per load.
 
 The checks read ``kb.store`` triples directly (no reasoner, no planner code): which connection
 consumes which affordance, which part has which affordance, and which connection types are holder
@@ -11,6 +16,7 @@ connections (their asserted ``rdfs:subClassOf oa:HolderConnection``, as the comp
 
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
 from collections import Counter, defaultdict
@@ -23,6 +29,8 @@ from owlassembly.models import ASSEMBLY_NS, DEFAULT_STRATEGY, ontology_catalog, 
 from owlassembly.models.generate import compile_spec, to_yaml
 
 HERE = Path(__file__).parent
+#: where the compiled products are written (one file per content, see the module docstring)
+PRODUCTS_DIR = HERE.parents[1] / ".pytest_cache" / "owlassembly" / "products"
 RDFS_SUBCLASS = "http://www.w3.org/2000/01/rdf-schema#subClassOf"
 
 
@@ -43,12 +51,23 @@ def load_yaml_product(source):
         model = load_model(path)
         ttl = compile_turtle(model)
         namespace, target, stem = model.namespace, model.target, path.stem
-    with tempfile.TemporaryDirectory(prefix="owlassembly-test-") as d:
-        out = os.path.join(d, stem + ".ttl")
-        with open(out, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(ttl)
-        kb = KnowledgeBase.from_files([out, ontology_path("agenda")], catalog=ontology_catalog())
+    kb = KnowledgeBase.from_files([_product_file(stem, ttl), ontology_path("agenda")], catalog=ontology_catalog())
     return kb, namespace + target, DEFAULT_STRATEGY
+
+
+def _product_file(stem: str, ttl: str) -> str:
+    """``<PRODUCTS_DIR>/<sha256>/<stem>.ttl`` holding ``ttl`` (written once, atomically: pytest-xdist
+    workers may write the same product at the same time)."""
+    data = ttl.encode("utf-8")
+    d = PRODUCTS_DIR / hashlib.sha256(data).hexdigest()
+    out = d / f"{stem}.ttl"
+    if not (out.is_file() and out.read_bytes() == data):
+        d.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, out)
+    return str(out)
 
 
 _TURTLE: dict[str, str] = {}

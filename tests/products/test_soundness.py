@@ -21,6 +21,7 @@ property test run alone computes what it needs itself.
 
 from __future__ import annotations
 
+import json
 import os
 import random
 from dataclasses import dataclass
@@ -53,10 +54,18 @@ def run(source):
     return plan(kb, target, strategy=strategy), kb, initial
 
 
+def plan_json(p) -> dict:
+    """The plan as the CLI writes it (``plan --format json``): what the validator reads."""
+    return dict(p.to_json(), actions=designators_json(p))
+
+
 def validator_report(source, p):
+    return validate_json(source, plan_json(p))
+
+
+def validate_json(source, plan: dict):
     kb0, _t, _s = load_yaml_product(source)          # a fresh knowledge base: the initial state
-    plan_json = dict(p.to_json(), actions=designators_json(p))
-    return validate_plan(kb0, plan_json)
+    return validate_plan(kb0, plan)
 
 
 @dataclass
@@ -68,6 +77,7 @@ class Outcome:
     verdict: str
     violations: list[str]
     usage: dict[str, int]
+    plan: dict                  # the plan's JSON (``plan_json``), for the validator
     report: object = None       # the validator's report, when asked for
 
 
@@ -75,14 +85,15 @@ _OUTCOMES: dict[str, Outcome] = {}
 
 
 def outcome(spec: dict, *, validate: bool = False) -> Outcome:
-    key = to_yaml(spec)
+    key = json.dumps(spec)           # the spec as written (order kept): one key per product
     out = _OUTCOMES.get(key)
-    if out is None or (validate and out.report is None):
+    if out is None:
         p, kb, initial = run(spec)
-        out = Outcome(p.complete, p.verdict(), soundness_violations(kb, initial), dict(part_usage(kb)))
-        if validate:
-            out.report = validator_report(spec, p)
+        out = Outcome(p.complete, p.verdict(), soundness_violations(kb, initial), dict(part_usage(kb)), plan_json(p))
         _OUTCOMES[key] = out
+    if validate and out.report is None:
+        # the plan as planned (remembered as JSON), checked on a fresh knowledge base
+        out.report = validate_json(spec, out.plan)
     return out
 
 
