@@ -88,10 +88,12 @@ def test_plan_through_a_protege_catalog(capsys, tmp_path):
     ext = tmp_path / "ext.ttl"
     ext.write_text("@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
                    "<http://example.com/desk-ext> a owl:Ontology ; owl:imports <http://example.com/desk> .\n")
-    cat = tmp_path / "catalog-v001.xml"
+    # not beside ext.ttl (a catalog-v001.xml there would be used without --catalog, as Protégé does)
+    (tmp_path / "catalogs").mkdir()
+    cat = tmp_path / "catalogs" / "catalog-v001.xml"
     cat.write_text('<?xml version="1.0" encoding="UTF-8" standalone="no"?>\n'
                    '<catalog prefer="public" xmlns="urn:oasis:names:tc:entity:xmlns:xml:catalog">\n'
-                   '  <uri id="desk" name="http://example.com/desk" uri="sub/desk.ttl"/>\n</catalog>\n')
+                   '  <uri id="desk" name="http://example.com/desk" uri="../sub/desk.ttl"/>\n</catalog>\n')
     code, out, err = run(capsys, "plan", str(ext), "--catalog", str(cat))
     assert code == 0, out + err
     assert "complete: Desk_1 (Desk)" in out and "validated:" in out
