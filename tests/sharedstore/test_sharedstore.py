@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from owlassembly import vocab as V
 from owlassembly.cli import main
 from owlassembly.loop.simulation import FaultSpec
 from owlassembly.models import KNOWROB_PLANE_FILE, KNOWROB_PLANE_TARGET
@@ -31,7 +32,7 @@ from owlassembly.sharedstore import (
     endpoint_urls,
     store_load,
 )
-from owlassembly.sharedstore.replica import canonical
+from owlassembly.sharedstore.replica import StoreRaceError, canonical
 from owlassembly.sharedstore.team import run_team
 from owlassembly.terms import IRI, BNode
 from owlassembly.validator import validate_plan
@@ -143,6 +144,20 @@ def test_concurrent_writers_on_one_cell_lose_nothing(oxigraph):
     written = {s.value for s, p, _o in triples_without_bnodes(kb) if p == IRI("urn:p")}
     assert written == {f"urn:w:{i}:{j}" for i in range(n_agents) for j in range(n_writes)}
     assert fresh.version == n_agents * n_writes
+
+
+def test_two_commits_of_one_version_are_caught(oxigraph):
+    """A store that applies two version-checked updates at once (agents in two processes on a store
+    without serializable updates) leaves two transactions at one version: the writer that sees
+    the other one stops with a clear error instead of going on over a cell holding both."""
+    ep = http(oxigraph)
+    loaded_cell(ep, product="car")
+    r = Replica(ep, CELL)
+    kb = r.open().kb
+    # another process's commit of the next version, applied on the same snapshot as ours
+    ep.update(f"INSERT DATA {{ GRAPH <{r.graphs.log}> {{ <urn:uuid:rival> <{V.OAS.beliefVersion}> {r.version + 1} }} }}")
+    with pytest.raises(StoreRaceError, match=r"two version-checked updates.*urn:uuid:rival"):
+        r.transact(lambda: kb.store.add(kb.terms.iri("urn:w"), kb.terms.iri("urn:p"), kb.terms.literal("1")))
 
 
 def test_rejected_request_changes_nothing(oxigraph):

@@ -274,6 +274,31 @@ def store_load(endpoint: Endpoint, loaded: Loaded, graphs: CellGraphs) -> dict:
 _TBOX_CACHE: dict[tuple[str, str], tuple[float, list[TermTriple]]] = {}
 _TBOX_LOCK = threading.Lock()
 
+#: one lock per store (its update URL, or the in-process store object): a version-checked update and
+#: the check that it applied run alone among the agents of this process. The version check needs
+#: updates that the server runs one at a time; Oxigraph 0.5 runs concurrent updates on snapshots,
+#: and two of them that read the same version both apply (seen: 31 versions for 32 writes by four
+#: threads). Agents in one process are serialized here; agents in several processes are checked
+#: after the fact (two transactions at one version stop with StoreRaceError).
+_WRITE_LOCKS: dict[object, threading.Lock] = {}
+_WRITE_LOCKS_GUARD = threading.Lock()
+
+
+def _write_lock(endpoint: Endpoint) -> threading.Lock:
+    urls = getattr(endpoint, "urls", None)
+    # an HTTP store by its update URL; an in-process one by the store object the endpoints share
+    key: object = getattr(urls, "update", None) or id(getattr(endpoint, "store", endpoint))
+    with _WRITE_LOCKS_GUARD:
+        lock = _WRITE_LOCKS.get(key)
+        if lock is None:
+            lock = _WRITE_LOCKS[key] = threading.Lock()
+        return lock
+
+
+class StoreRaceError(StoreError):
+    """Two agents committed the same version of a cell: the store applied two concurrent
+    version-checked updates (it does not run updates one at a time)."""
+
 
 @dataclass
 class StoreStats:
@@ -506,11 +531,21 @@ class Replica:
             f"{nt(Literal(self.agent))} . }} }}\n"
             f"WHERE {{ GRAPH <{g}> {{ <{g}> {vp} {self.version} }} }}")
         t0 = time.perf_counter()
-        self.endpoint.update(update)
-        applied = self.endpoint.ask(f"ASK {{ GRAPH <{log}> {{ <{tx}> {vp} {new} }} }}")
+        with _write_lock(self.endpoint):
+            self.endpoint.update(update)
+            applied = self.endpoint.ask(f"ASK {{ GRAPH <{log}> {{ <{tx}> {vp} {new} }} }}")
+            rivals = [] if not applied else [
+                row for row in self.endpoint.select(f"SELECT ?tx WHERE {{ GRAPH <{log}> {{ ?tx {vp} {new} }} }}")
+                if row.get("tx", {}).get("value") != tx]
         self.stats.write_s.append(time.perf_counter() - t0)
         if not applied:
             raise _Conflict
+        if rivals:
+            raise StoreRaceError(
+                f"the store applied two version-checked updates of cell {g} at once (version {new}: this "
+                f"agent's {tx} and {rivals[0]['tx']['value']}); the cell may now hold both changes. The store "
+                "does not run updates one at a time: run the agents in one process (simulate --agents N, "
+                "serve --store) or use a store whose updates are serializable")
         self.version = new
         self.mirror.difference_update(tuple(map(canonical, t)) for t in dels)
         self.mirror.update(tuple(map(canonical, t)) for t in adds)   # type: ignore[misc]
@@ -547,5 +582,5 @@ def connect(urls, *, retry_for: float = 60.0, on_outage=None, on_resume=None) ->
 
 
 __all__ = ["DEFAULT_GRAPH", "CellGraphs", "ConflictLimitError", "GraphNotFoundError", "OwlAssemblyError",
-           "Replica", "StoreStats", "canonical", "check_iri", "connect", "individuals", "natural_order", "parse_ntriples",
+           "Replica", "StoreRaceError", "StoreStats", "canonical", "check_iri", "connect", "individuals", "natural_order", "parse_ntriples",
            "split_beliefs", "store_load", "to_ntriples"]
