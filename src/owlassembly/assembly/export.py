@@ -137,39 +137,37 @@ def result_triples(plan: Plan, *, executed: bool = False) -> list[tuple]:
     state = i(SOMA + ("ExecutionState_Succeeded" if executed else "ExecutionState_Pending"))
     word = Literal("executed" if executed else "planned", _XSD_STRING, None)
     previous: IRI | None = None
+
+    def action(node: IRI, cls: str, task: IRI, task_cls: str, mobile) -> set:
+        """What a grasp and an assembling action both say: their classes, the part they move, their
+        state, and the SOMA task they execute."""
+        return {(node, typ, i(PLAN_NS + cls)), (node, typ, i(OWL + "NamedIndividual")),
+                (node, typ, i(SOMA + "PhysicalAction")),
+                (node, i(PLAN_NS + "movesPart"), mobile),
+                (node, i(PLAN_NS + "executionState"), word),
+                (node, i(DUL + "hasParticipant"), mobile),
+                (node, i(DUL + "executesTask"), task), (task, typ, i(SOMA + task_cls)),
+                (task, typ, i(OWL + "NamedIndividual")),
+                (node, i(SOMA + "hasExecutionState"), state),
+                (plan_iri, i(PLAN_NS + "hasAction"), node)}
+
     for a in plan_actions(plan):
         act = i(f"{base}_action_{a.index}")
         task = i(f"{base}_action_{a.index}_task")
+        mobile = terms.term(a.mobile)
         chain = []
         if a.grasp is not None:
-            g = a.grasp
             grasp = i(f"{base}_action_{a.index}_grasp")
             gtask = i(f"{base}_action_{a.index}_grasp_task")
-            out |= {(grasp, typ, i(PLAN_NS + "GraspAction")), (grasp, typ, i(OWL + "NamedIndividual")),
-                    (grasp, typ, i(SOMA + "PhysicalAction")),
-                    (grasp, i(PLAN_NS + "movesPart"), terms.term(a.mobile)),
-                    (grasp, i(PLAN_NS + "graspsAffordance"), terms.term(g.affordance)),
-                    (grasp, i(PLAN_NS + "executionState"), word),
-                    (grasp, i(DUL + "hasParticipant"), terms.term(a.mobile)),
-                    (grasp, i(DUL + "executesTask"), gtask), (gtask, typ, i(SOMA + "Grasping")),
-                    (gtask, typ, i(OWL + "NamedIndividual")),
-                    (grasp, i(SOMA + "hasExecutionState"), state),
-                    (plan_iri, i(PLAN_NS + "hasAction"), grasp),
+            out |= action(grasp, "GraspAction", gtask, "Grasping", mobile)
+            out |= {(grasp, i(PLAN_NS + "graspsAffordance"), terms.term(a.grasp.affordance)),
                     (act, i(PLAN_NS + "precededByGrasp"), grasp)}
             chain.append(grasp)
         chain.append(act)
-        out |= {(act, typ, i(PLAN_NS + "AssembleTwoParts")), (act, typ, i(OWL + "NamedIndividual")),
-                (act, typ, i(SOMA + "PhysicalAction")),
-                (act, i(PLAN_NS + "actionIndex"), Literal(str(a.index), _XSD_INT, None)),
-                (act, i(PLAN_NS + "movesPart"), terms.term(a.mobile)),
+        out |= action(act, "AssembleTwoParts", task, "Assembling", mobile)
+        out |= {(act, i(PLAN_NS + "actionIndex"), Literal(str(a.index), _XSD_INT, None)),
                 (act, i(PLAN_NS + "withConnection"), terms.term(a.connection)),
-                (act, i(PLAN_NS + "establishesAssemblage"), terms.term(a.assemblage)),
-                (act, i(PLAN_NS + "executionState"), word),
-                (act, i(DUL + "hasParticipant"), terms.term(a.mobile)),
-                (act, i(DUL + "executesTask"), task), (task, typ, i(SOMA + "Assembling")),
-                (task, typ, i(OWL + "NamedIndividual")),
-                (act, i(SOMA + "hasExecutionState"), state),
-                (plan_iri, i(PLAN_NS + "hasAction"), act)}
+                (act, i(PLAN_NS + "establishesAssemblage"), terms.term(a.assemblage))}
         for f in a.fixed:
             out |= {(act, i(PLAN_NS + "intoPart"), terms.term(f)), (act, i(DUL + "hasParticipant"), terms.term(f))}
         for step in chain:
