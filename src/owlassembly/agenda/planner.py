@@ -64,6 +64,34 @@ def _reserves(item: Item) -> bool:
     return item.kind is ItemKind.DECOMPOSE and item.prop < 0
 
 
+class _Buckets:
+    """The open items of one (cause, property) group by their subject's asserted types
+    (:meth:`Planner._update_specify`): whether a selected value has room for one more subject is
+    the same for every subject of one set of types, so sharing a decision tests each set once
+    instead of each of the group's N items (a panel's N holes: a step costs the same whatever N)."""
+
+    __slots__ = ("by_types", "where")
+
+    def __init__(self) -> None:
+        self.by_types: dict[tuple, dict[int, Item]] = {}
+        self.where: dict[int, tuple] = {}  # serial -> the types it is filed under
+
+    def put(self, item: Item, types: tuple) -> None:
+        old = self.where.get(item.serial)
+        if old is not None and old != types:
+            self.drop(item.serial)
+        self.where[item.serial] = types
+        self.by_types.setdefault(types, {})[item.serial] = item
+
+    def drop(self, serial: int) -> None:
+        types = self.where.pop(serial, None)
+        if types is not None:
+            bucket = self.by_types[types]
+            del bucket[serial]
+            if not bucket:
+                del self.by_types[types]
+
+
 class Outcome(Enum):
     STEP = "step"
     NO_VALUE = "no-value"
@@ -109,7 +137,11 @@ class Planner:
         #: serial -> the latest version of an item that has been changed (_evolve): an item that
         #: is the cause of others (detach items) is read as it is now, not as it was then
         self._versions: dict[int, Item] = {}
-        self._subject_types: dict = {}  # subject -> (node stamp, asserted types) (_update_specify)
+        #: (cause, property) -> its open items by subject types (_Buckets), kept in step with the
+        #: belief state as of ``_buckets_at`` (store version, epoch): every step's rdf:type changes
+        #: re-file the items of their subjects; any other change to the store drops them all
+        self._buckets: dict[tuple, _Buckets] = {}
+        self._buckets_at: tuple[int, int] = (-1, -1)
         self.serial = 0
         self.last_subject: int | None = None
         self.failing: set[int] = set()
@@ -135,7 +167,7 @@ class Planner:
         #: same decision again (that would be no progress, e.g. a connection over-consuming)
         self._performed: set = set()
         self._decomposable: dict = {}
-        self._expr_text: dict = {}  # restriction -> its text in causes (see _cause_str)
+        self._expr_text: dict = {}  # (individual, restriction) cause -> its text (see _cause_str)
         self._cands: dict = {}  # (property, domain) -> candidates (see _integrate_candidates)
         self.RDF_TYPE = kb.RDF_TYPE
         self._methods = [(pat, resolve(name)) for pat, name in strategy.perform]
@@ -194,12 +226,18 @@ class Planner:
             if old_key != new_key:
                 self._keys[old_key] -= 1
                 self._keys[new_key] += 1
-            group = self._by_cause.get((_cause_key(item.cause), item.prop))
+            gkey = (_cause_key(item.cause), item.prop)
+            group = self._by_cause.get(gkey)
             if group is not None and item.serial in group:
+                b = self._buckets.get(gkey)
                 if is_individual_domain(new.domain):
                     del group[item.serial]
+                    if b is not None:
+                        b.drop(item.serial)
                 else:
                     group[item.serial] = new
+                    if b is not None:
+                        b.put(new, b.where[item.serial])
             same = self._by_subject.get(item.subject)
             if same is not None and item.serial in same:
                 same[item.serial] = new
@@ -270,15 +308,21 @@ class Planner:
         self._keys[item.key()] += n
         if _reserves(item):
             self._reserved[item.subject] += n
-        group = self._by_cause.setdefault((_cause_key(item.cause), item.prop), {})
+        gkey = (_cause_key(item.cause), item.prop)
+        group = self._by_cause.setdefault(gkey, {})
         same = self._by_subject.setdefault(item.subject, {})
+        b = self._buckets.get(gkey)
         if n > 0:
             if not is_individual_domain(item.domain):
                 group[item.serial] = item
+                if b is not None:
+                    b.put(item, self.r.types(item.subject))
             same[item.serial] = item
         else:
             group.pop(item.serial, None)
             same.pop(item.serial, None)
+            if b is not None:
+                b.drop(item.serial)
 
     def insert(self, item: Item) -> None:
         """Sorted insertion before the first element the item strictly beats (FIFO among equals):
@@ -299,6 +343,7 @@ class Planner:
         self._reserved.update(it.subject for it in items if _reserves(it))
         self._by_cause = {}
         self._by_subject = {}
+        self._buckets = {}
         for it in items:
             if not is_individual_domain(it.domain):
                 self._by_cause.setdefault((_cause_key(it.cause), it.prop), {})[it.serial] = it
@@ -708,12 +753,14 @@ class Planner:
                 return Step(len(self.steps) + 1, desc, item.kind, item.subject, item.prop, item.domain, cause,
                             Outcome.DEFERRED, (), (), note=f"deferred: {d.reason}")
         selection: list[int] = []
+        before = st.version
         with st.transaction() as changes:
             for _ in range(item.card):
                 o = self._specify_one(item, p_inf, dom, selection)
                 if o is None:
                     break
                 selection.append(o)
+        self._sync_buckets(before, changes)
         asserted = tuple(c.triple for c in changes if c.op.value == "+")
         retracted = tuple(c.triple for c in changes if c.op.value == "-")
         if not selection:
@@ -842,37 +889,31 @@ class Planner:
     def _update_specify(self, x: Item, selection: list[int]) -> bool:
         r = self.r
         # (a) share the decision with same-cause items on other subjects
-        room: dict = {}  # a subject's types -> can every selected value take one more of them?
         lit = self.kb.terms.is_literal
         group = self._by_cause.get((_cause_key(x.cause), x.prop), {})
         if len(group) > 1 and any(not lit(o) and r.takes_no_value(o, inv(x.prop)) for o in selection):
             group = {}  # a selected value takes nothing more, whatever the subject's class
-        nv_get, epoch = self.kb.store.node_version.get, self.kb.store.epoch
-        seen_types = self._subject_types
         xs, xcard, p_inv = x.subject, x.card, inv(x.prop)
         decided: list[Item] = []
         # the group holds the open items of x's cause and property (_track): no decided domain
-        for it in group.values():
-            s_ = it.subject
-            if it is x or s_ == xs or it.card != xcard:
-                continue
-            # the subject's asserted types, kept while its node is unchanged (N items of one
-            # cause, one of them performed per step: read without a reasoner call)
-            stamp = (nv_get(s_, 0), epoch)
-            hit = seen_types.get(s_)
-            if hit is None or hit[0] != stamp:
-                hit = seen_types[s_] = (stamp, r.types(s_))
-            raw = hit[1]
-            ok = room.get(raw)
-            if ok is None:
-                ts = r.most_specific_types(s_)
-                # a necessary condition of s ≫ (p value o), the same for every subject of these
-                # types: o has room for one more value of p⁻ of them (a hole consumed by the
-                # selected connection rules out all N other holes at once)
-                ok = room[raw] = all(lit(o) or all(
-                    r.decomposable(o, p_inv, t, 1) for t in ts or (r.THING,)) for o in selection)
-            if ok and all(r.specializable(s_, Value(it.prop, o)) for o in selection):
-                decided.append(it)
+        if group:
+            for bucket in self._group_buckets((_cause_key(x.cause), x.prop), group).by_types.values():
+                ok = None
+                for it in bucket.values():
+                    s_ = it.subject
+                    if it is x or s_ == xs or it.card != xcard:
+                        continue
+                    if ok is None:
+                        ts = r.most_specific_types(s_)
+                        # a necessary condition of s ≫ (p value o), the same for every subject of
+                        # these types: o has room for one more value of p⁻ of them (a hole
+                        # consumed by the selected connection rules out all N other holes at once)
+                        ok = all(lit(o) or all(
+                            r.decomposable(o, p_inv, t, 1) for t in ts or (r.THING,)) for o in selection)
+                        if not ok:
+                            break
+                    if all(r.specializable(s_, Value(it.prop, o)) for o in selection):
+                        decided.append(it)
         decision = Individual(selection[0]) if len(selection) == 1 else Individuals(tuple(selection))
         for it in decided:
             self._evolve(it, domain=decision)  # decided: no longer open (_track)
@@ -898,17 +939,51 @@ class Planner:
                 self.insert(it)
         return True
 
+    def _group_buckets(self, gkey: tuple, group: dict) -> _Buckets:
+        """The group's items by subject types (:class:`_Buckets`), filed now if not yet."""
+        st = self.kb.store
+        if self._buckets_at != (st.version, st.epoch):
+            self._buckets = {}  # the store changed outside a step: file everything again
+            self._buckets_at = (st.version, st.epoch)
+        b = self._buckets.get(gkey)
+        if b is None:
+            b = self._buckets[gkey] = _Buckets()
+            types = self.r.types
+            for it in group.values():
+                b.put(it, types(it.subject))
+        return b
+
+    def _sync_buckets(self, before: int, changes) -> None:
+        """After a step: re-file the items whose subject's rdf:type triples the step changed (the
+        only changes that move an item to other types), if the filing was up to date before it."""
+        st = self.kb.store
+        if self._buckets:
+            if self._buckets_at != (before, st.epoch):
+                self._buckets = {}
+            else:
+                rdf_type, types = self.RDF_TYPE, self.r.types
+                for c in changes:
+                    s, p, _o = c.triple
+                    if p != rdf_type:
+                        continue
+                    for it in self._by_subject.get(s, {}).values():
+                        b = self._buckets.get((_cause_key(it.cause), it.prop))
+                        if b is not None and it.serial in b.where:
+                            b.put(it, types(s))
+        self._buckets_at = (st.version, st.epoch)
+
     def _cause_str(self, item: Item) -> str:
         c = item.cause
         if isinstance(c, Item):
             return f"item #{c.serial}: {self.latest(c).describe(self.kb)}"
         assert c is not None, "a probe item is never performed"
-        x, res = c
-        text = self._expr_text.get(res)
+        text = self._expr_text.get(c)
         if text is None:
-            # a product's target restriction can name every one of its N sub-assemblages
-            text = self._expr_text[res] = expr_str(self.kb, res)
-        return f"{self.kb.name(x)} ⊑ {text}"
+            # a product's target restriction can name every one of its N sub-assemblages: its
+            # text is made once, and the steps of that cause share it
+            x, res = c
+            text = self._expr_text[c] = f"{self.kb.name(x)} ⊑ {expr_str(self.kb, res)}"
+        return text
 
     # ------------------------------------------------------------------ loop
     def step(self) -> Step | None:

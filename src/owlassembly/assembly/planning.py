@@ -15,6 +15,7 @@ from ..agenda.planner import Outcome, Step, fresh_individual
 from ..classexpr import ClassExpr, Named
 from ..deepstack import deep
 from ..errors import PlanningError, UnknownTermError
+from ..gcpolicy import fewer_collections
 from ..reasoning import Options, Reasoner
 from ..reasoning.notation import expr_json, expr_str
 from ..vocab import XSD_BOOLEAN
@@ -166,6 +167,7 @@ def find_strategy(kb: KnowledgeBase, iri: str | None) -> Strategy:
 
 
 @deep
+@fewer_collections
 def plan(kb: KnowledgeBase, target: str, *, root: str | None = None, strategy: Strategy | str | None = None,
          reasoner_options: Options | None = None, planner_options: PlannerOptions | None = None,
          max_steps: int | None = None, exclude=()) -> Plan:
