@@ -3,6 +3,8 @@ loaded next to the KnowRob plane world (needs the KnowRob OWL fixtures, see conf
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from owlassembly.assembly.planning import plan
@@ -65,3 +67,28 @@ def test_growth_bench_wide_knowrob(knowrob_dir, monkeypatch, capsys):
     rec = growth.run_once("wide-knowrob", 3)
     assert rec["complete"] and rec["steps"] == 9 and rec["shape"] == "wide-knowrob"
     assert set(rec) == set(growth.run_once("wide", 3))
+
+
+def test_a_generated_text_is_written_once_where_its_closure_is_cached(tmp_path, monkeypatch):
+    """load_text puts the text at a path named by its hash under the cache directory, so the
+    second load of the same text is a closure-cache hit; a file that does not hold the text (a
+    partial write, an edit) is written again, never loaded as it is."""
+    from owlassembly.models import knowrob_wide as W
+
+    monkeypatch.setenv("OWLASSEMBLY_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("OWLASSEMBLY_CACHE", raising=False)
+    with W._text_file("first text", "p.ttl") as a, W._text_file("first text", "p.ttl") as b:
+        assert a == b and a.startswith(str(tmp_path / "generated"))
+    with open(a, "w", encoding="utf-8") as fh:
+        fh.write("edited")
+    with W._text_file("first text", "p.ttl") as c:
+        assert c == a and Path(c).read_text(encoding="utf-8") == "first text"
+    with W._text_file("other text", "p.ttl") as d:
+        assert d != a
+    monkeypatch.setattr(W, "MAX_GENERATED", 1)
+    with W._text_file("third text", "p.ttl") as e:
+        assert Path(e).read_text(encoding="utf-8") == "third text"
+    assert len(list((tmp_path / "generated").iterdir())) == 1
+    monkeypatch.setenv("OWLASSEMBLY_CACHE", "0")
+    with W._text_file("first text", "p.ttl") as f:
+        assert not f.startswith(str(tmp_path)) and Path(f).read_text(encoding="utf-8") == "first text"

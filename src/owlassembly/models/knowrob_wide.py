@@ -37,12 +37,16 @@ KnowRob package root, as :func:`owlassembly.bench.harness.load_model` does for t
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 from ..errors import LoadError
 from ..kb import KnowledgeBase
+from ..ontology.cache import cache_dir
 from ..ontology.locations import knowrob_root
 from . import KNOWROB_PLANE_FILE
 
@@ -220,12 +224,72 @@ def load_text(text: str, name: str = "knowrob_wide", knowrob: str | os.PathLike 
     if root is None:
         raise LoadError("the KnowRob ontologies are not found",
                         hint="set OWLASSEMBLY_KNOWROB to the directory holding knowrob_assembly/")
-    with tempfile.TemporaryDirectory(prefix="owlassembly-krwide-") as d:
-        path = os.path.join(d, f"{name}.ttl")
-        with open(path, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
+    with _text_file(text, f"{name}.ttl") as path:
         # the plane world first (as load_model loads it), then the product beside it
         return KnowledgeBase.from_files([root / KNOWROB_PLANE_FILE, path], [str(root)])
+
+
+#: generated texts kept in the cache directory (the oldest beyond this are removed)
+MAX_GENERATED = 32
+
+
+@contextlib.contextmanager
+def _text_file(text: str, filename: str) -> Iterator[str]:
+    """A file holding ``text``. With the closure cache on (:func:`owlassembly.ontology.cache.
+    cache_dir`) it lives at a path named by the text's hash under the cache directory, so that
+    loading the same text again finds its closure cached (a fresh temporary file is a new path,
+    hence a cache miss: about 1.5 s of parsing the KnowRob files each time); otherwise, or when
+    that directory cannot be used, in a temporary directory removed afterwards."""
+    data = text.encode("utf-8")
+    base = cache_dir()
+    path = None if base is None else _cached_text(os.path.join(base, "generated"), data, filename)
+    if path is not None:
+        yield path
+        return
+    with tempfile.TemporaryDirectory(prefix="owlassembly-krwide-") as d:
+        path = os.path.join(d, filename)
+        with open(path, "wb") as fh:
+            fh.write(data)
+        yield path
+
+
+def _cached_text(base: str, data: bytes, filename: str) -> str | None:
+    d = os.path.join(base, hashlib.sha256(data).hexdigest()[:24])
+    path = os.path.join(d, filename)
+    try:
+        os.makedirs(d, mode=0o700, exist_ok=True)
+        if not _holds(path, data):
+            fd, tmp = tempfile.mkstemp(prefix=".text-", dir=d)
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
+            os.replace(tmp, path)
+        if not _holds(path, data):  # what is loaded must be what was generated
+            return None
+        os.utime(d)
+        _evict_generated(base)
+    except OSError:
+        return None
+    return path
+
+
+def _holds(path: str, data: bytes) -> bool:
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(len(data) + 1) == data
+    except OSError:
+        return False
+
+
+def _evict_generated(d: str) -> None:
+    with os.scandir(d) as it:
+        dirs = sorted(((e.stat().st_mtime_ns, e.name, e.path) for e in it if e.is_dir(follow_symlinks=False)),
+                      reverse=True)
+    for _m, _n, path in dirs[MAX_GENERATED:]:
+        for f in os.listdir(path):
+            with contextlib.suppress(OSError):
+                os.unlink(os.path.join(path, f))
+        with contextlib.suppress(OSError):
+            os.rmdir(path)
 
 
 def knowrob_wide_kb(n: int, knowrob: str | os.PathLike | None = None, *, screws: int | None = None):
