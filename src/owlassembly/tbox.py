@@ -341,6 +341,16 @@ class TBox:
         """Restrictions among e's super-classes (e itself included when it is one)."""
         return tuple(x for x in self.supers(e) if is_restriction(x))
 
+    @_cached
+    def cards_by_filler(self, e) -> dict:
+        """The cardinality restrictions among :meth:`restrictions` of e, by filler (a class with
+        one ``exactly 1`` restriction per required sub-assemblage has N of them)."""
+        out: dict = {}
+        for x in self.restrictions(e):
+            if type(x) is Card:
+                out.setdefault(x.filler, []).append(x)
+        return {k: tuple(v) for k, v in out.items()}
+
     def named_subclasses(self, cid: int) -> list[int]:
         """Named classes X with X ⊑ cid (cid included)."""
         return self._named_subs.get(cid, [cid])

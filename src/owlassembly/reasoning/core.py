@@ -528,9 +528,10 @@ class Reasoner:
         lo, hi = 0, None
         if tb.is_functional(p):
             hi = 1
-        for res in tb.restrictions(cls) if type(cls) is not And else \
-                [x for m in cls.members for x in tb.restrictions(m)]:
-            if type(res) is not Card or res.filler != d or not tb.is_subproperty(res.prop, p):
+        # the Card restrictions with filler d (min and max combine in any order)
+        for res in tb.cards_by_filler(cls).get(d, ()) if type(cls) is not And else \
+                [x for m in cls.members for x in tb.cards_by_filler(m).get(d, ())]:
+            if not tb.is_subproperty(res.prop, p):
                 continue
             if res.qualified_minmax and self.options.qualified_minmax == "ignore":
                 continue
@@ -835,8 +836,11 @@ class Reasoner:
         if not self._backward_ok(filler, steps):
             return None
         subjects, rdf_type = self.store.subjects, self.RDF_TYPE
-        if sum(len(subjects(rdf_type, c)) for c in self.tbox.named_subclasses(filler.id)) > _BACKWARD_MAX:
-            return None  # many instances: the forward walk is the cheaper one
+        told = 0
+        for c in self.tbox.named_subclasses(filler.id):  # (a class with N sub-classes: stops early)
+            told += len(subjects(rdf_type, c))
+            if told > _BACKWARD_MAX:
+                return None  # many instances: the forward walk is the cheaper one
         back: dict[int, None] = dict.fromkeys(self.iter_instances(filler))
         fwd: dict[int, None] = {s: None}
         i, j = 0, len(steps)
@@ -854,7 +858,8 @@ class Reasoner:
                 for y in back:
                     nxt.update(dict.fromkeys(values(y, inv(steps[j - 1]))))
                 back, j = nxt, j - 1
-        return any(x in back for x in fwd)
+        small, big = (fwd, back) if len(fwd) <= len(back) else (back, fwd)
+        return any(x in big for x in small)
 
     def _backward_ok(self, filler: Named, steps: list) -> bool:
         if self._has_definitions(filler) or filler in self._range_typed():
