@@ -139,8 +139,11 @@ class AssemblyModel:
         return out
 
     def subassemblages(self, a: int) -> list[int]:
-        """b is a sub-assemblage of a: they share a part through consumed affordances, and a's
-        usesConnection restriction asks for ``linksAssemblage some T`` with b an instance of T."""
+        """b is a sub-assemblage of a: a's usesConnection restriction asks for ``linksAssemblage
+        some T`` with b an instance of T, and they share a part through consumed affordances — or
+        a's connection links b (``linksAssemblage``, through the affordances it needs): whatever
+        satisfies a's restriction must be specified for a to be (a sub-assemblage whose connection
+        only needs, and consumes nothing, is not finished)."""
         c = self.connection(a)
         if c is None:
             return []
@@ -157,6 +160,9 @@ class AssemblyModel:
                     for b in self.assemblages_using(c2):
                         if b != a and of_kind(b):
                             out[b] = None
+        for b in self.r.values(c, self.links):
+            if b != a and b not in out and of_kind(b) and self.is_assemblage(b):
+                out[b] = None
         return list(out)
 
     # ------------------------------------------------------------------ completeness
