@@ -68,6 +68,9 @@ class Pose:
     # -- constructors ------------------------------------------------------------------------
     @classmethod
     def identity(cls) -> Pose:
+        """The identity transform (one shared instance: a Pose is immutable, its matrix read-only)."""
+        if cls is Pose:
+            return _IDENTITY
         return cls()
 
     @classmethod
@@ -138,3 +141,7 @@ class Pose:
     def isclose(self, other: Pose, *, atol: float = 1e-9) -> bool:
         """Same rigid transform within ``atol`` (q and -q are the same rotation)."""
         return bool(np.allclose(self._matrix, other._matrix, rtol=0.0, atol=atol))
+
+
+#: the identity transform, shared (:meth:`Pose.identity`)
+_IDENTITY = Pose()

@@ -279,8 +279,9 @@ class AssemblyTask:
 
     # ------------------------------------------------------------------ actions
     def done(self) -> bool:
-        m = self.model
-        return m.specified(self.root) and not self.pending() and not self.to_detach
+        # the cheap tests first: while anything is pending the (costly) specification of the
+        # whole tree need not be checked; the value is the same
+        return not self.to_detach and not self.pending() and self.model.specified(self.root)
 
     def pending(self) -> list[int]:
         m = self.model

@@ -149,10 +149,22 @@ def _dumps(x) -> str:
     return json.dumps(x, ensure_ascii=False, separators=(",", ":"), sort_keys=True)
 
 
+@dataclass
+class _Pending:
+    """An operation waiting in :meth:`Journal.append` for the commit that makes it durable."""
+
+    op: Operation
+    done: bool = False
+    error: BaseException | None = None
+
+
 class Journal:
     """One SQLite connection in WAL mode, shared by the service's threads under a lock.
 
     ``synchronous=FULL``: a committed operation survives a crash of the process or the machine.
+    :meth:`append` returns only after the transaction holding its operation committed; operations
+    appended by several threads at once share one transaction and so one sync (group commit), each
+    in a savepoint of its own (one that fails is taken back alone and fails its caller only).
     """
 
     def __init__(self, path: str | os.PathLike, *, init: bool = False) -> None:
@@ -162,6 +174,11 @@ class Journal:
         start an empty service silently) unless ``init`` is given, which (re)initialises it."""
         self.path = os.fspath(path)
         self._lock = threading.RLock()
+        self._queue: list[_Pending] = []          # operations waiting for a commit
+        self._queue_lock = threading.Lock()
+        #: committed transactions of appended operations, and the operations they held
+        self.commits = 0
+        self.appended = 0
         existing = self.path != ":memory:" and os.path.exists(self.path)
         if existing and not init and os.path.isfile(self.path) and os.path.getsize(self.path) == 0:
             raise JournalError(f"{self.path}: the journal file is empty (zero bytes); refusing to start an "
@@ -277,16 +294,63 @@ class Journal:
 
     def append(self, op: Operation) -> None:
         """Append one operation; its seq must be the next one (a second writer on the same task
-        makes this fail instead of interleaving)."""
+        makes this fail instead of interleaving). Returns when the operation is durable.
+
+        Group commit: the operation is queued; the first caller to get the writer's lock commits
+        every queued operation in one transaction (one sync) and the others find theirs done."""
+        item = _Pending(op)
+        with self._queue_lock:
+            self._queue.append(item)
+        with self._lock:
+            if not item.done:
+                with self._queue_lock:
+                    batch, self._queue = self._queue, []
+                self._commit(batch)
+        if item.error is not None:
+            raise item.error
+
+    def _commit(self, batch: list[_Pending]) -> None:
+        """One transaction for the batch; each operation in a savepoint (a failing one is rolled
+        back alone). Every item is marked done, with its error if it was not recorded."""
         try:
-            with self._tx() as db:
-                last = db.execute("SELECT MAX(seq) FROM operations WHERE task_id=?", (op.task_id,)).fetchone()[0]
-                if last is None or op.seq != last + 1:
-                    raise JournalError(f"{self.path}: task {op.task_id}: expected operation #{(last or 0) + 1}, "
-                                       f"got #{op.seq} (is another service writing this journal?)")
-                self._insert(db, op)
-        except sqlite3.Error as e:
-            raise JournalError(f"{self.path}: cannot record operation #{op.seq} of task {op.task_id}: {e}") from e
+            db = self._db
+            db.execute("BEGIN IMMEDIATE")
+            try:
+                for item in batch:
+                    db.execute("SAVEPOINT op")
+                    try:
+                        self._append_one(db, item.op)
+                    except BaseException as e:
+                        db.execute("ROLLBACK TO op")
+                        item.error = self._wrap(item.op, e)
+                    db.execute("RELEASE op")
+            except BaseException:
+                db.execute("ROLLBACK")
+                raise
+            db.execute("COMMIT")
+            self.commits += 1
+            self.appended += sum(1 for item in batch if item.error is None)
+        except BaseException as e:
+            for item in batch:
+                if item.error is None:
+                    item.error = self._wrap(item.op, e)
+        finally:
+            for item in batch:
+                item.done = True
+
+    def _wrap(self, op: Operation, e: BaseException) -> BaseException:
+        if isinstance(e, sqlite3.Error):
+            err = JournalError(f"{self.path}: cannot record operation #{op.seq} of task {op.task_id}: {e}")
+            err.__cause__ = e
+            return err
+        return e
+
+    def _append_one(self, db: sqlite3.Connection, op: Operation) -> None:
+        last = db.execute("SELECT MAX(seq) FROM operations WHERE task_id=?", (op.task_id,)).fetchone()[0]
+        if last is None or op.seq != last + 1:
+            raise JournalError(f"{self.path}: task {op.task_id}: expected operation #{(last or 0) + 1}, "
+                               f"got #{op.seq} (is another service writing this journal?)")
+        self._insert(db, op)
 
     @staticmethod
     def _insert(db: sqlite3.Connection, op: Operation) -> None:

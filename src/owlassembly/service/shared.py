@@ -125,6 +125,7 @@ class SharedTaskManager(TaskManager):
         self._replicas[live.id] = r
         live.pending = None
         live.spec, live.created_at, live.task, live.base = spec, rec.created_at, task, frozenset(task.kb.store.match())
+        live.beliefs = None    # the digest's delta is computed from the reopened replica
         live.seq, live.digest, live.size = ops[-1].seq, ops[-1].digest, len(task.kb.store)
         live.events = [_event_json(i, e) for i, e in enumerate(task.timeline)]
         live.resumed = True

@@ -13,8 +13,11 @@ the journal, and a task that does not come back identical is refused (:class:`Re
 
 The *belief digest* is the sha256 of the sorted N-Triples-like lines ``+ <s> <p> <o> .`` /
 ``- <s> <p> <o> .`` of the triples added to / removed from the knowledge base as loaded: it covers
-every belief the task changed (planned assemblages, established connections, perceived parts) and
-costs one pass over the store plus the size of the change.
+every belief the task changed (planned assemblages, established connections, perceived parts).
+:func:`belief_digest` computes it with one pass over the store; a live task keeps the change as a
+:class:`BeliefDelta`, updated from each operation's logged changes (the same digest, at the cost of
+the change), and computes it from the store again whenever the store changed in a way its log does
+not show (a rolled-back inner transaction, a change outside an operation).
 """
 
 from __future__ import annotations
@@ -113,15 +116,72 @@ def store_delta(kb: KnowledgeBase, base: frozenset) -> tuple[list, list]:
     return [t for t in current if t not in base], [t for t in base if t not in current]
 
 
-def belief_digest(kb: KnowledgeBase, base: frozenset) -> str:
-    added, removed = store_delta(kb, base)
-    lines = sorted(["+ " + " ".join(triple_text(kb, t)) + " ." for t in added]
-                   + ["- " + " ".join(triple_text(kb, t)) + " ." for t in removed])
+def _line(kb: KnowledgeBase, sign: str, triple) -> str:
+    return sign + " " + " ".join(triple_text(kb, triple)) + " ."
+
+
+def _digest_lines(lines) -> str:
     h = hashlib.sha256()
-    for line in lines:
+    for line in sorted(lines):
         h.update(line.encode("utf-8"))
         h.update(b"\n")
     return h.hexdigest()
+
+
+def belief_digest(kb: KnowledgeBase, base: frozenset) -> str:
+    added, removed = store_delta(kb, base)
+    return _digest_lines([_line(kb, "+", t) for t in added] + [_line(kb, "-", t) for t in removed])
+
+
+class BeliefDelta:
+    """The triples a task added to and removed from its knowledge base as loaded (``base``), kept
+    up to date from the changes each operation's store transaction logged: :meth:`digest` equals
+    :func:`belief_digest` without a pass over the store.
+
+    :meth:`update` trusts the log only when it accounts for every change since the last update
+    (the store's ``version`` counts every effective addition and removal; the log holds one entry
+    for each one a transaction kept). Otherwise — changes made outside an operation, an inner
+    transaction rolled back, a replica refreshed from a shared store — it computes the delta from
+    the store again (:attr:`rebuilds` counts those)."""
+
+    def __init__(self, kb: KnowledgeBase, base: frozenset) -> None:
+        self.kb, self.base = kb, base
+        self.added: dict = {}
+        self.removed: dict = {}
+        self.version = -1
+        self.rebuilds = 0
+        self.rebuild()
+
+    def rebuild(self) -> None:
+        kb = self.kb
+        added, removed = store_delta(kb, self.base)
+        self.added = {t: _line(kb, "+", t) for t in added}
+        self.removed = {t: _line(kb, "-", t) for t in removed}
+        self.version = kb.store.version
+        self.rebuilds += 1
+
+    def update(self, changes, version_before: int) -> None:
+        """Apply the changes one operation logged; ``version_before``: the store's version when it
+        started (before its transaction)."""
+        st = self.kb.store
+        if version_before != self.version or st.version - version_before != len(changes):
+            self.rebuild()
+            return
+        kb, added, removed = self.kb, self.added, self.removed
+        for c in changes:
+            t = c.triple
+            if c.op is Op.ASSERT:
+                # a triple of the base that was removed comes back; any other is new
+                if removed.pop(t, None) is None:
+                    added[t] = _line(kb, "+", t)
+            elif added.pop(t, None) is None:
+                removed[t] = _line(kb, "-", t)
+        self.version = st.version
+
+    def digest(self) -> str:
+        if self.version != self.kb.store.version:
+            self.rebuild()
+        return _digest_lines([*self.added.values(), *self.removed.values()])
 
 
 def sources_digest(kb: KnowledgeBase, policy: FilePolicy | None = None) -> tuple[str, list[str]]:
@@ -282,6 +342,8 @@ class LiveTask:
     created_at: str = ""
     task: AssemblyTask | None = None
     base: frozenset = frozenset()
+    #: what the task changed of ``base``, kept from the operations' change logs (the digest)
+    beliefs: BeliefDelta | None = None
     seq: int = -1                        # the last journalled operation
     digest: str = ""
     size: int = 0
@@ -449,17 +511,20 @@ class TaskManager:
             base = frozenset(kb.store.match())
             base_size = len(kb.store)
             args = _roundtrip(spec.to_json())
+            beliefs = BeliefDelta(kb, base)
+            v0 = kb.store.version
             with kb.store.transaction() as ch:
                 task = AssemblyTask(kb, target, strategy=strategy, root=spec.root, max_retries=spec.max_retries)
+            beliefs.update(ch, v0)
         except OwlAssemblyError:
             raise
         except (ValueError, TypeError, KeyError, AttributeError) as e:
             raise OperationError(f"cannot create the task ({type(e).__name__}: {e})") from e
         tid = uuid.uuid4().hex[:16]
-        live = LiveTask(tid, spec=spec, created_at=now(), task=task, base=base)
+        live = LiveTask(tid, spec=spec, created_at=now(), task=task, base=base, beliefs=beliefs)
         result = {"root": kb.text(task.root), "target": kb.text(task.plan.target),
                   "complete": task.plan.complete, "steps": len(task.plan.steps)}
-        digest = belief_digest(kb, base)
+        digest = beliefs.digest()
         op = Operation(tid, 0, "create", args, result, [self._change(kb, c) for c in ch], len(kb.store),
                        digest, len(task.timeline), live.created_at)
         self.journal.create_task(tid, spec.to_json(), src, base_size, engine_version(), op)
@@ -490,6 +555,7 @@ class TaskManager:
             args = _roundtrip(args)
             snap = _snapshot(task)
             n_events = len(task.timeline)
+            v0 = kb.store.version
             try:
                 answer, result, ch = self._operate(live, op, args)
             except OwlAssemblyError:
@@ -503,7 +569,11 @@ class TaskManager:
                 raise
             if op == "next_action" and "id" not in result and not ch and len(task.timeline) == n_events:
                 return answer  # nothing happened: nothing to journal
-            size, digest = len(kb.store), belief_digest(kb, live.base)
+            if live.beliefs is None or live.beliefs.kb is not kb or live.beliefs.base is not live.base:
+                live.beliefs = BeliefDelta(kb, live.base)
+            else:
+                live.beliefs.update(ch, v0)
+            size, digest = len(kb.store), live.beliefs.digest()
             rec = Operation(task_id, live.seq + 1, op, args, result, [self._change(kb, c) for c in ch],
                             size, digest, len(task.timeline), now())
             try:
@@ -568,30 +638,35 @@ class TaskManager:
             raise ResumeError(f"task {tid}: the reloaded knowledge base has {len(kb.store)} triples, "
                               f"{rec.base_size} at creation")
         base = frozenset(kb.store.match())
+        beliefs = BeliefDelta(kb, base)
         try:
-            with kb.store.transaction():
+            v0 = kb.store.version
+            with kb.store.transaction() as ch:
                 task = AssemblyTask(kb, target, strategy=strategy, root=spec.root, max_retries=spec.max_retries)
+            beliefs.update(ch, v0)
         except OwlAssemblyError as e:
             raise ResumeError(f"task {tid}: re-creating the task failed: {e}") from e
-        self._check(tid, kb, base, task, ops[0], {"root": kb.text(task.root), "target": kb.text(task.plan.target),
-                                                  "complete": task.plan.complete, "steps": len(task.plan.steps)},
+        self._check(tid, kb, beliefs, task, ops[0], {"root": kb.text(task.root), "target": kb.text(task.plan.target),
+                                                     "complete": task.plan.complete, "steps": len(task.plan.steps)},
                     last=len(ops) == 1)
         pending = None
         for o in ops[1:]:
             try:
-                with kb.store.transaction():
+                v0 = kb.store.version
+                with kb.store.transaction() as ch:
                     answer, result = apply_operation(task, o.op, o.args)
+                beliefs.update(ch, v0)
             except Exception as e:
                 raise ResumeError(f"task {tid}: operation #{o.seq} ({o.op}) failed on replay: {e}") from e
-            self._check(tid, kb, base, task, o, result, last=o is ops[-1])
+            self._check(tid, kb, beliefs, task, o, result, last=o is ops[-1])
             pending = {**answer, "operation": o.seq} if o.op == "next_action" and "id" in result else None
         live.pending = pending
-        live.spec, live.created_at, live.task, live.base = spec, rec.created_at, task, base
+        live.spec, live.created_at, live.task, live.base, live.beliefs = spec, rec.created_at, task, base, beliefs
         live.seq, live.digest, live.size = ops[-1].seq, ops[-1].digest, ops[-1].store_size
         live.events = [event_json(i, e) for i, e in enumerate(task.timeline)]
         live.resumed = True
 
-    def _check(self, tid, kb, base, task, o: Operation, result: dict, *, last: bool) -> None:
+    def _check(self, tid, kb, beliefs: BeliefDelta, task, o: Operation, result: dict, *, last: bool) -> None:
         where = f"task {tid}: replaying operation #{o.seq} ({o.op})"
         if _jsonable(result) != o.result:
             raise ResumeError(f"{where} gave {result}, the journal says {o.result}")
@@ -599,6 +674,8 @@ class TaskManager:
             raise ResumeError(f"{where}: {len(kb.store)} triples, the journal says {o.store_size}")
         if len(task.timeline) != o.timeline_len:
             raise ResumeError(f"{where}: {len(task.timeline)} timeline entries, the journal says {o.timeline_len}")
-        if (last or self.verify_each) and belief_digest(kb, base) != o.digest:
+        # each operation's digest from the kept delta; the last one from the store as well
+        if ((last or self.verify_each) and beliefs.digest() != o.digest) or \
+                (last and belief_digest(kb, beliefs.base) != o.digest):
             raise ResumeError(f"{where}: the belief digest differs from the journal's; the beliefs "
                               "cannot be restored")
