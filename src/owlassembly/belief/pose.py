@@ -40,6 +40,41 @@ def _parse(text: str, n: int, what: str) -> tuple[float, ...]:
     return _floats(values, n, f"{what} string {text!r}")
 
 
+def _quaternion_from_valid_rotation(R: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """``pytransform3d.rotations.quaternion_from_matrix(R, strict_check=False)`` for a rotation
+    matrix known to be valid (a product of valid transforms): the same arithmetic, step by step,
+    without the orthonormality and determinant checks that cost most of its time (with
+    ``strict_check=False`` they only warn). ``tests/belief/test_pose_fast.py`` checks that both
+    give the same bits."""
+    q = np.empty(4)
+    trace = np.trace(R)
+    if trace > 0.0:
+        sqrt_trace = np.sqrt(1.0 + trace)
+        q[0] = 0.5 * sqrt_trace
+        q[1] = 0.5 / sqrt_trace * (R[2, 1] - R[1, 2])
+        q[2] = 0.5 / sqrt_trace * (R[0, 2] - R[2, 0])
+        q[3] = 0.5 / sqrt_trace * (R[1, 0] - R[0, 1])
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        sqrt_trace = np.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        q[0] = 0.5 / sqrt_trace * (R[2, 1] - R[1, 2])
+        q[1] = 0.5 * sqrt_trace
+        q[2] = 0.5 / sqrt_trace * (R[1, 0] + R[0, 1])
+        q[3] = 0.5 / sqrt_trace * (R[0, 2] + R[2, 0])
+    elif R[1, 1] > R[2, 2]:
+        sqrt_trace = np.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        q[0] = 0.5 / sqrt_trace * (R[0, 2] - R[2, 0])
+        q[1] = 0.5 / sqrt_trace * (R[1, 0] + R[0, 1])
+        q[2] = 0.5 * sqrt_trace
+        q[3] = 0.5 / sqrt_trace * (R[2, 1] + R[1, 2])
+    else:
+        sqrt_trace = np.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+        q[0] = 0.5 / sqrt_trace * (R[1, 0] - R[0, 1])
+        q[1] = 0.5 / sqrt_trace * (R[0, 2] + R[2, 0])
+        q[2] = 0.5 / sqrt_trace * (R[2, 1] + R[1, 2])
+        q[3] = 0.5 * sqrt_trace
+    return q
+
+
 @dataclass(frozen=True, slots=True)
 class Pose:
     """Pose of a frame in its parent frame: translation (x, y, z) and unit quaternion (x, y, z, w).
@@ -51,6 +86,7 @@ class Pose:
     translation: Vector3 = (0.0, 0.0, 0.0)
     quaternion: QuaternionXYZW = _IDENTITY_Q
     _matrix: npt.NDArray[np.float64] = field(init=False, repr=False, compare=False)
+    _inverse: Pose | None = field(init=False, repr=False, compare=False, default=None)
 
     def __post_init__(self) -> None:
         t = _floats(self.translation, 3, "translation")
@@ -93,7 +129,7 @@ class Pose:
     @classmethod
     def _from_valid_matrix(cls, matrix: npt.NDArray[np.float64]) -> Pose:
         """From a product of valid transforms (skips pytransform3d's costly full check)."""
-        q_wxyz = pr.quaternion_from_matrix(matrix[:3, :3], strict_check=False)
+        q_wxyz = _quaternion_from_valid_rotation(matrix[:3, :3])
         return cls(tuple(matrix[:3, 3]), tuple(pr.quaternion_xyzw_from_wxyz(q_wxyz)))
 
     # -- conversions -------------------------------------------------------------------------
@@ -131,8 +167,12 @@ class Pose:
         return self @ other
 
     def inverse(self) -> Pose:
-        """``T_b_a`` for ``self == T_a_b``."""
-        return Pose._from_valid_matrix(pt.invert_transform(self._matrix, check=False))
+        """``T_b_a`` for ``self == T_a_b`` (computed once: a Pose is immutable)."""
+        inv = self._inverse
+        if inv is None:
+            inv = Pose._from_valid_matrix(pt.invert_transform(self._matrix, check=False))
+            object.__setattr__(self, "_inverse", inv)
+        return inv
 
     def apply(self, point: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Map a point from the child frame into the parent frame."""

@@ -324,10 +324,11 @@ class Journal:
                         db.execute("ROLLBACK TO op")
                         item.error = self._wrap(item.op, e)
                     db.execute("RELEASE op")
+                db.execute("COMMIT")
             except BaseException:
-                db.execute("ROLLBACK")
+                with suppress(sqlite3.Error):   # a failed COMMIT can leave the transaction open
+                    db.execute("ROLLBACK")
                 raise
-            db.execute("COMMIT")
             self.commits += 1
             self.appended += sum(1 for item in batch if item.error is None)
         except BaseException as e:

@@ -35,6 +35,9 @@ from .tasks import event_json as _event_json
 class SharedTaskManager(TaskManager):
     """A :class:`~owlassembly.service.tasks.TaskManager` whose tasks live on a shared cell."""
 
+    #: a replica refreshed from the store changes it outside the operation's transaction
+    logged_changes = False
+
     def __init__(self, journal, *, make_endpoint: Callable[[str], Endpoint], graph: str, **kwargs) -> None:
         super().__init__(journal, **kwargs)
         self.make_endpoint = make_endpoint

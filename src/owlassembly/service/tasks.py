@@ -138,11 +138,11 @@ class BeliefDelta:
     up to date from the changes each operation's store transaction logged: :meth:`digest` equals
     :func:`belief_digest` without a pass over the store.
 
-    :meth:`update` trusts the log only when it accounts for every change since the last update
-    (the store's ``version`` counts every effective addition and removal; the log holds one entry
-    for each one a transaction kept). Otherwise — changes made outside an operation, an inner
-    transaction rolled back, a replica refreshed from a shared store — it computes the delta from
-    the store again (:attr:`rebuilds` counts those)."""
+    An outermost store transaction logs every effective addition and removal made inside it (an
+    inner transaction that is rolled back restores the triples and drops its entries), so its log
+    is the operation's whole change. :meth:`update` applies it when the store is at the version
+    the delta was last brought to; a store changed in between (outside any operation, e.g. a
+    replica refreshed from a shared store) is walked again (:attr:`rebuilds` counts those walks)."""
 
     def __init__(self, kb: KnowledgeBase, base: frozenset) -> None:
         self.kb, self.base = kb, base
@@ -161,10 +161,10 @@ class BeliefDelta:
         self.rebuilds += 1
 
     def update(self, changes, version_before: int) -> None:
-        """Apply the changes one operation logged; ``version_before``: the store's version when it
-        started (before its transaction)."""
+        """Apply the log of one outermost store transaction (``changes``, what
+        ``store.transaction()`` yielded); ``version_before``: the store's version when it began."""
         st = self.kb.store
-        if version_before != self.version or st.version - version_before != len(changes):
+        if version_before != self.version:
             self.rebuild()
             return
         kb, added, removed = self.kb, self.added, self.removed
@@ -177,6 +177,12 @@ class BeliefDelta:
             elif added.pop(t, None) is None:
                 removed[t] = _line(kb, "-", t)
         self.version = st.version
+
+    def unchanged(self, version_before: int) -> None:
+        """The store was rolled back to the content it had at ``version_before`` (an operation
+        that was rejected): the delta still describes it."""
+        if version_before == self.version:
+            self.version = self.kb.store.version
 
     def digest(self) -> str:
         if self.version != self.kb.store.version:
@@ -384,6 +390,10 @@ class TaskManager:
     many tasks are held in memory; beyond it the least recently used idle task is evicted (it
     resumes from the journal, by replay, when it is next used)."""
 
+    #: the changes :meth:`_operate` returns are the log of the operation's outermost store
+    #: transaction (the belief digest is kept from them); False: computed from the store each time
+    logged_changes = True
+
     def __init__(self, journal: Journal, *, verify_each: bool = True, policy: FilePolicy | None = None,
                  max_live: int = limits.MAX_LIVE_TASKS, watcher=None) -> None:
         if max_live < 1:
@@ -559,17 +569,18 @@ class TaskManager:
             try:
                 answer, result, ch = self._operate(live, op, args)
             except OwlAssemblyError:
-                _restore(task, snap)
+                self._rejected(live, task, snap, v0)
                 raise
             except (ValueError, TypeError, KeyError, AttributeError) as e:
-                _restore(task, snap)
+                self._rejected(live, task, snap, v0)
                 raise OperationError(f"{op} rejected ({type(e).__name__}: {e}); nothing was changed") from e
             except BaseException:
-                _restore(task, snap)
+                self._rejected(live, task, snap, v0)
                 raise
             if op == "next_action" and "id" not in result and not ch and len(task.timeline) == n_events:
                 return answer  # nothing happened: nothing to journal
-            if live.beliefs is None or live.beliefs.kb is not kb or live.beliefs.base is not live.base:
+            if (not self.logged_changes or live.beliefs is None or live.beliefs.kb is not kb
+                    or live.beliefs.base is not live.base):
                 live.beliefs = BeliefDelta(kb, live.base)
             else:
                 live.beliefs.update(ch, v0)
@@ -591,6 +602,12 @@ class TaskManager:
                 answer["changes"] = rec.changes
             answer["operation"] = rec.seq
             return answer
+
+    def _rejected(self, live: LiveTask, task: AssemblyTask, snap: dict, v0: int) -> None:
+        """An operation raised: its store transaction was rolled back; put the task's state back."""
+        _restore(task, snap)
+        if self.logged_changes and live.beliefs is not None and live.beliefs.kb is task.kb:
+            live.beliefs.unchanged(v0)
 
     def _operate(self, live: LiveTask, op: str, args: dict) -> tuple[dict, dict, builtins.list]:
         """Run one operation in a store transaction: ``(answer, result, changes)``."""

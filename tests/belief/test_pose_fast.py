@@ -1,0 +1,64 @@
+"""The pose fast paths give exactly what the checked pytransform3d calls give (issue 17)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import random
+
+import numpy as np
+import pytransform3d.rotations as pr
+import pytransform3d.transformations as pt
+
+from owlassembly.belief import Pose
+from owlassembly.belief.pose import _quaternion_from_valid_rotation
+
+
+def _random_rotations(n: int, seed: int) -> list[np.ndarray]:
+    rnd = random.Random(seed)
+    out = []
+    for _ in range(n):
+        q = [rnd.gauss(0, 1) for _ in range(4)]
+        out.append(pr.matrix_from_quaternion(np.array(q) / np.linalg.norm(q)))
+    # each branch of the conversion: trace > 0, and a half turn about x, y and z (trace = -1)
+    for axis in np.eye(3):
+        for angle in (math.pi, math.pi - 1e-3, math.pi + 1e-3):
+            out.append(pr.matrix_from_axis_angle([*axis, angle]))
+    return out
+
+
+def test_quaternion_from_valid_rotation_is_bit_identical() -> None:
+    branches = set()
+    for R in _random_rotations(400, 1):
+        tr = np.trace(R)
+        branches.add("trace" if tr > 0 else ("x" if R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]
+                                             else "y" if R[1, 1] > R[2, 2] else "z"))
+        got = _quaternion_from_valid_rotation(R)
+        want = pr.quaternion_from_matrix(R, strict_check=False)
+        assert got.tobytes() == want.tobytes()
+    assert branches == {"trace", "x", "y", "z"}
+
+
+def test_products_and_inverses_as_before() -> None:
+    """Composition and inversion give the same bits as the checked pytransform3d path did."""
+    rnd = random.Random(2)
+    poses = [Pose(tuple(rnd.uniform(-1, 1) for _ in range(3)), tuple(rnd.gauss(0, 1) for _ in range(4)))
+             for _ in range(60)]
+    for a, b in itertools.pairwise(poses):
+        m = pt.concat(b._matrix, a._matrix, check=False)
+        want = Pose(tuple(m[:3, 3]), tuple(pr.quaternion_xyzw_from_wxyz(pr.quaternion_from_matrix(m[:3, :3], strict_check=False))))
+        got = a @ b
+        assert got.translation == want.translation and got.quaternion == want.quaternion
+        assert got.matrix().tobytes() == want.matrix().tobytes()
+        inv = pt.invert_transform(a._matrix, check=False)
+        want_inv = Pose(tuple(inv[:3, 3]), tuple(pr.quaternion_xyzw_from_wxyz(
+            pr.quaternion_from_matrix(inv[:3, :3], strict_check=False))))
+        assert a.inverse() == want_inv and a.inverse() is a.inverse()
+        assert (a @ a.inverse()).isclose(Pose.identity())
+
+
+def test_identity_is_shared_and_immutable() -> None:
+    assert Pose.identity() is Pose.identity()
+    assert Pose.identity() == Pose()
+    assert not Pose.identity()._matrix.flags.writeable
+    assert Pose.identity().inverse() == Pose.identity()
