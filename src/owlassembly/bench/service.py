@@ -5,8 +5,9 @@ temporary directory, a random token), creates ``--tasks`` tasks of a bundled pro
 client thread per task for ``--duration`` seconds. A cycle is ``POST /tasks/{id}/next-action``
 followed by ``POST /tasks/{id}/report`` (success) over a kept-alive HTTP/1.1 connection: what a
 robot does once per executed action. A finished task is replaced by a new one (creating it is not
-counted as a cycle). Reported: cycles per second over all clients, and the latency of a cycle
-(median, p95, max), plus the server process's CPU time.
+counted as a cycle, but its planning runs in the measured window). Reported: cycles per second
+over all clients, and the latency of a cycle (median, p95, max), plus the server process's CPU
+time (in all, and per cycle) and the number of tasks created in the window.
 """
 
 from __future__ import annotations
@@ -77,6 +78,7 @@ def run(product: str = "plane", tasks: int = 10, duration: float = 20.0, warmup:
         lat: list[list[float]] = [[] for _ in range(tasks)]
         errors: list[str] = []
         created = [0]
+        created_measured = [0]   # tasks created in the measured window (their planning is in it)
         start_evt = threading.Event()
         t_measure = [0.0, 0.0]
 
@@ -102,6 +104,8 @@ def run(product: str = "plane", tasks: int = 10, duration: float = 20.0, warmup:
                         raise RuntimeError(f"next-action: {st} {a}")
                     if "id" not in a:  # finished (or stuck): a new task, not a cycle
                         tid = new_task()
+                        if t0 >= t_measure[0]:
+                            created_measured[0] += 1
                         continue
                     st, r = cl.post(f"/tasks/{tid}/report", {"action_id": a["id"], "success": True})
                     if st != 200:
@@ -138,7 +142,9 @@ def run(product: str = "plane", tasks: int = 10, duration: float = 20.0, warmup:
                 "cycles_per_s": n / duration, "median_ms": 1000 * statistics.median(all_lat) if n else None,
                 "p95_ms": 1000 * pct(0.95) if n else None, "max_ms": 1000 * all_lat[-1] if n else None,
                 "server_cpu_s": (cpu1 - cpu0) if cpu0 is not None and cpu1 is not None else None,
-                "tasks_created": created[0]}
+                "server_cpu_ms_per_cycle": (1000 * (cpu1 - cpu0) / n) if n and cpu0 is not None and cpu1 is not None
+                else None,
+                "tasks_created": created[0], "tasks_created_measured": created_measured[0]}
     finally:
         proc.terminate()
         try:
@@ -149,8 +155,11 @@ def run(product: str = "plane", tasks: int = 10, duration: float = 20.0, warmup:
 
 def table(rec: dict) -> str:
     cpu = rec["server_cpu_s"]
-    return ("| product | tasks (clients) | seconds | cycles | cycles/s | median ms | p95 ms | max ms | server CPU s |\n"
-            "|---|---|---|---|---|---|---|---|---|\n"
+    per = rec.get("server_cpu_ms_per_cycle")
+    return ("| product | tasks (clients) | seconds | cycles | cycles/s | median ms | p95 ms | max ms | server CPU s "
+            "| server CPU ms/cycle | tasks created |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|\n"
             f"| {rec['product']} | {rec['tasks']} | {rec['duration_s']:g} | {rec['cycles']} | {rec['cycles_per_s']:.1f} | "
             f"{rec['median_ms']:.2f} | {rec['p95_ms']:.2f} | {rec['max_ms']:.2f} | "
-            f"{'–' if cpu is None else f'{cpu:.2f}'} |")
+            f"{'–' if cpu is None else f'{cpu:.2f}'} | {'–' if per is None else f'{per:.1f}'} | "
+            f"{rec.get('tasks_created_measured', '–')} |")
