@@ -578,6 +578,8 @@ class TaskManager:
                 self._rejected(live, task, snap, v0)
                 raise
             if op == "next_action" and "id" not in result and not ch and len(task.timeline) == n_events:
+                if self.logged_changes and live.beliefs is not None and live.beliefs.kb is kb:
+                    live.beliefs.update(ch, v0)   # no change (an inner rollback may have moved the version)
                 return answer  # nothing happened: nothing to journal
             if (not self.logged_changes or live.beliefs is None or live.beliefs.kb is not kb
                     or live.beliefs.base is not live.base):
