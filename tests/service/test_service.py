@@ -127,7 +127,9 @@ def test_failures_perceptions_strategy_and_queries(client):
     assert b["assemblage"] == a["assemblage"] and b["attempt"] == 2
     r = client.post(f"/tasks/{tid}/perceive",
                     json={"event": {"kind": "part-appeared", "part": "SpareBolt", "type": "plane:Bolt"}})
-    assert r.status_code == 200 and r.json()["replanned"] and r.json()["changes"]
+    # the plan is complete: the spare changes nothing in it (no replan), but it is in the beliefs
+    assert r.status_code == 200 and not r.json()["replanned"] and r.json()["changes"]
+    assert "the plan still holds" in r.json()["message"]
     r = client.post(f"/tasks/{tid}/perceive", json={"event": {"kind": "pose-changed", "part": "plane:Bolt_1",
                                                               "pose": {"translation": [0, 0, 0.1]}}})
     assert r.status_code == 200 and "moved" in r.json()["message"]

@@ -641,7 +641,17 @@ class AssemblyTask:
         part = kb.iri(full, create=True)
         kb.store.add(part, kb.RDF_TYPE, cls)
         affs = self.infer_affordances(part, cls)
-        return f"{kb.name(part)} ({kb.name(cls)}) appeared with {len(affs)} affordances", True
+        msg = f"{kb.name(part)} ({kb.name(cls)}) appeared with {len(affs)} affordances"
+        if self._plan_holds():
+            # a complete plan that waits for no other part stays as it is: the new part is a spare
+            return msg + "; the plan still holds", False
+        return msg, True
+
+    def _plan_holds(self) -> bool:
+        """Is the current plan complete, with no part kept only for want of an alternative? Then
+        a part that appears, or a part the plan does not use that vanishes, changes nothing in it
+        (replanning would find no step to take)."""
+        return self.plan.complete and not self.no_alternative
 
     def infer_affordances(self, part: int, cls: int) -> list[int]:
         """Affordance individuals from the class's hasAffordance restrictions (paper §2.2)."""
@@ -759,6 +769,9 @@ class AssemblyTask:
         self.to_detach = [x for x in self.to_detach if x[1] != part]
         self.established_order = [a for a in self.established_order if a not in broken]
         msg = f"{kb.name(part)} vanished"
+        if not (slots or gone or broken) and self._plan_holds() and \
+                not any(part in m.parts(a) for a in self.scope):
+            return msg + "; the plan did not use it", False
         if broken:
             msg += "; no longer established: " + ", ".join(kb.name(a) for a in dict.fromkeys(broken))
         taken = self._take_back_unexecuted(keep=[a for a in broken if a in self.scope])
