@@ -8,12 +8,14 @@ import json
 def test_loop_bench_measures_each_event_kind(tmp_path, capsys):
     from owlassembly.cli import main
     out = tmp_path / "loop.json"
-    assert main(["bench", "loop", "--product", "car", "--samples", "9", "--json", str(out)]) == 0
+    assert main(["bench", "loop", "--product", "car", "--samples", "10", "--json", str(out)]) == 0
     table = capsys.readouterr().out
-    assert "| car | all | 9 |" in table and "| car | pose-changed |" in table
+    assert "| car | all | 10 |" in table and "| car | pose-changed |" in table
     recs = json.loads(out.read_text())["records"]
-    assert len(recs) == 9 and all(r["cpu_s"] >= 0 and r["wall_s"] > 0 for r in recs)
-    assert {r["event"] for r in recs} == {"part-appeared", "pose-changed", "part-vanished"}
+    assert len(recs) == 10 and all(r["cpu_s"] >= 0 and r["wall_s"] > 0 for r in recs)
+    assert {r["event"] for r in recs} == {"part-appeared", "pose-changed", "part-vanished", "used-part-vanished"}
+    # a complete plan is left alone by a spare and by a part it does not use; a used part replans
+    assert all(r["replanned"] == (r["event"] == "used-part-vanished") for r in recs)
 
 
 def test_service_bench_runs_cycles_over_http(tmp_path, capsys):

@@ -5,11 +5,14 @@ events arrive; each measured sample is one event followed by the next action, i.
 from ``perceive(event)`` being called until ``next_action()`` has returned the action to execute
 (or said why there is none) — what a robot waits for after it saw something change.
 
-The events, in turn: a spare part of a type the product uses appears (``part-appeared``, with
-affordances inferred from its class), a part moves (``pose-changed``),
-the spare vanishes again (``part-vanished``); the moving part is the reference part of the next action. After each round of three events the current
-action is reported as done, so the samples spread over the whole task (from the first action to
-the last); a finished task starts again on a freshly loaded knowledge base (not timed).
+The events, in turn: two spare parts of the type the next action moves appear
+(``part-appeared``, with affordances inferred from their class), a part moves (``pose-changed``;
+the reference part of the next action), one spare vanishes again (``part-vanished``: a part the
+plan does not use), and the part the next action moves vanishes (``used-part-vanished``: the
+other spare takes its place, the plan is changed). The first three kinds leave a complete plan
+as it is; the last one replans. After each round the current action is reported as done, so the
+samples spread over the whole task (from the first action to the last); a finished task starts
+again on a freshly loaded knowledge base (not timed).
 
 Each sample records CPU (process) time and wall time; the summary gives medians and p95 per
 event kind and over all.
@@ -64,14 +67,20 @@ def run(product: str = "plane", samples: int = 300) -> list[dict]:
         k += 1
         spare = f"BenchSpare{k}"
         events: list[tuple[str, dict]] = []
+        mobile = getattr(req.action, "mobile", None)
         if spare_type:
             events.append(("part-appeared", {"kind": "part-appeared", "part": spare, "type": spare_type}))
+            events.append(("part-appeared", {"kind": "part-appeared", "part": spare + "b", "type": spare_type}))
         if mover:
             events.append(("pose-changed", {"kind": "pose-changed", "part": mover,
                                             "pose": {"translation": [0.01 * (rnd % 7), 0.0, 0.0]}}))
         if spare_type:
             ns = spare_type[:max(spare_type.rfind("#"), spare_type.rfind("/")) + 1]
-            events.append(("part-vanished", {"kind": "part-vanished", "part": ns + spare}))
+            # a spare the plan does not use, then the part the next action moves (a spare takes
+            # its place: the plan changes)
+            events.append(("part-vanished", {"kind": "part-vanished", "part": ns + spare + "b"}))
+            if mobile is not None:
+                events.append(("used-part-vanished", {"kind": "part-vanished", "part": task.kb.text(mobile)}))
         for kind, ev in events:
             c0, w0 = time.process_time(), time.perf_counter()
             res = task.perceive(ev)
