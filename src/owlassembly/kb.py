@@ -13,6 +13,7 @@ from . import vocab as V
 from .errors import LoadError, UnknownTermError
 from .ontology import cache as closure_cache
 from .ontology.loader import CLI_POLICY, FilePolicy, Loader, LoadReport, Resolver
+from .ontology.order import canonical_order
 from .store import TripleStore
 from .tbox import TBox
 from .terms import IRI, BNode, Literal, TermTable
@@ -79,16 +80,19 @@ class KnowledgeBase:
         try:
             with store.transaction():
                 added = 0
+                intern = terms.intern
                 for doc in docs:
-                    intern = terms.intern
-                    for s, p, o in doc.triples:
+                    for _s, p, _o in doc.triples:
                         if type(p) is not IRI:
                             raise LoadError(f"predicate {p} is not an IRI", file=doc.path)
-                        a, b, c = intern(s), intern(p), intern(o)
-                        if store.add(a, b, c):
-                            added += 1
-                            if order is not None:
-                                order += (a, b, c)
+                # a defined order, not the files': a plan does not depend on the syntax or on
+                # the order of the triples (ontology/order.py)
+                for s, p, o in canonical_order(t for doc in docs for t in doc.triples):
+                    a, b, c = intern(s), intern(p), intern(o)
+                    if store.add(a, b, c):
+                        added += 1
+                        if order is not None:
+                            order += (a, b, c)
         except BaseException:
             # the store rolled back; forget the terms this load interned (all-or-nothing)
             terms.truncate(n_terms)

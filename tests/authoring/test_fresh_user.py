@@ -122,7 +122,7 @@ def test_bundled_targets_contain_every_part(capsys, product):
         return any(q == "FixedPart" or (q in m.parts and fixed(q)) for q in m.parts[t].parents)
 
     product_parts = {m.namespace + n for n, sp in m.scene.parts.items() if not fixed(sp.type)}
-    spare = {"plane": set(), "car": {m.namespace + "CabrioBody_1"}}[product]
+    spare = {"plane": set(), "car": {m.namespace + "CoupeBody_1"}}[product]   # the first body in IRI order is built in
     assert listed == product_parts - spare
     assert len(listed) == {"plane": 20, "car": 9}[product]
 

@@ -104,7 +104,8 @@ def test_per_task_budget_stops_the_run():
 
 def test_suspect_part_is_exchanged_only_for_an_equivalent_one():
     """The car accepts either body: a body that slipped with every grasp is exchanged; a wheel
-    (all four are needed) never is, however often it slips."""
+    (all four are needed) never is, however often it slips. (The plan takes CabrioBody_1, the
+    first of the two interchangeable bodies in IRI order: ontology/order.py.)"""
     t = _task("car", max_retries=6)
     kb = t.kb
     slipped: dict[str, int] = {}
@@ -113,15 +114,15 @@ def test_suspect_part_is_exchanged_only_for_an_equivalent_one():
         if isinstance(req, NoAction):
             break
         name = kb.name(req.action.mobile)
-        if name in ("CoupeBody_1", "Wheel_2") and slipped.get(name, 0) < 5:
+        if name in ("CabrioBody_1", "Wheel_2") and slipped.get(name, 0) < 5:
             slipped[name] = slipped.get(name, 0) + 1
             t.report(req.id, False, {"reason": "grasp-slip"})
         else:
             t.report(req.id, True)
     assert t.done(), t.account()
     used = _used_parts(t)
-    assert "CabrioBody_1" in used and "CoupeBody_1" not in used and kb.iri("car:CoupeBody_1") in t.avoided
-    assert slipped["CoupeBody_1"] == t.suspect_after
+    assert "CoupeBody_1" in used and "CabrioBody_1" not in used and kb.iri("car:CabrioBody_1") in t.avoided
+    assert slipped["CabrioBody_1"] == t.suspect_after
     assert "Wheel_2" in used and slipped["Wheel_2"] == 5
     assert _final_violations(t) == []
 

@@ -31,10 +31,10 @@ import tempfile
 
 from .. import limits, terms
 from ..terms import BNode, Literal
-from . import loader, owl2, syntax
+from . import loader, order, owl2, syntax
 from .files import read_bounded
 
-FORMAT = 2
+FORMAT = 3  # 3: the triples in the defined order of ontology/order.py (issue 18)
 #: closures whose files add up to fewer bytes are not cached
 MIN_BYTES = 64 * 1024
 #: the cache keeps at most this many closures and this many bytes: writing a new one removes the
@@ -77,7 +77,7 @@ def _versions() -> list:
             if module == "pyhornedowl" and spec and spec.origin:   # the native parser beside __init__
                 d = os.path.dirname(spec.origin)
                 paths += sorted(os.path.join(d, n) for n in os.listdir(d) if n.endswith((".so", ".pyd")))
-        paths += [loader.__file__, owl2.__file__, syntax.__file__, terms.__file__, __file__]
+        paths += [loader.__file__, order.__file__, owl2.__file__, syntax.__file__, terms.__file__, __file__]
         for path in paths:
             try:
                 st = os.stat(path) if path else None
