@@ -13,7 +13,7 @@ from . import vocab as V
 from .errors import LoadError, UnknownTermError
 from .ontology import cache as closure_cache
 from .ontology.loader import CLI_POLICY, FilePolicy, Loader, LoadReport, Resolver
-from .ontology.order import canonical_order
+from .ontology.order import canonical_coded
 from .store import TripleStore
 from .tbox import TBox
 from .terms import IRI, BNode, Literal, TermTable
@@ -87,8 +87,12 @@ class KnowledgeBase:
                             raise LoadError(f"predicate {p} is not an IRI", file=doc.path)
                 # a defined order, not the files': a plan does not depend on the syntax or on
                 # the order of the triples (ontology/order.py)
-                for s, p, o in canonical_order(t for doc in docs for t in doc.triples):
-                    a, b, c = intern(s), intern(p), intern(o)
+                new_terms, ranked, coded = canonical_coded(t for doc in docs for t in doc.triples)
+                ids = [0] * len(new_terms)
+                for i in ranked:
+                    ids[i] = intern(new_terms[i])
+                for s, p, o in coded:
+                    a, b, c = ids[s], ids[p], ids[o]
                     if store.add(a, b, c):
                         added += 1
                         if order is not None:

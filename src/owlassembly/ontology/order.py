@@ -37,80 +37,94 @@ RawTriple = tuple[Term, Term, Term]
 #: are keyed by a neighbourhood hash (bounded recursion and key size)
 MAX_STRUCTURAL_HEIGHT = 48
 _WL_ROUNDS = 6
-_DIGITS = re.compile(r"(\d+)")
-_FIRST, _REST, _NIL = IRI(RDF_FIRST), IRI(RDF_REST), IRI(RDF_NIL)
+_DIGITS = re.compile(r"[0-9]+")
 
 
-def natural_key(text: str) -> tuple:
-    """``text`` with its runs of ASCII/Unicode decimal digits compared as numbers, then as text
-    (``x01`` and ``x1`` are told apart)."""
-    parts = _DIGITS.split(text)
-    parts[1::2] = [int(p) for p in parts[1::2]]  # type: ignore[call-overload]
-    return (tuple(parts), text)
+def _run(m: re.Match) -> str:
+    digits = m.group().lstrip("0")
+    return "0" + chr(0x40 + len(digits)) + digits
+
+
+def natural_key(text: str) -> tuple[str, str]:
+    """``text`` with its runs of digits (0-9) compared by their value (``Bolt_2`` before
+    ``Bolt_10``), then as written (``x01`` after ``x1``): a run is written as ``0``, its length
+    and its digits without leading zeros, so that plain string comparison does the rest."""
+    return (_DIGITS.sub(_run, text), text)
+
+
+_IRI_KIND, _BNODE_KIND, _LITERAL_KIND = 0, 1, 2
 
 
 class _Keys:
-    def __init__(self, triples: list[RawTriple]) -> None:
-        out: dict[Term, list[tuple[Term, Term]]] = {}
-        inc: dict[Term, list[tuple[Term, Term]]] = {}
+    """Keys of the distinct terms of a set of triples, the terms coded as ints (their position in
+    ``terms``) so that the work is on ints and strings, not on term objects."""
+
+    def __init__(self, terms: list[Term], triples: list[tuple[int, int, int]], iri_code: dict[str, int]) -> None:
+        self.terms = terms
+        out: dict[int, list[tuple[int, int]]] = {}
+        inc: dict[int, list[tuple[int, int]]] = {}
+        bnode = [type(t) is BNode for t in terms]
         for s, p, o in triples:
-            if type(s) is BNode:
+            if bnode[s]:
                 out.setdefault(s, []).append((p, o))
-            if type(o) is BNode:
+            if bnode[o]:
                 inc.setdefault(o, []).append((p, s))
+        self.bnode = bnode
         self.out, self.inc = out, inc
-        self._iri: dict[Term, tuple] = {}
-        self._content: dict[Term, tuple] = {}
-        self._full: dict[Term, tuple] = {}
+        self._value: dict[int, tuple] = {}
+        self._content: dict[int, tuple] = {}
+        self._wl: dict[int, str] | None = None
+        self._first, self._rest, self._nil = (iri_code.get(x, -1) for x in (RDF_FIRST, RDF_REST, RDF_NIL))
         self._lists()
         self._height = self._heights()
-        self._wl: dict[Term, str] | None = None
 
     # -- blank node structure --------------------------------------------------------------
     def _lists(self) -> None:
         """Well-formed RDF lists (cells with exactly rdf:first and rdf:rest, each but the first
         reached only from the cell before it, ending in rdf:nil): ``members`` of the first cell,
         ``cell_of``: a later cell -> (first cell, position)."""
-        cells: dict[Term, tuple[Term, Term]] = {}
+        first_p, rest_p, nil = self._first, self._rest, self._nil
+        cells: dict[int, tuple[int, int]] = {}
         for b, edges in self.out.items():
             if len(edges) == 2:
-                first = next((o for p, o in edges if p == _FIRST), None)
-                rest = next((o for p, o in edges if p == _REST), None)
+                first = next((o for p, o in edges if p == first_p), None)
+                rest = next((o for p, o in edges if p == rest_p), None)
                 if first is not None and rest is not None:
                     cells[b] = (first, rest)
-        self.members: dict[Term, list[Term]] = {}
-        self.cell_of: dict[Term, tuple[Term, int]] = {}
+        self.members: dict[int, list[int]] = {}
+        self.cell_of: dict[int, tuple[int, int]] = {}
+        inc = self.inc
 
-        def continues(x: Term) -> bool:
-            return x in cells and len(self.inc.get(x, ())) == 1
+        def continues(x: int) -> bool:
+            return x in cells and len(inc.get(x, ())) == 1
 
         for head in cells:
-            if continues(head) and self.inc[head][0][1] in cells:
+            if continues(head) and inc[head][0][1] in cells:
                 continue  # not a first cell
             chain, node, seen = [head], cells[head][1], {head}
-            while node != _NIL and continues(node) and node not in seen:
+            while node != nil and continues(node) and node not in seen:
                 seen.add(node)
                 chain.append(node)
                 node = cells[node][1]
-            if node != _NIL:
+            if node != nil:
                 continue  # malformed: its cells are keyed as plain blank nodes
             self.members[head] = [cells[c][0] for c in chain]
             for i, c in enumerate(chain[1:], 1):
                 self.cell_of[c] = (head, i)
 
-    def _children(self, b: Term) -> list[Term]:
+    def _children(self, b: int) -> list[int]:
         """The blank nodes b's content is made of."""
         if b in self.cell_of:
             return [self.cell_of[b][0]]
         objs = self.members[b] if b in self.members else [o for _p, o in self.out.get(b, ())]
-        return [o for o in objs if type(o) is BNode]
+        return [o for o in objs if self.bnode[o]]
 
-    def _heights(self) -> dict[Term, float]:
+    def _heights(self) -> dict[int, float]:
         """Nesting height of every blank node (a list counts by its members' height, not its
         length), inf on or above a cycle; iterative (no recursion on deep input)."""
         inf = float("inf")
-        height: dict[Term, float] = {}
-        on_path: set[Term] = set()
+        height: dict[int, float] = {}
+        on_path: set[int] = set()
         for root in self.out:
             if root in height:
                 continue
@@ -133,42 +147,46 @@ class _Keys:
                     stack.append((child, iter(self._children(child))))
         return height
 
-    def _wl_labels(self) -> dict[Term, str]:
+    def _wl_labels(self) -> dict[int, str]:
         """Colour refinement over the blank nodes' neighbourhoods (for deep or cyclic ones)."""
         if self._wl is None:
+            terms = self.terms
             bnodes = list(self.out.keys() | self.inc.keys())
             label = dict.fromkeys(bnodes, "")
 
-            def k(x: Term) -> str:
-                return label[x] if type(x) is BNode else f"{type(x).__name__}:{x}"
+            def k(x: int) -> str:
+                return label[x] if self.bnode[x] else f"{type(terms[x]).__name__}:{terms[x]}"
 
             for _ in range(_WL_ROUNDS):
-                label = {b: hashlib.sha256(repr((sorted((str(p), k(o)) for p, o in self.out.get(b, ())),
-                                                 sorted((str(p), k(s)) for p, s in self.inc.get(b, ())))).encode()
-                                           ).hexdigest() for b in bnodes}
+                label = {b: hashlib.sha256(repr((sorted((str(terms[p]), k(o)) for p, o in self.out.get(b, ())),
+                                                 sorted((str(terms[p]), k(s)) for p, s in self.inc.get(b, ())))
+                                                ).encode()).hexdigest() for b in bnodes}
             self._wl = label
         return self._wl
 
     # -- keys ------------------------------------------------------------------------------
-    def value(self, x: Term) -> tuple:
+    def value(self, c: int) -> tuple:
         """The key of a term as an object inside a blank node's content (no context)."""
-        t = type(x)
-        if t is IRI:
-            k = self._iri.get(x)
-            if k is None:
-                k = self._iri[x] = (0, natural_key(x.value))  # type: ignore[union-attr]
-            return k
-        if t is Literal:
-            return (2, x.lexical, x.datatype, x.language or "")  # type: ignore[union-attr]
-        return (1, self.content(x))
+        k = self._value.get(c)
+        if k is None:
+            x = self.terms[c]
+            t = type(x)
+            if t is IRI:
+                k = (_IRI_KIND, *natural_key(x.value))  # type: ignore[union-attr]
+            elif t is Literal:
+                k = (_LITERAL_KIND, x.lexical, x.datatype, x.language or "")  # type: ignore[union-attr]
+            else:
+                k = (_BNODE_KIND, self.content(c))
+            self._value[c] = k
+        return k
 
-    def content(self, b: Term) -> tuple:
+    def content(self, b: int) -> tuple:
         c = self._content.get(b)
         if c is None:
             if self._height.get(b, 1.0) > MAX_STRUCTURAL_HEIGHT:
                 c = (1, self._wl_labels()[b])
             elif b in self.members:
-                c = (0, ((self.value(_FIRST), (3, tuple(self.value(m) for m in self.members[b]))),))
+                c = (0, ((self.value(self._first), (3, tuple(self.value(m) for m in self.members[b]))),))
             elif b in self.cell_of:
                 head, i = self.cell_of[b]
                 c = (2, self.content(head), i)
@@ -177,21 +195,61 @@ class _Keys:
             self._content[b] = c
         return c
 
-    def term(self, x: Term) -> tuple:
+    def term(self, c: int) -> tuple:
         """The key of a term in a triple: for a blank node its content, then its context."""
-        if type(x) is not BNode:
-            return self.value(x)
-        k = self._full.get(x)
-        if k is None:
-            ctx = min(((self.value(p), self.value(s)) for p, s in self.inc.get(x, ())), default=())
-            k = self._full[x] = (1, self.content(x), ctx)
-        return k
+        if not self.bnode[c]:
+            return self.value(c)
+        ctx = min(((self.value(p), self.value(s)) for p, s in self.inc.get(c, ())), default=())
+        return (_BNODE_KIND, self.content(c), ctx)
+
+
+def canonical_coded(triples: Iterable[RawTriple]) -> tuple[list[Term], list[int], list[tuple[int, int, int]]]:
+    """The triples in the defined order of this module, coded: ``(terms, ranked, coded)``, each
+    triple of ``coded`` as three positions in ``terms``, and ``ranked`` the positions of the
+    terms in their defined order (in which to give them ids, so that ids are defined too).
+    Repeated triples are kept (next to each other). Predicates must be IRIs."""
+    iri_code: dict[str, int] = {}
+    other_code: dict[Term, int] = {}
+    terms: list[Term] = []
+    coded: list[tuple[int, int, int]] = []
+    add, iri_get, other_get, new_term = coded.append, iri_code.get, other_code.get, terms.append
+    for s, p, o in triples:
+        if type(s) is IRI:
+            cs = iri_get(s.value)  # type: ignore[union-attr]
+            if cs is None:
+                cs = iri_code[s.value] = len(terms)  # type: ignore[union-attr]
+                new_term(s)
+        else:
+            cs = other_get(s)
+            if cs is None:
+                cs = other_code[s] = len(terms)
+                new_term(s)
+        cp = iri_get(p.value)  # type: ignore[union-attr]  # a predicate is an IRI (checked before)
+        if cp is None:
+            cp = iri_code[p.value] = len(terms)  # type: ignore[union-attr]
+            new_term(p)
+        if type(o) is IRI:
+            co = iri_get(o.value)  # type: ignore[union-attr]
+            if co is None:
+                co = iri_code[o.value] = len(terms)  # type: ignore[union-attr]
+                new_term(o)
+        else:
+            co = other_get(o)
+            if co is None:
+                co = other_code[o] = len(terms)
+                new_term(o)
+        add((cs, cp, co))
+    keys = _Keys(terms, coded, iri_code)
+    n = len(terms)
+    rank = [0] * n
+    ranked = sorted(range(n), key=keys.term)
+    for r, c in enumerate(ranked):
+        rank[c] = r
+    coded.sort(key=lambda t: (rank[t[0]] * n + rank[t[1]]) * n + rank[t[2]])
+    return terms, ranked, coded
 
 
 def canonical_order(triples: Iterable[RawTriple]) -> list[RawTriple]:
     """The distinct triples in the defined order of this module (see the module docstring)."""
-    ts = list(dict.fromkeys(triples))
-    keys = _Keys(ts)
-    key = keys.term
-    ts.sort(key=lambda t: (key(t[0]), key(t[1]), key(t[2])))
-    return ts
+    terms, _ranked, coded = canonical_coded(triples)
+    return [(terms[s], terms[p], terms[o]) for s, p, o in dict.fromkeys(coded)]
