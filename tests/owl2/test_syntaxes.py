@@ -12,6 +12,8 @@ import pyoxigraph as ox
 import pytest
 from owl2_support import convert
 
+from owlassembly.assembly.actions import designators_text
+from owlassembly.assembly.planning import plan
 from owlassembly.cli import main
 from owlassembly.errors import LoadError
 from owlassembly.kb import KnowledgeBase
@@ -346,10 +348,6 @@ def _plan(capsys, path) -> dict:
     return data
 
 
-def _shape(data: dict) -> list:
-    """What every correct plan of the product shares: the connection and assemblage types of the
-    actions, in order."""
-    return [(a["connection_type"], a["assemblage_type"]) for a in data["actions"]]
 
 
 @pytest.mark.parametrize("product", ["plane", "car"])
@@ -365,22 +363,19 @@ def test_a_product_in_functional_syntax_and_owl_xml_plans_like_its_turtle(produc
         path.write_text(convert(horned, rdfxml, ser), encoding="utf-8")
         assert parse_document(path).syntax == ("OWL functional syntax" if ser == "ofn" else "OWL/XML")
         converted[ser] = _plan(capsys, path)
-    # the two OWL syntaxes give the very same plan (the same axioms in the same order) ...
-    assert converted["ofn"] == converted["owx"]
-    # ... and a Turtle holding the same triples in the order py-horned-owl gives them plans exactly
-    # like them: the syntax changes nothing but the order of the triples
+    # the two OWL syntaxes and the Turtle give the very same plan: the same steps (items,
+    # assertions, retractions), the same action designators in the same order, the same verdict.
+    # py-horned-owl writes the axioms sorted, not in the Turtle's order; the store's order is the
+    # loader's own (ontology/order.py), whatever the order of the triples
+    assert converted["ofn"] == reference
+    assert converted["owx"] == reference
+    assert len(reference["steps"]) == {"plane": 75, "car": 24}[product]
+    # ... and so does a Turtle holding the same triples in the order py-horned-owl gives them
     doc = parse_document(tmp_path / f"{product}.owl")
     same_order = tmp_path / f"{product}-same-order.nt"
     same_order.write_bytes(ox.serialize([ox.Triple(*(_ox(t) for t in tr)) for tr in doc.triples],
                                         format=ox.RdfFormat.N_TRIPLES))
-    assert _plan(capsys, same_order) == converted["ofn"]
-    # Against the bundled Turtle (its own order): the same verdict, steps and actions. Which of
-    # interchangeable candidates comes first (one of five identical bolts, which wing is slid in
-    # first) follows the store order, as in KnowRob, and py-horned-owl orders the axioms it reads.
-    got = converted["ofn"]
-    assert got["complete"] and got["validation"]["valid"] and got["status"] == reference["status"]
-    assert len(got["steps"]) == len(reference["steps"])
-    assert sorted(_shape(got)) == sorted(_shape(reference))
+    assert _plan(capsys, same_order) == reference
 
 
 def _ox(t):
@@ -389,3 +384,31 @@ def _ox(t):
     if type(t) is BNode:
         return ox.BlankNode(t.label.replace(".", "_"))
     return ox.Literal(t.lexical, language=t.language) if t.language else ox.Literal(t.lexical, datatype=ox.NamedNode(t.datatype))
+
+
+def test_the_knowrob_plane_world_in_functional_syntax_plans_exactly_like_its_rdf_xml(knowrob_dir, tmp_path, horned,
+                                                                                     monkeypatch):
+    """All 28 files of the KnowRob plane world (paper §7) written in functional syntax by
+    py-horned-owl (which drops a few non-OWL triples and sorts the axioms): the same 41 steps,
+    assertions and action designators as from KnowRob's RDF/XML."""
+    monkeypatch.setenv("OWLASSEMBLY_CACHE", "0")
+    top = "knowrob_assembly/owl/battat_airplane_test.owl"
+
+    def signature(root: Path) -> tuple:
+        kb = KnowledgeBase.from_files([root / top], [str(root)])
+        p = plan(kb, "http://knowrob.org/kb/battat_toys.owl#BattatPlaneBody")
+        steps = [(s.item, [tuple(kb.text(x) for x in t) for t in s.asserted],
+                  [tuple(kb.text(x) for x in t) for t in s.retracted]) for s in p.steps]
+        return p.status.value, steps, designators_text(p), kb
+
+    *reference, kb = signature(knowrob_dir)
+    assert reference[0] == "complete" and len(reference[1]) == 41
+    for f in kb.reports[0].files:
+        doc = parse_document(f)     # some KnowRob DTDs are beyond py-horned-owl's RDF/XML reader
+        rdfxml = ox.serialize([ox.Triple(*(_ox(x) for x in t)) for t in doc.triples], format=ox.RdfFormat.RDF_XML)
+        out = tmp_path / Path(f).resolve().relative_to(knowrob_dir.resolve())
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(convert(horned, rdfxml, "ofn"), encoding="utf-8")
+    *got, kb2 = signature(tmp_path)
+    assert set(kb2.reports[0].syntaxes.values()) == {"OWL functional syntax"}
+    assert got == reference

@@ -15,8 +15,9 @@ triples into the store sorted by :func:`triple_key`:
 * a blank node by its content — the sorted (predicate, object) pairs of its own triples, blank
   objects by their content in turn, an RDF list by its members in list order (the order every OWL
   syntax keeps) — then by where it occurs (the least (predicate, subject) pointing at it). A blank
-  node nested more than :data:`MAX_STRUCTURAL_HEIGHT` levels deep, or on a cycle, is keyed by a
-  hash of its neighbourhood instead (colour refinement), which no labelling changes either.
+  node nested more than :data:`MAX_STRUCTURAL_HEIGHT` levels deep is keyed by a hash of that
+  content instead, one on a cycle of blank nodes by a hash of its neighbourhood (colour
+  refinement); no labelling changes either.
 
 The order depends on the triples only: the same graph, in any syntax and any order, is stored
 (and planned) the same way. Blank nodes with the same content and context are interchangeable.
@@ -36,7 +37,7 @@ RawTriple = tuple[Term, Term, Term]
 #: blank nodes nested deeper than this (lists count by their members' depth, not their length)
 #: are keyed by a neighbourhood hash (bounded recursion and key size)
 MAX_STRUCTURAL_HEIGHT = 48
-_WL_ROUNDS = 6
+_WL_ROUNDS = 64
 _DIGITS = re.compile(r"[0-9]+")
 
 
@@ -47,7 +48,7 @@ def _run(m: re.Match) -> str:
 
 def natural_key(text: str) -> tuple[str, str]:
     """``text`` with its runs of digits (0-9) compared by their value (``Bolt_2`` before
-    ``Bolt_10``), then as written (``x01`` after ``x1``): a run is written as ``0``, its length
+    ``Bolt_10``), then as written (``x01`` before ``x1``): a run is written as ``0``, its length
     and its digits without leading zeros, so that plain string comparison does the rest."""
     return (_DIGITS.sub(_run, text), text)
 
@@ -74,6 +75,7 @@ class _Keys:
         self._value: dict[int, tuple] = {}
         self._content: dict[int, tuple] = {}
         self._wl: dict[int, str] | None = None
+        self._digests: dict[int, str] = {}
         self._first, self._rest, self._nil = (iri_code.get(x, -1) for x in (RDF_FIRST, RDF_REST, RDF_NIL))
         self._lists()
         self._height = self._heights()
@@ -147,20 +149,58 @@ class _Keys:
                     stack.append((child, iter(self._children(child))))
         return height
 
-    def _wl_labels(self) -> dict[int, str]:
-        """Colour refinement over the blank nodes' neighbourhoods (for deep or cyclic ones)."""
-        if self._wl is None:
-            terms = self.terms
-            bnodes = list(self.out.keys() | self.inc.keys())
-            label = dict.fromkeys(bnodes, "")
+    def _text(self, c: int) -> str:
+        x = self.terms[c]
+        return f"{type(x).__name__}:{x}"
+
+    def _digest(self, root: int) -> str:
+        """A hash of the content of an acyclic blank node (its own triples, its blank objects'
+        contents in turn, lists in order), computed bottom-up without recursion."""
+        digest = self._digests
+        stack = [root]
+        while stack:
+            b = stack[-1]
+            if b in digest:
+                stack.pop()
+                continue
+            todo = [c for c in self._children(b) if c not in digest]
+            if todo:
+                stack.extend(todo)
+                continue
+            stack.pop()
 
             def k(x: int) -> str:
-                return label[x] if self.bnode[x] else f"{type(terms[x]).__name__}:{terms[x]}"
+                return digest[x] if self.bnode[x] else self._text(x)
+
+            if b in self.members:
+                text = repr(("list", [k(m) for m in self.members[b]]))
+            elif b in self.cell_of:
+                head, i = self.cell_of[b]
+                text = repr(("cell", digest[head], i))
+            else:
+                text = repr(sorted((self._text(p), k(o)) for p, o in self.out.get(b, ())))
+            digest[b] = hashlib.sha256(text.encode()).hexdigest()
+        return digest[root]
+
+    def _wl_labels(self) -> dict[int, str]:
+        """Colour refinement over the blank nodes' neighbourhoods, until it tells no more nodes
+        apart (at most :data:`_WL_ROUNDS` rounds): for blank nodes on a cycle."""
+        if self._wl is None:
+            bnodes = list(self.out.keys() | self.inc.keys())
+            label = dict.fromkeys(bnodes, "")
+            classes = 1
+
+            def k(x: int) -> str:
+                return label[x] if self.bnode[x] else self._text(x)
 
             for _ in range(_WL_ROUNDS):
-                label = {b: hashlib.sha256(repr((sorted((str(terms[p]), k(o)) for p, o in self.out.get(b, ())),
-                                                 sorted((str(terms[p]), k(s)) for p, s in self.inc.get(b, ())))
+                label = {b: hashlib.sha256(repr((sorted((self._text(p), k(o)) for p, o in self.out.get(b, ())),
+                                                 sorted((self._text(p), k(s)) for p, s in self.inc.get(b, ())))
                                                 ).encode()).hexdigest() for b in bnodes}
+                n = len(set(label.values()))
+                if n == classes:
+                    break
+                classes = n
             self._wl = label
         return self._wl
 
@@ -183,8 +223,11 @@ class _Keys:
     def content(self, b: int) -> tuple:
         c = self._content.get(b)
         if c is None:
-            if self._height.get(b, 1.0) > MAX_STRUCTURAL_HEIGHT:
+            h = self._height.get(b, 1.0)
+            if h == float("inf"):
                 c = (1, self._wl_labels()[b])
+            elif h > MAX_STRUCTURAL_HEIGHT:
+                c = (1, self._digest(b))
             elif b in self.members:
                 c = (0, ((self.value(self._first), (3, tuple(self.value(m) for m in self.members[b]))),))
             elif b in self.cell_of:
