@@ -91,8 +91,8 @@ class KnowledgeBase:
                 ids = [0] * len(new_terms)
                 for i in ranked:
                     ids[i] = intern(new_terms[i])
-                for s, p, o in coded:
-                    a, b, c = ids[s], ids[p], ids[o]
+                for cs, cp, co in coded:
+                    a, b, c = ids[cs], ids[cp], ids[co]
                     if store.add(a, b, c):
                         added += 1
                         if order is not None:

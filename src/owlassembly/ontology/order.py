@@ -258,9 +258,9 @@ def canonical_coded(triples: Iterable[RawTriple]) -> tuple[list[Term], list[int]
     add, iri_get, other_get, new_term = coded.append, iri_code.get, other_code.get, terms.append
     for s, p, o in triples:
         if type(s) is IRI:
-            cs = iri_get(s.value)  # type: ignore[union-attr]
+            cs = iri_get(s.value)
             if cs is None:
-                cs = iri_code[s.value] = len(terms)  # type: ignore[union-attr]
+                cs = iri_code[s.value] = len(terms)
                 new_term(s)
         else:
             cs = other_get(s)
@@ -272,9 +272,9 @@ def canonical_coded(triples: Iterable[RawTriple]) -> tuple[list[Term], list[int]
             cp = iri_code[p.value] = len(terms)  # type: ignore[union-attr]
             new_term(p)
         if type(o) is IRI:
-            co = iri_get(o.value)  # type: ignore[union-attr]
+            co = iri_get(o.value)
             if co is None:
-                co = iri_code[o.value] = len(terms)  # type: ignore[union-attr]
+                co = iri_code[o.value] = len(terms)
                 new_term(o)
         else:
             co = other_get(o)
