@@ -6,7 +6,7 @@ values of a property, the sub-classes of a class) comes out of the store in inse
 five identical bolts is taken, which restriction's agenda item comes first. So that a plan does
 not depend on the syntax a product was written in, nor on the order of its triples or axioms (a
 parser, Protégé or py-horned-owl may write them in any order), the loader puts every load's
-triples into the store sorted by :func:`triple_key`:
+triples into the store in this order (:func:`canonical_coded`; term ids are given in it too):
 
 * a triple by (subject, predicate, object);
 * IRIs before blank nodes before literals;
@@ -35,8 +35,9 @@ from ..vocab import RDF_FIRST, RDF_NIL, RDF_REST
 RawTriple = tuple[Term, Term, Term]
 
 #: blank nodes nested deeper than this (lists count by their members' depth, not their length)
-#: are keyed by a neighbourhood hash (bounded recursion and key size)
+#: are keyed by a hash of their content (bounded recursion and key size)
 MAX_STRUCTURAL_HEIGHT = 48
+#: most rounds of colour refinement (blank nodes on a cycle)
 _WL_ROUNDS = 64
 _DIGITS = re.compile(r"[0-9]+")
 
