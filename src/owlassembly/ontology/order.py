@@ -25,6 +25,7 @@ The order depends on the triples only: the same graph, in any syntax and any ord
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import re
 from collections.abc import Iterable
@@ -252,6 +253,16 @@ def canonical_coded(triples: Iterable[RawTriple]) -> tuple[list[Term], list[int]
     triple of ``coded`` as three positions in ``terms``, and ``ranked`` the positions of the
     terms in their defined order (in which to give them ids, so that ids are defined too).
     Repeated triples are kept (next to each other). Predicates must be IRIs."""
+    gc_was_on = gc.isenabled()
+    gc.disable()  # many small tuples, no cycles: no collections meanwhile
+    try:
+        return _canonical_coded(triples)
+    finally:
+        if gc_was_on:
+            gc.enable()
+
+
+def _canonical_coded(triples: Iterable[RawTriple]) -> tuple[list[Term], list[int], list[tuple[int, int, int]]]:
     iri_code: dict[str, int] = {}
     other_code: dict[Term, int] = {}
     terms: list[Term] = []
