@@ -1,0 +1,495 @@
+"""The reasoner (paper §4; reference §2.0–2.4) as units on tiny TBoxes written in the test: values
+(owl_has), instances, ranges (§4.1), cardinalities, decomposability and specializability (§4.2)
+and satisfied-up-to (§4.3). Part of the fast test set of ``make mutate``."""
+
+from __future__ import annotations
+
+import pytest
+
+from owlassembly.classexpr import And, Card, Named, Not, OneOf, Only, Or, Some, Value, inv
+from owlassembly.reasoning.core import Options, Reasoner
+from owlassembly.reasoning.explain import Classify, Individual, Specify
+
+TBOX = """\
+ex:p a owl:ObjectProperty .
+ex:q a owl:ObjectProperty ; rdfs:subPropertyOf ex:p .
+ex:pInv a owl:ObjectProperty ; owl:inverseOf ex:p .
+ex:sym a owl:ObjectProperty, owl:SymmetricProperty .
+ex:trans a owl:ObjectProperty, owl:TransitiveProperty .
+ex:r a owl:ObjectProperty .
+ex:s a owl:ObjectProperty .
+ex:rs a owl:ObjectProperty ; owl:propertyChainAxiom ( ex:r ex:s ) .
+ex:f a owl:ObjectProperty, owl:FunctionalProperty .
+ex:ranged a owl:ObjectProperty ; rdfs:range ex:B .
+ex:dp a owl:DatatypeProperty .
+ex:A a owl:Class .
+ex:B a owl:Class .
+ex:C a owl:Class ; rdfs:subClassOf ex:B .
+ex:D a owl:Class ; rdfs:subClassOf ex:B .
+ex:E a owl:Class ; owl:equivalentClass [ a owl:Restriction ; owl:onProperty ex:p ; owl:someValuesFrom ex:B ] .
+ex:HV a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:r ; owl:hasValue ex:v ] .
+ex:OnlyB a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:p ; owl:allValuesFrom ex:B ] .
+ex:OnlyC a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:p ; owl:allValuesFrom ex:C ] .
+ex:ValB a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:p ; owl:hasValue ex:b1 ] .
+ex:OneC a owl:Class ; rdfs:subClassOf ex:OnlyB,
+    [ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:C ] .
+ex:TwoB a owl:Class ; rdfs:subClassOf
+    [ a owl:Restriction ; owl:onProperty ex:p ; owl:maxQualifiedCardinality "2"^^xsd:nonNegativeInteger ; owl:onClass ex:B ],
+    [ a owl:Restriction ; owl:onProperty ex:q ; owl:minQualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:C ] .
+ex:ExTwoB a owl:Class ; rdfs:subClassOf
+    [ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality "2"^^xsd:nonNegativeInteger ; owl:onClass ex:B ],
+    [ a owl:Restriction ; owl:onProperty ex:q ; owl:qualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:C ] .
+ex:Sat a owl:Class ; rdfs:subClassOf
+    [ a owl:Restriction ; owl:onProperty ex:p ; owl:allValuesFrom [ owl:unionOf ( ex:C ex:D ) ] ],
+    [ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:C ],
+    [ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:D ] .
+ex:NeedsB a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:p ; owl:someValuesFrom ex:B ] .
+"""
+
+ABOX = """\
+ex:a1 a ex:A, owl:NamedIndividual ; ex:p ex:b1 ; ex:q ex:c1 ; ex:dp "text" .
+ex:b1 a ex:B .
+ex:c1 a ex:C .
+ex:d1 a ex:D .
+ex:x1 ex:sym ex:y1 .
+ex:t1 ex:trans ex:t2 . ex:t2 ex:trans ex:t3 .
+ex:m0 ex:r ex:m1 . ex:m1 ex:s ex:m2 . ex:m3 ex:r ex:m4 .
+ex:h1 a ex:HV .
+ex:z1 ex:ranged ex:w1 .
+ex:f1 ex:f ex:c1 .
+ex:u1 a ex:A .
+"""
+
+
+@pytest.fixture
+def rk(small_kb):
+    """``rk(extra="", options=None) -> (kb, reasoner, name -> id, name -> Named)``."""
+    def make(extra: str = "", options: Options | None = None, base: str = TBOX + ABOX):
+        kb = small_kb(base + extra)
+        r = Reasoner(kb, options)
+        return kb, r, (lambda n: kb.iri(f"ex:{n}")), (lambda n: Named(kb.iri(f"ex:{n}")))
+    return make
+
+
+# ------------------------------------------------------------------------------------- values
+def test_values_through_sub_properties_and_inverses(rk):
+    kb, r, i, _N = rk()
+    p, q = i("p"), i("q")
+    assert r.values(i("a1"), p) == (i("b1"), i("c1")) == r.asserted_values(i("a1"), p)
+    assert r.values(i("a1"), q) == (i("c1"),) == r.asserted_values(i("a1"), q)
+    assert r.values(i("b1"), inv(p)) == (i("a1"),) == r.asserted_values(i("b1"), inv(p))
+    assert r.values(i("c1"), inv(p)) == (i("a1"),)          # the inverse of p holds q's triples too
+    assert r.values(i("b1"), i("pInv")) == (i("a1"),)       # a named inverse
+    assert r.values(i("a1"), inv(i("pInv"))) == (i("b1"), i("c1"))
+    assert r.values(i("b1"), p) == () and r.asserted_values(i("b1"), p) == ()
+
+
+def test_values_of_symmetric_transitive_and_chain_properties(rk):
+    kb, r, i, _N = rk()
+    assert r.values(i("x1"), i("sym")) == (i("y1"),)
+    assert r.values(i("y1"), i("sym")) == (i("x1"),)
+    assert r.values(i("y1"), inv(i("sym"))) == (i("x1"),)
+    assert r.values(i("x1"), inv(i("sym"))) == (i("y1"),)
+    assert r.values(i("t1"), i("trans")) == (i("t2"), i("t3"))
+    assert r.values(i("t3"), inv(i("trans"))) == (i("t2"), i("t1"))
+    assert r.values(i("m0"), i("rs")) == (i("m2"),)
+    assert r.values(i("m3"), i("rs")) == ()                 # the chain breaks off at m4
+    assert r.values(i("m2"), inv(i("rs"))) == (i("m0"),)
+    assert r.asserted_values(i("m0"), i("rs")) == ()        # told values only: no chains
+
+
+def test_class_level_values(rk):
+    """``HV ⊑ r value v``: every HV has v as a value of r (and of no other property)."""
+    kb, r, i, N = rk()
+    assert r.values(i("h1"), i("r")) == (i("v"),)
+    assert r.values(i("h1"), i("s")) == () and r.values(i("v"), inv(i("r"))) == ()
+    assert r.is_instance(i("h1"), Value(i("r"), i("v")))
+
+
+def test_values_follow_the_beliefs(rk):
+    kb, r, i, _N = rk()
+    p = i("p")
+    assert r.values(i("b1"), p) == ()
+    assert r.is_instance(i("b1"), Only(p, Named(i("A"))))
+    kb.store.add(i("b1"), p, i("c1"))
+    assert r.values(i("b1"), p) == (i("c1"),) and r.asserted_values(i("b1"), p) == (i("c1"),)
+    assert not r.is_instance(i("b1"), Only(p, Named(i("A"))))
+    m5, t4 = kb.iri("ex:m5", create=True), kb.iri("ex:t4", create=True)
+    kb.store.add(i("m1"), i("s"), m5)
+    assert r.values(i("m0"), i("rs")) == (i("m2"), m5)
+    kb.store.add(i("t3"), i("trans"), t4)
+    assert r.values(i("t1"), i("trans")) == (i("t2"), i("t3"), t4)
+
+
+# ---------------------------------------------------------------------------------- instances
+def test_told_types_and_their_super_classes(rk):
+    kb, r, i, N = rk()
+    assert r.types(i("a1")) == (N("A"),)                    # owl:NamedIndividual left out
+    assert r.types(i("m0")) == ()
+    assert r.most_specific_types(i("c1")) == [N("C")] and r.most_specific_types(i("m0")) == []
+    assert r.is_instance(i("c1"), N("C")) and r.is_instance(i("c1"), N("B"))
+    assert not r.is_instance(i("c1"), N("D")) and not r.is_instance(i("b1"), N("C"))
+    assert r.is_instance(i("m0"), r.THING)
+
+
+def test_literals(rk):
+    kb, r, i, N = rk()
+    lit = r.values(i("a1"), i("dp"))[0]
+    assert not r.is_instance(lit, r.THING)
+    assert r.is_instance(lit, Named(kb.iri("http://www.w3.org/2000/01/rdf-schema#Literal", create=True)))
+    assert r.is_instance(lit, Named(kb.iri("http://www.w3.org/2001/XMLSchema#string", create=True)))
+    assert not r.is_instance(lit, N("B"))
+
+
+def test_definitions_and_range_typing(rk):
+    """An equivalent-class definition makes its instances (a1 has a B value: an E); the range of
+    a property types the values it is used with (w1 is the ``ranged`` value of z1: a B)."""
+    kb, r, i, N = rk()
+    assert r.is_instance(i("a1"), N("E")) and not r.is_instance(i("u1"), N("E"))
+    assert r.is_instance(i("w1"), N("B")) and not r.is_instance(i("z1"), N("B"))
+    assert not r.is_instance(i("w1"), N("C"))
+
+
+def test_class_constructors(rk):
+    kb, r, i, N = rk()
+    c1 = i("c1")
+    assert r.is_instance(c1, And((N("B"), N("C")))) and not r.is_instance(c1, And((N("B"), N("D"))))
+    assert r.is_instance(c1, Or((N("D"), N("C")))) and not r.is_instance(c1, Or((N("D"), N("A"))))
+    assert r.is_instance(c1, Not(N("D"))) and not r.is_instance(c1, Not(N("B")))
+    assert r.is_instance(c1, OneOf((i("b1"), c1))) and not r.is_instance(c1, OneOf((i("b1"),)))
+
+
+def test_restrictions_with_closed_world_counting(rk):
+    kb, r, i, N = rk()
+    a1, p, q = i("a1"), i("p"), i("q")
+    assert r.satisfies(a1, Some(p, N("C"))) and not r.satisfies(a1, Some(p, N("D")))
+    assert r.satisfies(a1, Only(p, N("B"))) and not r.satisfies(a1, Only(p, N("C")))
+    assert r.satisfies(a1, Value(p, i("b1"))) and not r.satisfies(a1, Value(q, i("b1")))
+    assert r.satisfies(a1, Card(p, 2, 2, N("B"))) and not r.satisfies(a1, Card(p, 3, None, N("B")))
+    assert r.satisfies(a1, Card(p, 1, 1, N("C"))) and not r.satisfies(a1, Card(p, 0, 1, N("B")))
+    assert r.satisfies(a1, Card(p, 2, 2, r.THING)) and r.count(a1, p, r.THING) == 2 and r.count(a1, p, N("C")) == 1
+    assert r.satisfies(a1, N("A")) and not r.satisfies(a1, N("B"))
+    # owl:min/maxQualifiedCardinality are not checked (the reference), unless enforced
+    assert r.satisfies(a1, Card(p, 5, None, N("B"), True))
+    kb, r, i, N = rk(options=Options(qualified_minmax="enforce"))
+    assert not r.satisfies(i("a1"), Card(i("p"), 5, None, N("B"), True))
+    assert r.satisfies(i("a1"), Card(i("p"), 1, None, N("B"), True))
+
+
+def test_unsatisfied_restrictions_of_the_told_types(rk):
+    kb, r, i, N = rk("ex:o1 a ex:OneC ; ex:p ex:b1 .\nex:o2 a ex:OneC ; ex:p ex:c1 .\n")
+    p = i("p")
+    assert r.unsatisfied_restrictions(i("o1")) == (Card(p, 1, 1, N("C")),)
+    assert r.unsatisfied_restrictions(i("o2")) == ()
+    assert r.unsatisfied_restrictions(i("m0")) == ()
+
+
+def test_instances_in_store_order(rk):
+    kb, r, i, N = rk()
+    assert sorted(r.instances_of(N("B"))) == sorted([i("b1"), i("c1"), i("d1")])
+    assert r.instances_of(N("C")) == [i("c1")]
+    assert sorted(r.instances_of(And((N("B"), Not(N("C")))))) == sorted([i("b1"), i("d1")])
+    assert r.instances_of(Some(i("p"), N("C"))) == [i("a1")]
+    assert r.instances_of(Or((N("C"), N("D")))) == [i("c1"), i("d1")]      # in store order
+    assert r.instances_of(N("B")) == list(r.iter_instances(N("B")))
+    # a subject typed only by an anonymous class is found too
+    kb, r, i, N = rk("ex:k1 a [ a owl:Restriction ; owl:onProperty ex:p ; owl:someValuesFrom ex:B ] ; ex:p ex:b1 .\n")
+    assert sorted(r.instances_of(Some(i("p"), N("B")))) == sorted([i("k1"), i("a1")])
+
+
+def test_instance_of_any_of_many_named_classes(rk):
+    kb, r, i, N = rk()
+    lit = r.values(i("a1"), i("dp"))[0]
+    for classes in ((N("C"), N("D"), N("A")), (N("C"), N("A"))):
+        test = r.instance_of_any(classes)
+        assert test(i("c1")) and test(i("a1")) and not test(i("b1")) and not test(lit) and not test(i("m0"))
+    test = r.instance_of_any((N("C"), N("D"), N("B")))
+    assert test(i("w1"))                                     # by the range of an incoming property
+    assert not test(i("z1"))
+    string = Named(kb.iri("http://www.w3.org/2001/XMLSchema#string", create=True))
+    assert r.instance_of_any((N("C"), N("D"), string))(lit)
+    assert r.instance_of_any((N("C"), N("E"), N("D")))(i("a1"))   # E has a definition
+
+
+# ------------------------------------------------------------------------------------- ranges
+def test_ranges_from_restrictions_and_declarations(rk):
+    kb, r, i, N = rk()
+    p = i("p")
+    assert r.range_on_class(r.THING, p) == (r.THING,) and r.range_on_class(r.THING, i("ranged")) == (r.THING,)
+    assert r.range_on_class(N("A"), p) == (r.THING,)
+    assert r.range_on_class(N("OnlyB"), p) == (N("B"),)
+    assert r.range_on_class(N("OnlyB"), i("q")) == (r.THING,)
+    assert r.range_on_class(N("ValB"), p) == (OneOf((i("b1"),)),)
+    assert r.range_on_class(N("A"), i("ranged")) == (N("B"),)
+    assert r.range_on_class(And((N("OnlyB"), N("OnlyC"))), p) == (N("C"),)
+    assert r.range_on_class(Or((N("OnlyB"), N("OnlyC"))), p) == (Or((N("B"), N("C"))),)
+    assert r.range_on_class(Or((N("OnlyB"), N("A"))), p) == (r.THING,)   # A says nothing about p
+    assert r.ranges(N("OnlyB"), p) == (N("B"),)
+
+
+def test_range_refined_by_cardinality(rk):
+    """Reference §2.1 step 2: of the leaves C and D of the range B, those whose cardinality on the
+    class must be positive are kept (``p exactly 1 C``: a value of p is a C)."""
+    kb, r, i, N = rk()
+    assert r.range_on_class(N("OneC"), i("p")) == (N("C"),)
+    assert r.range_on_class(Only(i("r"), N("OneC")), i("p")) == (r.THING,)
+    kb, r, i, N = rk("ex:OneCD a owl:Class ; rdfs:subClassOf ex:OneC, [ a owl:Restriction ; owl:onProperty ex:p ;"
+                     ' owl:qualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:D ] .\n')
+    assert r.range_on_class(N("OneCD"), i("p")) == (N("B"),)   # both leaves kept: B itself
+
+
+def test_range_of_a_value_on_an_individual(rk):
+    kb, r, i, N = rk("ex:o1 a ex:OnlyB, ex:ValB .\nex:f2 a ex:A .\n")
+    assert r.range_on_subject(i("f1"), i("f")) == (N("C"),)      # functional: the value's types
+    assert r.range_on_subject(i("f2"), i("f")) == (r.THING,)
+    assert r.range_on_subject(i("o1"), i("p")) == (N("B"), OneOf((i("b1"),)))
+    assert r.range_on_subject(i("a1"), i("p")) == (r.THING,)
+    assert r.ranges(i("o1"), i("p")) == r.range_on_subject(i("o1"), i("p"))
+
+
+def test_range_through_the_filler_of_another_restriction(rk):
+    """``Hub ⊑ s some Spoke`` and ``Spoke ⊑ s⁻ only HubKind``: a Hub is a HubKind for what its
+    p values must be (``HubKind ⊑ p only B``); without a range of p there, a value of p is
+    something that p⁻ relates to a HubKind."""
+    extra = ("ex:Hub a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:s ; owl:someValuesFrom ex:Spoke ] .\n"
+             "ex:Spoke a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:s ] ;"
+             " owl:allValuesFrom ex:HubKind ] .\n"
+             "ex:HubKind a owl:Class ; rdfs:subClassOf ex:OnlyB .\n")
+    kb, r, i, N = rk(extra)
+    assert r.range_on_class(N("Hub"), i("p")) == (N("B"),)
+    assert r.range_on_class(N("Hub"), i("q")) == (Some(inv(i("q")), N("HubKind")),)
+
+
+# --------------------------------------------------------------------------------- cardinality
+def test_cardinalities_on_classes(rk):
+    kb, r, i, N = rk()
+    p, q = i("p"), i("q")
+    assert r.card_on_class(N("OneC"), p, N("C")) == (1, 1)
+    assert r.card_on_class(N("OneC"), p, N("D")) == (0, None)
+    assert r.card_on_class(N("A"), i("f"), N("C")) == (0, 1)          # functional
+    assert r.card_on_class(N("ExTwoB"), p, N("C")) == (1, 1)          # the q restriction counts for p
+    assert r.card_on_class(N("ExTwoB"), q, N("B")) == (0, None)       # not the other way round
+    assert r.card_on_class(N("ExTwoB"), p, N("D")) == (0, 1)          # siblings: 2 B, of them 1 C
+    assert r.card_on_class(And((N("OneC"), N("A"))), p, N("C")) == (1, 1)
+    # owl:min/maxQualifiedCardinality are ignored unless enforced
+    assert r.card_on_class(N("TwoB"), p, N("B")) == (0, None)
+    kb, r, i, N = rk(options=Options(qualified_minmax="enforce"))
+    assert r.card_on_class(N("TwoB"), i("p"), N("B")) == (0, 2)
+    assert r.card_on_class(N("TwoB"), i("p"), N("C")) == (1, 2)
+
+
+def test_cardinalities_on_individuals(rk):
+    kb, r, i, N = rk("ex:o1 a ex:OneC, ex:ExTwoB .\n")
+    assert r.card_on_subject(i("o1"), i("p"), N("C")) == (1, 1)
+    assert r.card_on_subject(i("o1"), i("p"), N("B")) == (2, 2)
+    assert r.card_on_subject(i("m0"), i("p"), N("B")) == (0, None)
+
+
+def test_decomposable_within_the_maximum(rk):
+    kb, r, i, N = rk("ex:o1 a ex:OneC .\nex:o2 a ex:OneC ; ex:p ex:c1 .\nex:o3 a ex:ExTwoB ; ex:p ex:c1 .\n")
+    p = i("p")
+    assert r.decomposable(i("o1"), p, N("C"), 1) and not r.decomposable(i("o1"), p, N("C"), 2)
+    assert not r.decomposable(i("o2"), p, N("C"), 1)
+    assert r.decomposable(i("o2"), p, N("D"), 5)                     # no maximum on D
+    assert r.decomposable(i("o3"), p, N("B"), 1) and not r.decomposable(i("o3"), p, N("B"), 2)
+    assert r.decomposable(N("OneC"), p, N("C"), 1) and not r.decomposable(N("OneC"), p, N("C"), 2)
+
+
+def test_no_new_value_where_forbidden_hooked_or_saturated(rk):
+    kb, r, i, N = rk("ex:o1 a ex:Sat ; ex:p ex:c1, ex:d1 .\nex:o2 a ex:Sat ; ex:p ex:c1 .\n")
+    p = i("p")
+    assert r.takes_no_value(i("o1"), p) and not r.decomposable(i("o1"), p, N("A"), 1)
+    assert not r.takes_no_value(i("o2"), p) and r.decomposable(i("o2"), p, N("D"), 1)
+    assert not r.takes_no_value(i("o1"), i("r"))                     # another property
+    assert r.takes_no_value(i("o1"), i("q"))                         # a sub-property of the universal's
+    r.forbidden = frozenset({(i("o2"), p)})
+    assert r.takes_no_value(i("o2"), p) and not r.decomposable(i("o2"), p, N("D"), 1)
+    r.forbidden = frozenset()
+    r.no_new_value = lambda s, prop: s == i("a1")
+    assert r.takes_no_value(i("a1"), p) and not r.takes_no_value(i("u1"), p)
+    assert r.decomposable(N("Sat"), p, N("D"), 1)                    # a class is never taken
+
+
+# ----------------------------------------------------------------------------- specializability
+def test_an_individual_is_specializable_to_a_subclass_of_its_type(rk):
+    kb, r, i, N = rk()
+    b1, c1 = i("b1"), i("c1")
+    assert r.specializable(b1, N("B")) and r.specializable(b1, N("C")) and r.specializable(c1, N("B"))
+    assert not r.specializable(c1, N("D")) and not r.specializable(b1, N("A"))
+    assert not r.specializable(i("m0"), N("A"))                      # untyped: nothing to specialize
+    assert r.specializable(b1, OneOf((b1,))) and not r.specializable(b1, OneOf((c1,)))
+    assert r.specializable(c1, And((N("B"), N("C")))) and not r.specializable(c1, And((N("B"), N("D"))))
+    assert r.specializable(c1, Or((N("D"), N("C")))) and not r.specializable(c1, Or((N("D"), N("A"))))
+    assert r.specializable(c1, Not(N("D"))) and not r.specializable(c1, Not(N("B")))
+
+
+def test_classes_are_specializable_along_subsumption(rk):
+    kb, r, i, N = rk()
+    assert r.specializable(N("B"), N("C")) and r.specializable(N("C"), N("B")) and r.specializable(N("C"), N("C"))
+    assert not r.specializable(N("C"), N("D")) and not r.specializable(N("A"), N("B"))
+    assert r.specializable(r.THING, N("A")) and r.specializable(r.THING, Some(i("p"), N("A")))
+    assert r.specializable(And((N("B"), N("C"))), N("C")) and not r.specializable(And((N("B"), N("A"))), N("C"))
+    assert r.specializable(Or((N("A"), N("B"))), N("C")) and not r.specializable(Or((N("A"), N("D"))), N("C"))
+    assert r.specializable(OneOf((i("b1"),)), N("C")) and not r.specializable(OneOf((i("c1"),)), N("D"))
+    assert r.specializable(N("B"), OneOf((i("c1"),))) and not r.specializable(N("A"), OneOf((i("c1"),)))
+    assert r.specializable(N("B"), Not(N("A"))) and not r.specializable(N("C"), Not(N("B")))
+    assert r.specializable(N("A"), Only(i("p"), N("B")))
+
+
+def test_restrictions_are_specializable_to_narrower_restrictions(rk):
+    kb, r, i, N = rk()
+    p, q, B, C = i("p"), i("q"), N("B"), N("C")
+    assert r.specializable(Some(p, B), Some(q, C)) and not r.specializable(Some(q, B), Some(p, B))
+    assert not r.specializable(Some(p, C), Some(p, N("D"))) and not r.specializable(Some(p, B), Only(p, B))
+    assert r.specializable(Value(p, i("b1")), Value(q, i("b1"))) and not r.specializable(Value(p, i("b1")), Value(p, i("c1")))
+    assert r.specializable(Card(p, 1, 3, B), Card(p, 2, 2, C))
+    assert not r.specializable(Card(p, 2, 3, B), Card(p, 1, 3, B))       # min below the general one
+    assert not r.specializable(Card(p, 1, 2, B), Card(p, 1, 3, B))       # max above it
+    assert not r.specializable(Card(p, 1, 2, B), Card(p, 1, None, B))
+    assert r.specializable(Card(p, 1, None, B), Card(p, 1, None, B))
+    assert r.specializable(Only(p, B), Only(p, C)) and r.specializable(Only(p, C), Only(p, B))   # a C is a B
+    assert not r.specializable(Only(p, C), Only(p, N("D"))) and not r.specializable(Only(p, N("A")), Only(p, B))
+
+
+def test_a_restriction_class_is_specializable_to_a_named_class_by_ranges(rk):
+    """``p some B ≫ OnlyB`` holds as ρ(p, OnlyB) = B fits the filler; ``p some A ≫ OnlyB`` does not."""
+    kb, r, i, N = rk()
+    p = i("p")
+    assert r.specializable(Some(p, N("B")), N("OnlyB")) and not r.specializable(Some(p, N("A")), N("OnlyB"))
+    assert r.specializable(Some(p, N("C")), N("OnlyB"))
+    assert r.specializable(Card(p, 1, None, N("A")), N("A"))             # A says nothing of p
+    assert not r.specializable(Card(p, 1, None, N("A")), N("OnlyB"))
+    assert r.specializable(Card(p, 0, 1, N("A")), N("OnlyB")) is False   # min 0: a plain class test
+
+
+def test_an_individual_is_specializable_to_restrictions(rk):
+    kb, r, i, N = rk("ex:o1 a ex:OneC .\nex:o2 a ex:OneC ; ex:p ex:c1 .\nex:e1 a ex:A ; ex:p ex:c1, ex:b1 .\n")
+    p, o1, o2 = i("p"), i("o1"), i("o2")
+    assert r.specializable(o1, Some(p, N("C")))                      # room for a C
+    assert r.specializable(o2, Some(p, N("C")))                      # c1 already is one
+    assert not r.specializable(o1, Some(p, N("A")))                  # ρ(p, o1) = C: an A does not fit
+    assert r.specializable(i("u1"), Only(p, N("A")))                 # no values: nothing against it
+    assert r.specializable(i("a1"), Only(p, N("B"))) and not r.specializable(i("a1"), Only(p, N("A")))
+    assert r.specializable(i("e1"), Only(p, N("C")))                 # b1 can become a C
+    assert not r.specializable(i("e1"), Only(p, N("D")))             # c1 cannot become a D
+    assert r.specializable(o1, Card(p, 1, 1, N("C"))) and not r.specializable(o1, Card(p, 2, None, N("C")))
+    assert not r.specializable(i("a1"), Card(p, 0, 1, N("B")))       # two values already
+    assert r.specializable(i("a1"), Card(p, 1, 3, N("B")))
+
+
+def test_an_individual_is_specializable_to_a_value(rk):
+    kb, r, i, N = rk("ex:o1 a ex:OneC .\nex:o2 a ex:OneC ; ex:p ex:c1 .\nex:c2 a ex:C .\n")
+    p = i("p")
+    assert r.specializable(i("a1"), Value(p, i("b1")))               # already
+    assert r.specializable(i("o1"), Value(p, i("c1")))
+    assert not r.specializable(i("o2"), Value(p, i("c2")))           # the one C is taken
+    assert r.specializable(i("o1"), Value(p, i("b1")))               # ρ(p, o1) = C: b1 can become one
+    assert not r.specializable(i("o1"), Value(p, i("u1")))           # u1, an A, cannot
+    # the other side must have room: c1 is f1's only f value, and f is functional
+    kb, r, i, N = rk("ex:g1 a ex:A .\n")
+    assert not r.specializable(i("g1"), Value(inv(i("f")), i("f1")))
+    assert r.specializable(i("g1"), Value(i("f"), i("c1")))
+
+
+# ---------------------------------------------------------------------------- satisfied up to
+def test_up_to_classify_and_not_specializable(rk):
+    kb, r, i, N = rk()
+    assert r.up_to(i("b1"), N("C")) == [Classify(i("b1"), N("C"))]
+    assert r.up_to(i("c1"), N("C")) == []                            # satisfied
+    assert r.up_to(i("c1"), N("D")) == []                            # not specializable
+    assert r.up_to(i("b1"), And((N("C"), N("B")))) == [Classify(i("b1"), N("C"))]
+    assert r.up_to(i("b1"), Or((N("C"), N("D")))) == [Classify(i("b1"), N("C")), Classify(i("b1"), N("D"))]
+    assert r.up_to(i("c1"), Or((N("C"), N("D")))) == []
+
+
+def test_up_to_missing_values(rk):
+    kb, r, i, N = rk("ex:o1 a ex:OneC .\nex:e1 a ex:A ; ex:p ex:b1 .\n")
+    p = i("p")
+    assert r.up_to(i("o1"), Some(p, N("C"))) == [Specify(i("o1"), p, N("C"), 1)]
+    assert r.up_to(i("o1"), Value(p, i("c1"))) == [Specify(i("o1"), p, Individual(i("c1")), 1)]
+    assert r.up_to(i("e1"), Some(p, N("C"))) == [Classify(i("b1"), N("C"))]   # b1 can be the C
+    assert r.up_to(i("e1"), Only(p, N("C"))) == [Classify(i("b1"), N("C"))]
+    assert r.up_to(i("o1"), Card(p, 1, 1, N("C"))) == [Specify(i("o1"), p, N("C"), 1)]
+    assert r.up_to(i("e1"), Card(p, 3, None, N("B"))) == [Specify(i("e1"), p, N("B"), 2)]
+    assert r.up_to(i("e1"), Card(p, 2, None, N("C"))) == [Classify(i("b1"), N("C")), Specify(i("e1"), p, N("C"), 1)]
+    assert r.up_to(i("a1"), Card(p, 2, 2, N("B"))) == []
+
+
+def test_up_to_too_many_values(rk):
+    kb, r, i, N = rk("ex:o1 a ex:A ; ex:p ex:c1, ex:b1, ex:d1 .\n")
+    p = i("p")
+    # not specializable (three B, at most one): up_to is empty; the restriction as a part of the
+    # type checked by the planner gives the detach statement
+    assert r.up_to(i("o1"), Card(p, 0, 1, N("B"))) == []
+    assert r.up_to_local(i("o1"), Card(p, 0, 1, N("B")), nested=True) == []
+
+
+def test_up_to_local_names_the_conjunct(rk):
+    kb, r, i, N = rk("ex:o1 a ex:A .\n")
+    p, o1 = i("p"), i("o1")
+    d = And((Some(p, N("C")), Some(i("r"), N("A")), N("A")))
+    got = r.up_to_local(o1, d)
+    assert got == [(Specify(o1, p, N("C"), 1), (o1, Some(p, N("C")))),
+                   (Specify(o1, i("r"), N("A"), 1), (o1, Some(i("r"), N("A"))))]
+    assert r.up_to_local(o1, Some(p, N("C"))) == [(Specify(o1, p, N("C"), 1), (o1, Some(p, N("C"))))]
+    assert r.up_to(o1, d) == [e for e, _ in got]
+    assert r.up_to_routes(o1, Some(p, N("C"))) == [(Specify(o1, p, N("C"), 1), (o1, Some(p, N("C"))), None)]
+
+
+def test_nested_existentials_stand_for_one_value(rk):
+    """At the top level every candidate value is kept (the reference); nested, the first value
+    that can be specialised stands for all, and its route is recorded."""
+    kb, r, i, N = rk("ex:o1 a ex:A ; ex:r ex:n1 .\nex:n1 a ex:A ; ex:p ex:b1, ex:b2 .\nex:b2 a ex:B .\n")
+    p, o1 = i("p"), i("o1")
+    top = r.up_to(i("n1"), Some(p, N("C")))
+    assert top == [Classify(i("b1"), N("C")), Classify(i("b2"), N("C"))]
+    nested = r.up_to_routes(o1, Some(i("r"), Some(p, N("C"))))
+    assert [e for e, _l, _in in nested] == [Classify(i("b1"), N("C"))]
+    assert nested[0][2] == (i("b1"), N("C"))
+    r2 = Reasoner(kb)
+    r2.reverse_alternatives = True
+    assert r2.up_to(o1, Some(i("r"), Some(p, N("C")))) == [Classify(i("b2"), N("C"))]
+    assert r2.up_to(i("n1"), Some(p, N("C"))) == [Classify(i("b2"), N("C")), Classify(i("b1"), N("C"))]
+    r3 = Reasoner(kb)
+    r3.reserved = {i("b1"): 1}
+    assert r3.up_to(o1, Some(i("r"), Some(p, N("C")))) == [Classify(i("b2"), N("C"))]
+    # a nested existential one value already meets needs nothing
+    kb.store.add(i("b2"), kb.tbox.RDF_TYPE, i("C"))
+    assert Reasoner(kb).up_to(o1, Some(i("r"), Some(p, N("C")))) == []
+
+
+def test_up_to_on_a_chain_property(rk):
+    """A restriction on a chain property is unwrapped into nested existentials (reference §2.4)."""
+    kb, r, i, N = rk("ex:o1 a ex:A ; ex:r ex:n1 .\nex:n1 a ex:A .\n")
+    rs, o1 = i("rs"), i("o1")
+    assert r.expand_chain(rs) == [i("r"), i("s")] and r.expand_chain(i("p")) == [i("p")]
+    assert r.unwrap_chain(Some(rs, N("B"))) == Some(i("r"), Some(i("s"), N("B")))
+    assert r.unwrap_chain(Only(rs, N("B"))) == Some(i("r"), Only(i("s"), N("B")))
+    assert r.unwrap_chain(Value(rs, i("b1"))) == Some(i("r"), Value(i("s"), i("b1")))
+    assert r.unwrap_chain(Card(rs, 1, 1, N("B"))) == Some(i("r"), Card(i("s"), 1, 1, N("B")))
+    assert r.unwrap_chain(Card(rs, 2, None, N("B"))) == Some(i("r"), Card(i("s"), 2, None, N("B")))
+    assert r.up_to(o1, Some(rs, N("B"))) == [Specify(i("n1"), i("s"), N("B"), 1)]
+    assert not r.is_instance(o1, Some(rs, N("B")))
+    kb.store.add(i("n1"), i("s"), i("b1"))
+    assert r.is_instance(o1, Some(rs, N("B"))) and r.up_to(o1, Some(rs, N("B"))) == []
+
+
+def test_a_count_on_a_chain_goes_where_the_chain_branches(rk):
+    """``rs min 2 B`` with a functional last step: the two values are needed on the first step."""
+    kb, r, i, N = rk("ex:fs a owl:ObjectProperty, owl:FunctionalProperty .\n"
+                     "ex:rfs a owl:ObjectProperty ; owl:propertyChainAxiom ( ex:r ex:fs ) .\n")
+    assert r.unwrap_chain(Card(i("rfs"), 2, None, N("B"))) == Card(i("r"), 2, None, Some(i("fs"), N("B")))
+    assert r.unwrap_chain(Card(i("rfs"), 2, None, N("B"), True)) == Some(i("r"), Card(i("fs"), 2, None, N("B"), True))
+
+
+def test_chain_existentials_searched_from_both_ends(rk):
+    """``o r some (s some B)`` is met by o -r-> n -s-> b with b a B, found from either end."""
+    kb, r, i, N = rk("ex:o1 a ex:A ; ex:r ex:n1, ex:n2 .\nex:n1 ex:s ex:b1 .\nex:o2 a ex:A ; ex:r ex:n3 .\n"
+                     "ex:n3 ex:s ex:u1 .\n")
+    rr, s = i("r"), i("s")
+    assert r.is_instance(i("o1"), Some(rr, Some(s, N("B"))))
+    assert not r.is_instance(i("o2"), Some(rr, Some(s, N("B"))))
+    assert r.is_instance(i("o2"), Some(rr, Some(s, N("A"))))
+    assert r.is_instance(i("m0"), Some(i("rs"), r.THING)) and not r.is_instance(i("m3"), Some(i("rs"), r.THING))
+    assert r.is_instance(i("o1"), Some(i("rs"), N("B"))) and not r.is_instance(i("o2"), Some(i("rs"), N("B")))
+    assert not r.is_instance(i("o1"), Some(rr, Some(s, N("C"))))
