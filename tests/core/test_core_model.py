@@ -373,5 +373,5 @@ def test_the_affordances_of_the_sub_assemblage_parts_come_first(stack):
 
 def test_the_vocabulary_terms_of_the_model(stack):
     kb, m, _n = stack()
-    assert (m.CONNECTION, m.GRASP_AFF) == (Named(_oa(kb, "AssemblyConnection")), Named(_oa(kb, "GraspingAffordance")))
+    assert (Named(_oa(kb, "AssemblyConnection")), Named(_oa(kb, "GraspingAffordance"))) == (m.CONNECTION, m.GRASP_AFF)
     assert Some(m.uses, m.CONNECTION) != m.two_parts
