@@ -30,9 +30,9 @@ def _order(v, seq):
 # ------------------------------------------------------------------------------------- items
 def test_an_item_needs_a_positive_cardinality():
     assert _item(1, card=1).card == 1
-    with pytest.raises(ValueError, match="positive cardinality"):
+    with pytest.raises(ValueError, match=r"^an agenda item needs a positive cardinality$"):
         _item(1, card=0)
-    with pytest.raises(ValueError, match="positive cardinality"):
+    with pytest.raises(ValueError, match=r"^an agenda item needs a positive cardinality$"):
         _item(1, card=-1)
 
 
@@ -57,7 +57,7 @@ def test_key_identifies_the_item_by_what_it_is_about_not_its_serial():
     child = Item(4, ItemKind.CLASSIFY, 3, 0, Named(5), 1, 0, a)
     assert child.key() == (ItemKind.CLASSIFY, 3, 0, Named(5), ("item", 1))
     assert child.key() == Item(5, ItemKind.CLASSIFY, 3, 0, Named(5), 1, 0, a.evolve(card=3)).key()
-    with pytest.raises(AssertionError, match="probe item has no key"):
+    with pytest.raises(AssertionError, match=r"^a probe item has no key$"):
         Item(6, ItemKind.CLASSIFY, 3, 0, Named(5), 1, 0, None).key()
 
 
@@ -98,7 +98,7 @@ def test_pop_takes_the_best_item_and_fifo_among_equals():
     assert a and len(a) == 3
     assert [x.serial for x in a] == [2, 3, 1]
     assert a.pop().serial == 2 and a.pop().serial == 3 and a.pop().serial == 1
-    with pytest.raises(IndexError, match="empty agenda"):
+    with pytest.raises(IndexError, match=r"^pop from an empty agenda$"):
         a.pop()
 
 

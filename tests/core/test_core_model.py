@@ -40,8 +40,8 @@ ex:OnBlock a owl:Class ; rdfs:subClassOf oa:PartConnection, {_exactly("oa:consum
     {_exactly("oa:consumesAffordance", 1, "ex:Bottom")} .
 ex:Two a owl:Class ; rdfs:subClassOf oa:Assemblage, {_exactly("oa:usesConnection", 1, "ex:OnBlock")},
     {_exactly("oa:hasAtomicPart", 2, "ex:Block")} .
-ex:Three a owl:Class ; rdfs:subClassOf oa:Assemblage, {_uses_linking("ex:Two")} .
-ex:Four a owl:Class ; rdfs:subClassOf oa:Assemblage, {_uses_linking("ex:Three")} .
+ex:Three a owl:Class ; rdfs:subClassOf oa:Assemblage, {_uses_linking("ex:Two")}, {_exactly("oa:hasAtomicPart", 2, "ex:Block")} .
+ex:Four a owl:Class ; rdfs:subClassOf oa:Assemblage, {_uses_linking("ex:Three")}, {_exactly("oa:hasAtomicPart", 2, "ex:Block")} .
 ex:plate a ex:Plate, owl:NamedIndividual ; oa:hasAffordance ex:plate_slot .
 ex:plate_slot a ex:Top, owl:NamedIndividual .
 ex:loose_aff a ex:Top, owl:NamedIndividual .
@@ -129,10 +129,10 @@ def test_subassemblages_are_found_through_shared_parts_of_the_asked_kind(stack):
 def test_child_classes_come_from_some_and_exactly_restrictions(stack):
     """``usesConnection some (… ⊓ linksAssemblage some T)`` asks for a T as much as ``exactly 1``."""
     some_tbox = STACK.replace(
-        "ex:Three a owl:Class ; rdfs:subClassOf oa:Assemblage, " + _uses_linking("ex:Two"),
+        "ex:Three a owl:Class ; rdfs:subClassOf oa:Assemblage, " + _uses_linking("ex:Two") + ",",
         "ex:Three a owl:Class ; rdfs:subClassOf oa:Assemblage, [ a owl:Restriction ; owl:onProperty "
         "oa:usesConnection ; owl:someValuesFrom [ a owl:Restriction ; owl:onProperty oa:linksAssemblage ; "
-        "owl:someValuesFrom ex:Two ] ]")
+        "owl:someValuesFrom ex:Two ] ],")
     assert some_tbox != STACK
     kb, m, n = stack(base=some_tbox)
     assert m.subassemblages(n("A2")) == [n("A1")]

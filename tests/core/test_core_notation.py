@@ -75,6 +75,8 @@ def test_names_and_properties_printed_by_the_caller(v):
     assert expr_str(kb, Only(inv(p), A), name=q, prop=lambda x: f"inverse({q(~x)})" if x < 0 else q(x)) == \
         "inverse(ex:hasPart) only ex:A"
     assert expr_str(kb, Some(p, A), prop=lambda x: "P") == "P some A"
+    assert expr_str(kb, Some(0, A), name=q) == f"{q(0)} some ex:A"            # property 0 is no inverse
+    assert expr_str(kb, Some(inv(0), A), name=q) == f"{q(0)}⁻ some ex:A"
 
 
 def test_satisfied_up_to_statements(v):
@@ -88,11 +90,11 @@ def test_satisfied_up_to_statements(v):
 
 
 def test_statements_need_a_class_and_positive_counts():
-    with pytest.raises(ValueError, match="classify needs a class"):
+    with pytest.raises(ValueError, match=r"^classify needs a class$"):
         Classify(1, None)  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="specify needs a positive count"):
+    with pytest.raises(ValueError, match=r"^specify needs a positive count$"):
         Specify(1, 2, Named(3), 0)
-    with pytest.raises(ValueError, match="detach needs a positive count"):
+    with pytest.raises(ValueError, match=r"^detach needs a positive count$"):
         Detach(1, 2, Named(3), 0)
     assert Specify(1, 2, Named(3), 1).count == 1 and Detach(1, 2, Named(3), 1).count == 1
     assert Classify(1, Named(3)) == Classify(1, Named(3)) and hash(Individual(1)) == hash(Individual(1))
@@ -117,3 +119,7 @@ def test_expressions_as_json(v):
     assert expr_json(kb, Card(p, 1, None, A)) == {"card": P, "min": 1, "max": None, "filler": EX + "A"}
     assert expr_json(kb, Card(p, 0, 2, A))["max"] == 2
     assert expr_json(kb, 42) == "42"
+    # property ids are term ids: 0 is a named property (the first term), not an inverse
+    rdf_type = kb.text(0)
+    assert expr_json(kb, Some(0, A)) == {"some": rdf_type, "filler": EX + "A"}
+    assert expr_json(kb, Some(inv(0), A)) == {"some": {"inverse": rdf_type}, "filler": EX + "A"}

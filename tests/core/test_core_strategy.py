@@ -139,33 +139,33 @@ def _broken(small_kb, old: str, new: str):
 def test_a_criterion_without_priority_is_a_clear_error(small_kb):
     kb = _broken(small_kb, 'ex:Sel_depth a oag:DepthSelection ; oag:priority "2.0"^^xsd:float .',
                  "ex:Sel_depth a oag:DepthSelection .")
-    with pytest.raises(PlanningError, match=r"selection criterion ex:Sel_depth has no priority \(priority\)"):
+    with pytest.raises(PlanningError, match=r"^selection criterion ex:Sel_depth has no priority \(priority\)$"):
         load_owlassembly_strategy(kb, "ex:S")
 
 
 def test_a_priority_that_is_not_a_literal_is_a_clear_error(small_kb):
     kb = _broken(small_kb, 'ex:Sel_depth a oag:DepthSelection ; oag:priority "2.0"^^xsd:float .',
                  "ex:Sel_depth a oag:DepthSelection ; oag:priority ex:c1 .")
-    with pytest.raises(PlanningError, match=r"ex:Sel_depth: the priority .*c1 is not a literal"):
+    with pytest.raises(PlanningError, match=r"^selection criterion ex:Sel_depth: the priority http://example\.org/t#c1 is not a literal$"):
         load_owlassembly_strategy(kb, "ex:S")
 
 
 def test_a_pattern_selection_without_pattern_is_a_clear_error(small_kb):
     kb = _broken(small_kb, "ex:Sel_pat a oag:PatternSelection ; oag:pattern ex:P_classify ;",
                  "ex:Sel_pat a oag:PatternSelection ;")
-    with pytest.raises(PlanningError, match="selection ex:Sel_pat has no pattern"):
+    with pytest.raises(PlanningError, match=r"^selection ex:Sel_pat has no pattern$"):
         load_owlassembly_strategy(kb, "ex:S")
 
 
 def test_an_unknown_criterion_type_is_a_clear_error(small_kb):
     kb = _broken(small_kb, "ex:Sel_depth a oag:DepthSelection ;", "ex:Sel_depth a oag:DeepSelection ;")
-    with pytest.raises(PlanningError, match=r"ex:Sel_depth has an unknown type \['DeepSelection'\]"):
+    with pytest.raises(PlanningError, match=r"^selection criterion ex:Sel_depth has an unknown type \['DeepSelection'\]$"):
         load_owlassembly_strategy(kb, "ex:S")
 
 
 def test_an_untyped_strategy_is_a_clear_error(small_kb):
     kb = _broken(small_kb, "ex:S a oag:Strategy, owl:NamedIndividual ;", "ex:S ")
-    with pytest.raises(PlanningError, match="strategy ex:S has no type; is it a strategy individual"):
+    with pytest.raises(PlanningError, match=r"^strategy ex:S has no type; is it a strategy individual\?$"):
         load_owlassembly_strategy(kb, "ex:S")
 
 
@@ -173,12 +173,12 @@ def test_an_untyped_strategy_is_a_clear_error(small_kb):
 def test_criteria_check_what_they_need():
     assert Criterion("inhibition", 1).kind is CriterionKind.INHIBITION
     assert Criterion(CriterionKind.CONTINUITY, 1).kind is CriterionKind.CONTINUITY
-    with pytest.raises(ValueError, match="unknown selection criterion kind 'x'; one of: inhibition, continuity"):
+    with pytest.raises(ValueError, match=r"^unknown selection criterion kind 'x'; one of: inhibition, continuity, depth, pattern, custom$"):
         Criterion("x", 1)
-    with pytest.raises(ValueError, match="a pattern criterion needs a pattern"):
+    with pytest.raises(ValueError, match=r"^a pattern criterion needs a pattern$"):
         Criterion(CriterionKind.PATTERN, 1)
     assert Criterion(CriterionKind.PATTERN, 1, Pattern("p")).pattern == Pattern("p")
-    with pytest.raises(ValueError, match="a custom criterion needs a function"):
+    with pytest.raises(ValueError, match=r"^a custom criterion needs a function item -> number$"):
         Criterion(CriterionKind.CUSTOM, 1)
     f = Criterion(CriterionKind.CUSTOM, 1, func=len)
     assert f.func is len and f == Criterion(CriterionKind.CUSTOM, 1, func=abs)   # functions not compared
@@ -208,11 +208,11 @@ def test_specification_methods_are_registered_and_resolved():
     register_specification_method("test_core_mine", mine)
     try:
         assert resolve("test_core_mine") is mine
-        with pytest.raises(TypeError, match="must be callable"):
+        with pytest.raises(TypeError, match=r"^a specification method must be callable$"):
             register_specification_method("test_core_bad", 3)  # type: ignore[arg-type]
         assert "test_core_bad" not in SPECIFICATION_METHODS
-        with pytest.raises(PlanningError, match=r"unknown specification method 'Nope'; known: .*JustDoIt.*"
-                           r"register one with owlassembly.agenda.register_specification_method"):
+        with pytest.raises(PlanningError, match=r"^unknown specification method 'Nope'; known: AgendaPerform_JustDoIt, "
+                           r"JustDoIt(, \w+)* \(register one with owlassembly\.agenda\.register_specification_method\)$"):
             resolve("Nope")
     finally:
         SPECIFICATION_METHODS.pop("test_core_mine", None)
