@@ -51,6 +51,8 @@ def test_expressions_in_manchester_like_notation(v):
     assert expr_str(kb, Some(inv(p), Some(p, B))) == "hasPart⁻ some (hasPart some B)"
     assert expr_str(kb, Only(p, A)) == "hasPart only A"
     assert expr_str(kb, Only(p, A), top=False) == "(hasPart only A)"
+    assert expr_str(kb, Only(p, And((A, B)))) == "hasPart only (A and B)"
+    assert expr_str(kb, Card(p, 1, None, Or((A, B)))) == "hasPart min 1 (A or B)"
     assert expr_str(kb, Value(p, i["b1"])) == "hasPart value b1"
     assert expr_str(kb, Card(p, 2, 2, A)) == "hasPart exactly 2 A"
     assert expr_str(kb, Card(p, 2, 2, thing)) == "hasPart exactly 2"

@@ -493,3 +493,39 @@ def test_chain_existentials_searched_from_both_ends(rk):
     assert r.is_instance(i("m0"), Some(i("rs"), r.THING)) and not r.is_instance(i("m3"), Some(i("rs"), r.THING))
     assert r.is_instance(i("o1"), Some(i("rs"), N("B"))) and not r.is_instance(i("o2"), Some(i("rs"), N("B")))
     assert not r.is_instance(i("o1"), Some(rr, Some(s, N("C"))))
+
+
+def test_chain_existentials_see_what_the_backward_search_cannot(rk):
+    """The search from the filler's instances backwards is only taken where it sees everything:
+    not for told values of the chain property, fillers typed by a range or a definition, or steps
+    with class-level values (hasValue)."""
+    kb, r, i, N = rk("ex:o1 a ex:A ; ex:rs ex:b1 .\n"                       # a told chain value
+                     "ex:o2 a ex:A ; ex:r ex:n2 .\nex:n2 ex:s ex:w1 .\n"     # w1 is a B by range only
+                     "ex:o3 a ex:HV .\nex:v ex:s ex:c1 .\n"                  # o3 r v by its class
+                     "ex:o4 a ex:A ; ex:r ex:n4 .\nex:n4 ex:s ex:a1 .\n")    # a1 is an E by definition
+    rr, s = i("r"), i("s")
+    assert r.is_instance(i("o1"), Some(i("rs"), N("B")))
+    assert r.is_instance(i("o2"), Some(rr, Some(s, N("B")))) and r.is_instance(i("o2"), Some(i("rs"), N("B")))
+    assert r.is_instance(i("o3"), Some(rr, Some(s, N("C"))))
+    assert r.is_instance(i("o4"), Some(rr, Some(s, N("E"))))
+    assert not r.is_instance(i("o4"), Some(rr, Some(s, N("B"))))
+
+
+def test_chain_existentials_over_many_instances(rk):
+    """With more instances of the filler than the backward search takes, the forward walk answers."""
+    many = "".join(f"ex:k{j} a ex:C .\n" for j in range(70))
+    kb, r, i, N = rk(many + "ex:o1 a ex:A ; ex:r ex:n1 .\nex:n1 ex:s ex:k69 .\nex:o2 a ex:A ; ex:r ex:n2 .\n")
+    assert r.is_instance(i("o1"), Some(i("r"), Some(i("s"), N("C"))))
+    assert not r.is_instance(i("o2"), Some(i("r"), Some(i("s"), N("C"))))
+    assert r.is_instance(i("o1"), Some(i("rs"), N("B")))
+
+
+def test_up_to_an_alternative(rk):
+    """An alternative: nothing when one member holds, else every specializable member's frontier."""
+    kb, r, i, N = rk("ex:o1 a ex:A ; ex:p ex:b1 .\nex:o2 a ex:A ; ex:p ex:n1 .\nex:n1 a ex:NeedsB .\n")
+    p = i("p")
+    assert r.up_to(i("o1"), Or((Some(p, N("C")), Some(p, N("D"))))) == [Classify(i("b1"), N("C")), Classify(i("b1"), N("D"))]
+    assert r.up_to(i("o1"), Or((Some(p, N("B")), Some(p, N("D"))))) == []
+    assert r.up_to(i("o1"), Or((N("A"), Some(p, N("D"))))) == []
+    assert r.up_to(i("o2"), Card(p, 1, 1, N("NeedsB"))) == []     # met: n1 is a NeedsB
+    assert r.up_to(i("o2"), Card(p, 1, 1, N("A"))) == [Specify(i("o2"), p, N("A"), 1)]   # n1 is no A: a new value

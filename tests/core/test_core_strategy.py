@@ -44,13 +44,14 @@ ex:S a oag:Strategy, owl:NamedIndividual ;
     oag:selection ex:Sel_depth, ex:Sel_inh, ex:Sel_cont, ex:Sel_pat ;
     oag:specification ex:Spec1, ex:Spec_nomethod .
 ex:F1 oag:pattern ex:P_decompose .
-ex:F2 oag:pattern ex:P_about, ex:P_value .
+ex:F2 oag:pattern ex:P_about, ex:P_value, ex:P_card .
 ex:P_decompose a oag:AgendaPattern, oag:DecomposeItem, owl:NamedIndividual,
     [ a owl:Restriction ; owl:onProperty oag:about ;
       owl:allValuesFrom [ a owl:Restriction ; owl:onProperty ex:hasPart ; owl:someValuesFrom ex:Wing ] ],
     [ a owl:Restriction ; owl:onProperty oag:about ; owl:allValuesFrom ex:Conn ] ,
     [ a owl:Restriction ; owl:onProperty ex:hasPart ; owl:allValuesFrom ex:Wing ] .
-ex:P_about a oag:PropertyItem ;
+ex:DecomposeItem a owl:Class .
+ex:P_about a oag:PropertyItem, oag:PatternFocus, ex:DecomposeItem ;
     oag:about ex:c1 ;
     a [ a owl:Restriction ; owl:onProperty oag:about ;
         owl:allValuesFrom [ a owl:Restriction ; owl:onProperty ex:hasPart ; owl:allValuesFrom owl:Thing ] ] .
@@ -58,6 +59,9 @@ ex:P_value a oag:IntegrateItem ;
     a [ a owl:Restriction ; owl:onProperty oag:about ;
         owl:allValuesFrom [ a owl:Restriction ; owl:onProperty ex:hasPart ; owl:hasValue ex:c1 ] ] .
 ex:P_classify a oag:AgendaPattern, oag:ClassifyItem .
+ex:P_card a oag:AgendaPattern ;
+    a [ a owl:Restriction ; owl:onProperty oag:about ;
+        owl:allValuesFrom [ a owl:Restriction ; owl:onProperty ex:hasPart ; owl:minCardinality "1"^^xsd:nonNegativeInteger ] ] .
 ex:Sel_depth a oag:DepthSelection ; oag:priority "2.0"^^xsd:float .
 ex:Sel_inh a oag:InhibitionSelection ; oag:priority "99"^^xsd:float .
 ex:Sel_cont a oag:ContinuitySelection ; oag:priority "3.5"^^xsd:float .
@@ -90,14 +94,17 @@ def test_an_owlassembly_strategy_is_read_with_its_patterns(oag_kb):
     hp, wing, conn, c1 = kb.iri("ex:hasPart"), Named(kb.iri("ex:Wing")), Named(kb.iri("ex:Conn")), kb.iri("ex:c1")
     assert s.name == "S"
     assert s.decomposable == (kb.terms.iri("http://owlassembly.org/ontology/agenda#decomposableProperty"),)
-    assert [f.name for f in s.focus] == ["P_decompose", "P_about", "P_value"]
-    dec, about, val = s.focus
+    assert [f.name for f in s.focus] == ["P_decompose", "P_about", "P_value", "P_card"]
+    dec, about, val, card = s.focus
     # the item kind, the subject's class and the property and domain, each from its own type
     assert dec == Pattern("P_decompose", (ItemKind.DECOMPOSE,), None, (conn,), hp, wing)
     # a subject individual, both item kinds of PropertyItem, and owl:Thing as "any domain"
     assert about == Pattern("P_about", (ItemKind.DECOMPOSE, ItemKind.INTEGRATE), c1, (), hp, None)
     # a hasValue restriction is the domain itself
     assert val == Pattern("P_value", (ItemKind.INTEGRATE,), None, (), hp, Value(hp, c1))
+    # types that are no item kind of the vocabulary (another namespace's DecomposeItem, a class of
+    # the vocabulary that is no item kind) and a cardinality about the subject say nothing
+    assert card == Pattern("P_card", None, None, (), None, None)
     assert s.perform == ((dec, "JustDoIt"),)   # a specification without a method is left out
 
 
