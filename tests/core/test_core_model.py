@@ -375,3 +375,53 @@ def test_the_vocabulary_terms_of_the_model(stack):
     kb, m, _n = stack()
     assert (Named(_oa(kb, "AssemblyConnection")), Named(_oa(kb, "GraspingAffordance"))) == (m.CONNECTION, m.GRASP_AFF)
     assert Some(m.uses, m.CONNECTION) != m.two_parts
+
+
+def test_two_cycle_checks_in_one_belief_state(stack):
+    """Two joints being chosen at once (C9: b0 on something, C8: something on b2): each check
+    searches from its own part."""
+    kb, m, n = stack("ex:C9 a ex:OnBlock ; oa:consumesAffordance ex:b0_bottom .\n"
+                     "ex:C8 a ex:OnBlock ; oa:consumesAffordance ex:b2_top .\n", base=CYCLE)
+    needs = _oa(kb, "needsAffordance")
+    assert not m.distinct_part_filter(n("C9"), needs, n("b2_top"))      # b0 on b2
+    assert not m.distinct_part_filter(n("C8"), needs, n("b0_bottom"))   # b0 on b2, seen from b2
+    assert m.distinct_part_filter(n("C9"), needs, n("plate_slot"))
+    assert not m.distinct_part_filter(n("C8"), needs, n("b1_bottom"))   # b1 on b2 on b1
+
+
+def test_a_diamond_of_joints_is_no_cycle(stack):
+    """b1 and b2 both sit on the wide block w; b1 on b2 as well closes no cycle (the joints point
+    down: b1 → b2 → w and b1 → w)."""
+    wide = ("ex:w a ex:Block ; oa:hasAffordance ex:w_top1, ex:w_top2 .\nex:w_top1 a ex:Top .\nex:w_top2 a ex:Top .\n"
+            "ex:C1 a ex:OnBlock ; oa:consumesAffordance ex:b1_bottom, ex:w_top1 .\n"
+            "ex:C2 a ex:OnBlock ; oa:consumesAffordance ex:b2_bottom, ex:w_top2 .\n"
+            "ex:C9 a ex:OnBlock ; oa:consumesAffordance ex:b2_top .\n")
+    kb, m, n = stack(wide, base=TBOX + "".join(_block(k) for k in range(3)))
+    assert m.distinct_part_filter(n("C9"), _oa(kb, "needsAffordance"), n("b1_bottom"))
+
+
+def test_a_cycle_of_glued_parts_is_seen_only_along_glue(stack):
+    """b2 is glued to b3 and C9 glues b0 to something: gluing b0 to b2 closes no cycle of glue
+    joints, although b0 → b1 → b2 are stacked (joints of another kind)."""
+    glue = ("ex:Glue a owl:Class ; rdfs:subClassOf oa:PartConnection .\n"
+            "ex:G1 a ex:Glue ; oa:consumesAffordance ex:b3_bottom, ex:b2_top .\n"
+            "ex:C9 a ex:Glue ; oa:consumesAffordance ex:b0_bottom .\n")
+    kb, m, n = stack(glue + _block(3), base=CYCLE)
+    assert m.distinct_part_filter(n("C9"), _oa(kb, "needsAffordance"), n("b2_top"))
+    # b3 glued on b2, gluing b2 on b3 again closes a cycle of glue joints
+    glue2 = glue.replace("ex:C9 a ex:Glue ; oa:consumesAffordance ex:b0_bottom .", "ex:C9 a ex:Glue ; oa:consumesAffordance ex:b3_top .")
+    kb, m, n = stack(glue2 + _block(3), base=CYCLE)
+    assert not m.distinct_part_filter(n("C9"), _oa(kb, "needsAffordance"), n("b2_bottom"))
+
+
+def test_a_joint_that_joins_other_parts_is_seen_anew(stack):
+    """The direction of a joint is remembered while it consumes the same affordances. C1 puts b1
+    on b0, so b0 on b1 closes a cycle; once C1 puts b2 on b0 instead, it does not."""
+    base = TBOX + "".join(_block(k) for k in range(3)) + _on("A1", "Two", "C1", 1, 0)
+    kb, m, n = stack("ex:C9 a ex:OnBlock ; oa:consumesAffordance ex:b0_bottom .\n", base=base)
+    needs, cons = _oa(kb, "needsAffordance"), _oa(kb, "consumesAffordance")
+    assert not m.distinct_part_filter(n("C9"), needs, n("b1_top"))
+    assert kb.store.remove(n("C1"), cons, n("b1_bottom"))
+    kb.store.add(n("C1"), cons, n("b2_bottom"))
+    assert m.distinct_part_filter(n("C9"), needs, n("b1_top"))
+    assert not m.distinct_part_filter(n("C9"), needs, n("b2_top"))
