@@ -529,3 +529,49 @@ def test_up_to_an_alternative(rk):
     assert r.up_to(i("o1"), Or((N("A"), Some(p, N("D"))))) == []
     assert r.up_to(i("o2"), Card(p, 1, 1, N("NeedsB"))) == []     # met: n1 is a NeedsB
     assert r.up_to(i("o2"), Card(p, 1, 1, N("A"))) == [Specify(i("o2"), p, N("A"), 1)]   # n1 is no A: a new value
+
+
+CHAIN = """\
+ex:u a owl:ObjectProperty .
+ex:w a owl:ObjectProperty .
+ex:uw a owl:ObjectProperty ; owl:propertyChainAxiom ( ex:u ex:w ) .
+ex:Goal a owl:Class .
+"""
+
+
+@pytest.mark.parametrize("distractors", [0, 3, 70], ids=["few", "some", "many"])
+def test_chain_existentials_from_both_ends(rk, distractors):
+    """``o : u some (w some Goal)`` (and ``uw some Goal``, uw = u ∘ w): met through any of o's u
+    values, searched forwards from o and backwards from the Goals (few Goals) or forwards only
+    (more than the backward search takes)."""
+    goals = "".join(f"ex:g{j} a ex:Goal .\n" for j in range(distractors))
+    kb, r, i, N = rk(CHAIN + goals + "ex:t a ex:Goal .\n"
+                     "ex:o1 ex:u ex:n0, ex:n1 .\nex:n1 ex:w ex:t .\nex:n0 ex:w ex:m0 .\n"
+                     "ex:o2 ex:u ex:n2 .\nex:n2 ex:w ex:m0 .\n"
+                     "ex:o3 ex:u ex:n3 .\n"
+                     "ex:o4 ex:w ex:t .\n")
+    u, w, goal = i("u"), i("w"), N("Goal")
+    for p_some in (Some(u, Some(w, goal)), Some(i("uw"), goal)):
+        assert r.is_instance(i("o1"), p_some)
+        assert not r.is_instance(i("o2"), p_some) and not r.is_instance(i("o3"), p_some)
+        assert not r.is_instance(i("o4"), p_some) and not r.is_instance(i("t"), p_some)
+    assert r.is_instance(i("o2"), Some(u, Some(w, r.THING))) and not r.is_instance(i("o3"), Some(u, Some(w, r.THING)))
+    assert r.values(i("o1"), i("uw")) == (i("m0"), i("t"))
+
+
+def test_a_told_chain_value_is_seen(rk):
+    kb, r, i, N = rk(CHAIN + "ex:t a ex:Goal .\nex:o1 ex:uw ex:t .\nex:o2 ex:u ex:n2 .\nex:n2 ex:w ex:t .\n")
+    assert r.is_instance(i("o1"), Some(i("uw"), N("Goal")))
+    assert r.is_instance(i("o2"), Some(i("uw"), N("Goal")))
+    assert r.values(i("o1"), i("uw")) == (i("t"),)
+
+
+def test_a_cyclic_range_definition_ends(rk):
+    """ρ(p, Loop) where Loop's restriction leads back to Loop (Loop ⊑ s some Loop2, Loop2 ⊑ s⁻ only
+    Loop): the recursion is cut, and a value of p is something p⁻ relates to a Loop."""
+    kb, r, i, N = rk("ex:Loop a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:s ;"
+                     " owl:someValuesFrom ex:Loop2 ] .\n"
+                     "ex:Loop2 a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:s ] ;"
+                     " owl:allValuesFrom ex:Loop ] .\n")
+    assert r.range_on_class(N("Loop"), i("p")) == (Some(inv(i("p")), N("Loop")),)
+    assert r.range_on_class(N("Loop"), i("s")) == (r.THING,)      # an existential gives no range

@@ -857,7 +857,9 @@ class Reasoner:
         return any(x in back for x in fwd)
 
     def _backward_ok(self, filler: Named, steps: list) -> bool:
-        if self._has_definitions(filler) or filler in self._range_typed():
+        # owl:Thing: every individual is an instance, typed or not, and the store lists only the
+        # typed ones (issue 20: ``u some (w some Thing)`` was false for an untyped end)
+        if filler == self.THING or self._has_definitions(filler) or filler in self._range_typed():
             return False
         key = tuple(steps)
         r = self._backward.get(key)
