@@ -575,3 +575,130 @@ def test_a_cyclic_range_definition_ends(rk):
                      " owl:allValuesFrom ex:Loop ] .\n")
     assert r.range_on_class(N("Loop"), i("p")) == (Some(inv(i("p")), N("Loop")),)
     assert r.range_on_class(N("Loop"), i("s")) == (r.THING,)      # an existential gives no range
+
+
+def test_answers_follow_the_beliefs(rk):
+    """Every answer is for the current belief state: a new type, value or removal is seen by the
+    next question (the caches are per store version and per node)."""
+    kb, r, i, N = rk("ex:o1 a ex:OneC .\n")
+    st, rdf_type, p = kb.store, kb.tbox.RDF_TYPE, i("p")
+    o1, b1 = i("o1"), i("b1")
+    assert not r.is_instance(b1, N("C")) and r.types(b1) == (N("B"),)
+    assert r.up_to(o1, Card(p, 1, 1, N("C"))) == [Specify(o1, p, N("C"), 1)]
+    assert r.unsatisfied_restrictions(o1) == (Card(p, 1, 1, N("C")),)
+    st.add(b1, rdf_type, i("C"))
+    assert r.is_instance(b1, N("C")) and r.types(b1) == (N("B"), N("C")) and r.most_specific_types(b1) == [N("C")]
+    assert b1 in r.instances_of(N("C"))
+    st.add(o1, p, b1)
+    assert r.up_to(o1, Card(p, 1, 1, N("C"))) == [] and r.unsatisfied_restrictions(o1) == ()
+    assert not r.decomposable(o1, p, N("C"), 1) and r.count(o1, p, N("C")) == 1
+    assert r.range_on_subject(o1, p) == (N("C"),)
+    st.remove(o1, p, b1)
+    assert r.decomposable(o1, p, N("C"), 1) and r.values(o1, p) == ()
+    st.remove(b1, rdf_type, i("C"))
+    assert not r.is_instance(b1, N("C")) and b1 not in r.instances_of(N("C"))
+    assert r.specializable(b1, N("C")) and not r.specializable(i("c1"), N("D"))
+
+
+def test_functional_values_give_the_range(rk):
+    kb, r, i, N = rk("ex:f3 ex:f ex:m0 .\n")
+    assert r.range_on_subject(i("f3"), i("f")) == (r.THING,)             # the value has no type
+    assert r.range_on_subject(i("f1"), i("f")) == (N("C"),)
+    assert r.ranges(i("f1"), i("f")) == (N("C"),)
+
+
+def test_many_leaves_are_not_refined(rk):
+    """The cardinality refinement looks at ranges with 2 to 19 leaves only."""
+    leaves = "".join(f"ex:L{j} a owl:Class ; rdfs:subClassOf ex:Wide .\n" for j in range(20))
+    extra = ("ex:Wide a owl:Class .\n" + leaves +
+             "ex:OneL a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:p ; owl:allValuesFrom ex:Wide ],"
+             ' [ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:L0 ] .\n')
+    kb, r, i, N = rk(extra)
+    assert r.range_on_class(N("OneL"), i("p")) == (N("Wide"),)
+    kb, r, i, N = rk(extra.replace("ex:L19 a owl:Class ; rdfs:subClassOf ex:Wide .\n", ""))
+    assert r.range_on_class(N("OneL"), i("p")) == (N("L0"),)          # 19 leaves: refined
+    # a range with a single leaf is not refined either
+    kb, r, i, N = rk("ex:Narrowest a owl:Class ; rdfs:subClassOf ex:C .\n"
+                     "ex:OnlyC1 a owl:Class ; rdfs:subClassOf ex:OnlyC, [ a owl:Restriction ; owl:onProperty ex:p ;"
+                     ' owl:qualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:Narrowest ] .\n')
+    assert r.range_on_class(N("OnlyC1"), i("p")) == (N("C"),)
+
+
+def test_siblings_bound_a_cardinality_only_under_a_named_maximum(rk):
+    """``p exactly 2 B`` and ``p exactly 1 C`` leave room for one D; without a maximum on B
+    (``p min 2 B``) nothing bounds D."""
+    kb, r, i, N = rk("ex:MinB a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:p ;"
+                     ' owl:minCardinality "2"^^xsd:nonNegativeInteger ] ,'
+                     ' [ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:C ] .\n')
+    assert r.card_on_class(N("ExTwoB"), i("p"), N("D")) == (0, 1)
+    assert r.card_on_class(N("MinB"), i("p"), N("D")) == (0, None)
+    assert r.card_on_class(N("MinB"), i("p"), N("C")) == (1, 1)
+    assert r.card_on_class(N("ExTwoB"), i("p"), N("B")) == (2, 2)
+
+
+def test_saturation_needs_named_fillers_at_their_maximum(rk):
+    kb, r, i, N = rk("ex:SatX a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:p ;"
+                     " owl:allValuesFrom [ owl:unionOf ( ex:C [ a owl:Restriction ; owl:onProperty ex:q ;"
+                     " owl:someValuesFrom ex:D ] ) ] ],"
+                     ' [ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:C ] .\n'
+                     "ex:o1 a ex:SatX ; ex:p ex:c1 .\n"
+                     "ex:SatC a owl:Class ; rdfs:subClassOf ex:OneC, ex:OnlyC .\nex:o2 a ex:SatC ; ex:p ex:c1 .\n"
+                     "ex:o3 a ex:SatC .\n")
+    assert not r.takes_no_value(i("o1"), i("p"))      # a filler that is no named class: never saturated
+    assert r.takes_no_value(i("o2"), i("p"))          # p only C, p exactly 1 C, one C: nothing more
+    assert not r.takes_no_value(i("o3"), i("p"))
+
+
+def test_specializable_to_values_of_literals_and_complements(rk):
+    kb, r, i, N = rk("ex:o1 a ex:A .\n")
+    lit = r.values(i("a1"), i("dp"))[0]
+    assert r.specializable(i("a1"), Value(i("dp"), lit))              # already
+    assert r.specializable(N("A"), Not(N("B"))) and not r.specializable(N("C"), Not(N("B")))
+    assert r.specializable(i("o1"), Not(N("B"))) and not r.specializable(i("c1"), Not(N("B")))
+
+
+def test_an_existential_finds_a_free_value_again(rk):
+    """``s ≫ p some C`` through any value that can become a C, also after the one found first
+    has become unable to; with no such value and no room for a new one (``f`` is functional),
+    not at all."""
+    kb, r, i, N = rk("ex:o1 a ex:A ; ex:f ex:x1 .\nex:x1 a ex:B .\n"
+                     "ex:Y a owl:Class ; rdfs:subClassOf ex:OnlyB, [ a owl:Restriction ; owl:onProperty ex:p ;"
+                     ' owl:qualifiedCardinality "2"^^xsd:nonNegativeInteger ; owl:onClass ex:B ] .\n'
+                     "ex:o2 a ex:Y ; ex:p ex:x2, ex:x3 .\nex:x2 a ex:B .\nex:x3 a ex:B .\n")
+    rdf_type = kb.tbox.RDF_TYPE
+    assert r.specializable(i("o1"), Some(i("f"), N("C")))
+    kb.store.add(i("x1"), rdf_type, i("D"))
+    assert not r.specializable(i("o1"), Some(i("f"), N("C")))
+    o2, d = i("o2"), Some(i("p"), N("C"))
+    assert r.takes_no_value(o2, i("p"))                     # two B, at most two, only B: no new value
+    assert r.specializable(o2, d)
+    kb.store.add(i("x2"), rdf_type, i("D"))                 # x2 can no longer become a C
+    assert r.specializable(o2, d)                           # x3 can
+    kb.store.add(i("x3"), rdf_type, i("D"))
+    assert not r.specializable(o2, d)
+    kb.store.remove(i("x2"), rdf_type, i("D"))
+    assert r.specializable(o2, d)
+    kb.store.remove(i("x3"), rdf_type, i("D"))
+    kb.store.add(i("x2"), rdf_type, i("D"))
+    assert r.specializable(o2, d)
+
+
+def test_up_to_on_chain_restrictions_of_every_kind(rk):
+    kb, r, i, N = rk(CHAIN + "ex:o1 a ex:A ; ex:u ex:n1 .\nex:n1 a ex:A ; ex:w ex:b1 .\nex:t a ex:Goal .\n")
+    uw, o1, n1 = i("uw"), i("o1"), i("n1")
+    assert r.up_to(o1, Value(uw, i("t"))) == [Specify(n1, i("w"), Individual(i("t")), 1)]
+    assert r.up_to(o1, Only(uw, N("C"))) == [Classify(i("b1"), N("C"))]
+    assert r.up_to(o1, Card(uw, 2, None, N("B"))) == [Specify(n1, i("w"), N("B"), 1)]
+    assert r.up_to(o1, Some(uw, N("B"))) == []
+    assert r.up_to(o1, Card(uw, 1, None, N("B"), True)) == []     # min qualified: not checked
+
+
+def test_expanding_chains_of_chains_and_inverses(rk):
+    kb, r, i, N = rk(CHAIN + "ex:uwr a owl:ObjectProperty ; owl:propertyChainAxiom ( ex:uw [ owl:inverseOf ex:r ] ) .\n")
+    assert r.expand_chain(i("uwr")) == [i("u"), i("w"), inv(i("r"))]
+    assert r.unwrap_chain(Some(i("uwr"), N("B"))) == Some(i("u"), Some(i("w"), Some(inv(i("r")), N("B"))))
+    # every step functional: the count stays on the last step
+    kb, r, i, N = rk("ex:f2 a owl:ObjectProperty, owl:FunctionalProperty .\n"
+                     "ex:ff a owl:ObjectProperty ; owl:propertyChainAxiom ( ex:f ex:f2 ) .\n")
+    assert r.unwrap_chain(Card(i("ff"), 2, None, N("B"))) == Some(i("f"), Card(i("f2"), 2, None, N("B")))
+    assert r.unwrap_chain(Card(i("ff"), 1, None, N("B"))) == Some(i("f"), Card(i("f2"), 1, None, N("B")))
