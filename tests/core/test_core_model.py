@@ -87,17 +87,18 @@ def test_connections_parts_and_affordances(stack):
     assert m.connection(n("A1")) == n("C1") and m.connection(n("b0")) is None
     assert m.assemblages_using(n("C1")) == (n("A1"),) and m.assemblages_using(n("b0")) == ()
     assert m.part_of_affordance(n("b1_top")) == n("b1") and m.part_of_affordance(n("loose_aff")) is None
-    assert _names(kb, m.consumed(n("C1"))) == ["b1_bottom", "b0_top"]
-    assert _names(kb, m.connection_parts(n("C1"))) == ["b1", "b0"]
-    assert _names(kb, m.parts(n("A2"))) == ["b2", "b1"] and m.parts(n("b0")) == []
-    assert _names(kb, m.all_parts(n("A3"))) == ["b3", "b2", "b1", "b0"]
-    assert _names(kb, m.all_parts(n("A1"))) == ["b1", "b0"]
+    # in the defined order of the load (ontology/order.py): IRIs by their text
+    assert _names(kb, m.consumed(n("C1"))) == ["b0_top", "b1_bottom"]
+    assert _names(kb, m.connection_parts(n("C1"))) == ["b0", "b1"]
+    assert _names(kb, m.parts(n("A2"))) == ["b1", "b2"] and m.parts(n("b0")) == []
+    assert _names(kb, m.all_parts(n("A3"))) == ["b2", "b3", "b1", "b0"]  # its own parts, then deeper
+    assert _names(kb, m.all_parts(n("A1"))) == ["b0", "b1"]
 
 
 def test_a_connection_part_is_counted_once(stack):
     """A connection consuming two affordances of one part has one part."""
     kb, m, n = stack("ex:C1 oa:consumesAffordance ex:b1_top .\n")
-    assert _names(kb, m.connection_parts(n("C1"))) == ["b1", "b0"]
+    assert _names(kb, m.connection_parts(n("C1"))) == ["b0", "b1"]
     kb, m, n = stack("ex:C9 a ex:OnBlock ; oa:consumesAffordance ex:loose_aff, ex:b0_bottom .\n")
     assert _names(kb, m.connection_parts(n("C9"))) == ["b0"]      # an affordance of no part adds none
 
@@ -108,7 +109,7 @@ def test_assemblages_and_assemblage_classes(stack):
     assert not m.is_assemblage(n("b0")) and not m.is_assemblage(n("C1"))
     assert m.is_assemblage_class(Named(n("Two"))) and m.is_assemblage_class(m.ASSEMBLAGE)
     assert not m.is_assemblage_class(Named(n("Block"))) and not m.is_assemblage_class(Named(n("OnBlock")))
-    assert _names(kb, m.assemblages()) == ["A1", "A2", "A3"]
+    assert sorted(_names(kb, m.assemblages())) == ["A1", "A2", "A3"]
     assert m.is_fixed_part(n("plate")) and not m.is_fixed_part(n("b0"))
 
 
@@ -364,11 +365,12 @@ def test_a_part_already_joined_alike_is_tried_last(stack):
 def test_the_affordances_of_the_sub_assemblage_parts_come_first(stack):
     kb, m, n = stack()
     needs = _oa(kb, "needsAffordance")
-    assert _names(kb, m.preferred_affordances(n("C2"), needs)) == ["b1_top", "b1_bottom", "b0_top", "b0_bottom"]
+    # the affordances of the sub-assemblage A1's parts (b0, b1), in the defined order of the load
+    assert _names(kb, m.preferred_affordances(n("C2"), needs)) == ["b0_bottom", "b0_top", "b1_bottom", "b1_top"]
     assert m.preferred_affordances(n("C1"), needs) == []                 # A1 has no sub-assemblage
     assert m.preferred_affordances(n("C2"), inv(needs)) == []
     assert m.preferred_affordances(n("C2"), _oa(kb, "usesConnection")) == []
-    assert _names(kb, m.preferred_affordances(n("C2"), _oa(kb, "consumesAffordance")))[:1] == ["b1_top"]
+    assert _names(kb, m.preferred_affordances(n("C2"), _oa(kb, "consumesAffordance")))[:1] == ["b0_bottom"]
 
 
 def test_the_vocabulary_terms_of_the_model(stack):

@@ -82,19 +82,23 @@ def test_a_three_block_stack_is_planned(kb_of):
     p = plan(kb, "ex:Three")
     assert p.status is PlanStatus.COMPLETE and p.complete and not p.reused and not p.step_limit
     _sound(p)
+    # the Three's restrictions are read in the defined order of the load (ontology/order.py):
+    # hasAtomicPart exactly 2 Block decides first, through the connection's range
     assert [(s.kind, s.item.split(" −")[0]) for s in p.steps] == [
-        (ItemKind.DECOMPOSE, "decompose Three_1"), (ItemKind.INTEGRATE, "integrate OnBlock_2"),
-        (ItemKind.DECOMPOSE, "decompose b0_bottom"), (ItemKind.DECOMPOSE, "decompose OnBlock_3"),
-        (ItemKind.INTEGRATE, "integrate OnBlock_2"), (ItemKind.INTEGRATE, "integrate OnBlock_3")]
+        (ItemKind.DECOMPOSE, "decompose Three_1"), (ItemKind.CLASSIFY, "classify AssemblyConnection_2 OnBlock"),
+        (ItemKind.INTEGRATE, "integrate AssemblyConnection_2"), (ItemKind.DECOMPOSE, "decompose b0_top"),
+        (ItemKind.DECOMPOSE, "decompose OnBlock_3"), (ItemKind.INTEGRATE, "integrate AssemblyConnection_2"),
+        (ItemKind.INTEGRATE, "integrate OnBlock_3")]
     assert all(s.outcome is Outcome.STEP for s in p.steps)
-    assert [s.index for s in p.steps] == [1, 2, 3, 4, 5, 6]
-    # b1 on b0 (the Three), b0 on b2 (its Two)
-    assert _structure(p) == [("Three_1", "Three", ["b0_top", "b1_bottom"], ["Two_4"]),
-                             ("Two_4", "Two", ["b0_bottom", "b2_top"], [])]
+    assert [s.index for s in p.steps] == [1, 2, 3, 4, 5, 6, 7]
+    # b0 on b1 (the Three), b2 on b0 (its Two)
+    assert _structure(p) == [("Three_1", "Three", ["b0_bottom", "b1_top"], ["Two_4"]),
+                             ("Two_4", "Two", ["b0_top", "b2_bottom"], [])]
     assert sorted(kb.name(x) for x in p.model.all_parts(p.root)) == ["b0", "b1", "b2"]
-    assert p.steps[0].item == "decompose Three_1 −usesConnection→ OnBlock and (linksAssemblage some Two)"
-    assert p.steps[0].cause == "Three_1 ⊑ usesConnection exactly 1 (OnBlock and (linksAssemblage some Two))"
-    assert p.verdict().startswith("complete: Three_1 (Three) is fully specified after 6 steps")
+    assert p.steps[0].item == "decompose Three_1 −usesConnection→ needsAffordance min 2 (hasAffordance⁻ some Block)"
+    assert p.steps[0].cause == "Three_1 ⊑ hasAtomicPart exactly 2 Block"
+    assert p.steps[1].cause == "Three_1 ⊑ usesConnection exactly 1 (OnBlock and (linksAssemblage some Two))"
+    assert p.verdict().startswith("complete: Three_1 (Three) is fully specified after 7 steps")
 
 
 def test_every_step_asserts_what_it_decided(kb_of):
@@ -111,10 +115,10 @@ def test_every_step_asserts_what_it_decided(kb_of):
     assert len(p.created) == 4      # the root, its connection, the sub-assemblage and its connection
 
 
-@pytest.mark.xfail(strict=True, reason="bug (issue 20 report): the Four is reported complete while its Three "
-                   "is underspecified: the Three's connection was typed AssemblyConnection, needs b0_bottom and "
-                   "consumes nothing, so it is no sub-assemblage by shared consumed affordances and specified() "
-                   "does not look at it")
+@pytest.mark.xfail(strict=True, reason="planner gap (issue 20 report): no attempt finds the four-block stack; "
+                   "the Three's connection is created as a plain AssemblyConnection that needs b0's affordance "
+                   "and consumes nothing. The verdict is honest since the model counts assemblages linked "
+                   "through needed affordances (INCOMPLETE, tests/assembly/test_linked_through_needs.py)")
 def test_a_four_block_stack_needs_four_blocks(kb_of):
     p = plan(kb_of(blocks(4), base=NO_PLATE), "ex:Four")
     m = p.model
@@ -160,21 +164,25 @@ def test_planning_from_a_given_root(kb_of):
 
 
 # ------------------------------------------------------------------------------------ strategy
+def default_of(kb_of):
+    return plan(kb_of(blocks(3), base=NO_PLATE), "ex:Three")
+
+
 def _head(p, n=3):
     return [(x.kind, x.item.split(" −")[0]) for x in p.steps[:n]]
 
 
 def test_the_selection_criteria_decide_the_order(kb_of):
-    """The default strategy decomposes the sub-assemblage's connection third (pattern criteria);
-    with depth first, the deeper item (the Three's connection's bottom) comes first."""
+    """The default strategy decomposes the sub-assemblage's connection fourth (pattern criteria);
+    with depth first, the deeper item (the Three's connection's top) comes first."""
     kb = kb_of(blocks(3), base=NO_PLATE)
     s = load_owlassembly_strategy(kb)
     default = plan(kb, "ex:Three", strategy=s)
-    assert _head(default)[2] == (ItemKind.DECOMPOSE, "decompose b0_bottom")
+    assert _head(default, 4)[3] == (ItemKind.DECOMPOSE, "decompose b0_top")
     deep = dataclasses.replace(s, selection=(Criterion(CriterionKind.DEPTH, 500), *s.selection))
     p = plan(kb_of(blocks(3), base=NO_PLATE), "ex:Three", strategy=deep)
-    assert _head(p)[2] == (ItemKind.INTEGRATE, "integrate OnBlock_2")
-    assert p.steps[2].item == "integrate OnBlock_2 −consumesAffordance→ Bottom"
+    assert _head(p, 4)[3] == (ItemKind.INTEGRATE, "integrate AssemblyConnection_2")
+    assert p.steps[3].item == "integrate AssemblyConnection_2 −consumesAffordance→ Top"
 
 
 def test_a_custom_criterion_is_applied(kb_of):
@@ -188,7 +196,10 @@ def test_a_custom_criterion_is_applied(kb_of):
     strat = dataclasses.replace(s, selection=(Criterion(CriterionKind.CUSTOM, 100, func=integrate_first), *s.selection))
     p = plan(kb, "ex:Three", strategy=strat)
     assert seen
-    assert _head(p)[1:] == [(ItemKind.INTEGRATE, "integrate OnBlock_2")] * 2
+    # the connection's integrate item goes before the classification the default takes second
+    assert _head(default_of(kb_of), 2)[1][0] is ItemKind.CLASSIFY
+    assert _head(p, 2)[1] == (ItemKind.INTEGRATE, "integrate AssemblyConnection_2")
+    assert p.steps[1].item == "integrate AssemblyConnection_2 −needsAffordance→ hasAffordance⁻ some Block ×2"
 
 
 def _with_method(kb, name):

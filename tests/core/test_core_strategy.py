@@ -94,8 +94,11 @@ def test_an_owlassembly_strategy_is_read_with_its_patterns(oag_kb):
     hp, wing, conn, c1 = kb.iri("ex:hasPart"), Named(kb.iri("ex:Wing")), Named(kb.iri("ex:Conn")), kb.iri("ex:c1")
     assert s.name == "S"
     assert s.decomposable == (kb.terms.iri("http://owlassembly.org/ontology/agenda#decomposableProperty"),)
-    assert [f.name for f in s.focus] == ["P_decompose", "P_about", "P_value", "P_card"]
-    dec, about, val, card = s.focus
+    # the focus is a set of patterns (RDF gives them no order; they are read in the defined order
+    # of a load, ontology/order.py)
+    by_name = {f.name: f for f in s.focus}
+    assert sorted(by_name) == sorted(["P_decompose", "P_about", "P_value", "P_card"]) and len(s.focus) == 4
+    dec, about, val, card = (by_name[n] for n in ("P_decompose", "P_about", "P_value", "P_card"))
     # the item kind, the subject's class and the property and domain, each from its own type
     assert dec == Pattern("P_decompose", (ItemKind.DECOMPOSE,), None, (conn,), hp, wing)
     # a subject individual, both item kinds of PropertyItem, and owl:Thing as "any domain"
