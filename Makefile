@@ -7,7 +7,7 @@ EXTRAS ?= test,service,plot,bench,ros,store,owl2,dev
 # pytest workers (pytest-xdist); `make test JOBS=0` runs in one process
 JOBS   ?= auto
 
-.PHONY: run test lint bench mutate clean
+.PHONY: run test test-slow lint bench mutate clean
 
 $(BIN)/.installed: pyproject.toml
 	@echo "owlassembly: setting up $(VENV) (first run only; this takes a minute) ..."
@@ -21,11 +21,20 @@ $(BIN)/.installed: pyproject.toml
 run: $(BIN)/.installed
 	@$(BIN)/owlassembly plan
 
+# The suite in two parts that together are every test: `make test` runs the tests not marked
+# slow (a couple of minutes on two cores), `make test-slow` the ones marked
+# `@pytest.mark.slow` (the long matrices, the KnowRob-sized runs, servers, ROS, benchmarks).
+# CI (.ci/run) runs both. PYTEST_ARGS adds pytest options, e.g. PYTEST_ARGS='tests/loop -x'.
 # PYTHONDONTWRITEBYTECODE is cleared for the run: with it set (some shells and containers export
 # it) every pytest-xdist worker and every child process the tests start compiles the package and
 # re-rewrites the test modules from source on every run
+PYTEST_ARGS ?=
+PYTEST := PYTHONDONTWRITEBYTECODE= $(BIN)/python -m pytest -n $(JOBS) --dist loadgroup
 test: $(BIN)/.installed
-	PYTHONDONTWRITEBYTECODE= $(BIN)/python -m pytest -n $(JOBS) --dist loadgroup
+	$(PYTEST) -m "not slow" $(PYTEST_ARGS)
+
+test-slow: $(BIN)/.installed
+	$(PYTEST) -m slow $(PYTEST_ARGS)
 
 lint: $(BIN)/.installed
 	$(BIN)/ruff check src tests benchmarks

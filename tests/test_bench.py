@@ -73,6 +73,7 @@ def test_store_add_bulk_rolls_back_on_error():
     assert list(st.subjects(5, 6)) == [4, 7] and len(st) == 3
 
 
+@pytest.mark.slow
 def test_distractor_run_record(knowrob_dir):
     rec = H.run_distractors_once("knowrob", 200, seed=1, knowrob=knowrob_dir, freeze_gc=False)
     assert rec["complete"] and rec["n"] == 200 and rec["distractor_triples"] > 200 * 8
@@ -93,6 +94,7 @@ def test_goal_classes_of_the_airplane(airplane):
     assert not goals & {"BattatPlaneAssemblage", "BattatPlanePartOnHolder"}
 
 
+@pytest.mark.slow
 def test_cli_bench_distractors_and_goals(knowrob_dir, tmp_path, capsys):
     from owlassembly.cli import main
     out = tmp_path / "d.json"
@@ -110,6 +112,7 @@ def test_cli_bench_distractors_and_goals(knowrob_dir, tmp_path, capsys):
     assert "BottomWingOnChassis" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_plot_draws_both_panels(tmp_path):
     need("matplotlib")
     from owlassembly.bench.plot import plot_figure7
@@ -120,6 +123,7 @@ def test_plot_draws_both_panels(tmp_path):
     assert (tmp_path / "f.png").stat().st_size > 10000 and path.endswith("f.png")
 
 
+@pytest.mark.slow
 def test_pddl_baseline_solves_small():
     need("unified_planning")
     need("up_fast_downward")
@@ -128,6 +132,7 @@ def test_pddl_baseline_solves_small():
     assert rec["solved"] and rec["plan_length"] == rec["slots"] + rec["connections"]
 
 
+@pytest.mark.slow
 def test_growth_bench_plans_generated_products(capsys):
     """`owlassembly bench growth`: each (shape, N) in a fresh process, a table with every run complete."""
     from owlassembly.cli import main
@@ -138,6 +143,7 @@ def test_growth_bench_plans_generated_products(capsys):
     assert main(["bench", "growth", "--shape", "tall", "--sizes", "3", "--quiet"]) == 2
 
 
+@pytest.mark.slow
 def test_out_of_memory_is_a_clear_error(tmp_path):
     """A product too large for the memory the process may use: exit 1 and a message, no traceback."""
     import resource

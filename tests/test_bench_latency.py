@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 
 def test_loop_bench_measures_each_event_kind(tmp_path, capsys):
     from owlassembly.cli import main
@@ -16,6 +18,7 @@ def test_loop_bench_measures_each_event_kind(tmp_path, capsys):
     assert {r["event"] for r in recs} == {"part-appeared", "pose-changed", "part-vanished"}
 
 
+@pytest.mark.slow
 def test_service_bench_runs_cycles_over_http(tmp_path, capsys):
     from owlassembly.cli import main
     out = tmp_path / "service.json"

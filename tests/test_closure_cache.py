@@ -151,6 +151,7 @@ def test_switched_off_and_non_fresh_loads_do_not_use_it(cachedir, closure, monke
     assert len(seen) == 2 and len(kb.reports) == 2
 
 
+@pytest.mark.slow
 def test_the_knowrob_closure_round_trips(cachedir, knowrob_dir):
     files = [knowrob_dir / "knowrob_assembly/owl/battat_airplane_test.owl"]
     a = KnowledgeBase.from_files(files, [str(knowrob_dir)])

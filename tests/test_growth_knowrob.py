@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import pytest
 
+#: KnowRob-sized generated products (seconds each): `make test-slow`
+pytestmark = pytest.mark.slow
+
 from owlassembly.assembly.planning import plan
 from owlassembly.bench.harness import KNOWROB_TARGET
 from owlassembly.models.knowrob_wide import STRATEGY, knowrob_wide, knowrob_wide_kb, namespace

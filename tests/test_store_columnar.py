@@ -79,6 +79,7 @@ def apply(store: TripleStore, op, compact: bool, depth: int = 0):
     return results
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(TRIPLE, max_size=15), st.lists(TRIPLE, max_size=25), st.lists(OPS, max_size=12))
 def test_compacted_store_behaves_like_the_dict_store(first, bulk, ops):
@@ -93,6 +94,7 @@ def test_compacted_store_behaves_like_the_dict_store(first, bulk, ops):
         assert observe(ref) == observe(new), op
 
 
+@pytest.mark.slow
 @settings(max_examples=100, deadline=None)
 @given(st.lists(TRIPLE, max_size=25), st.lists(OPS, max_size=8), st.lists(TRIPLE, max_size=25),
        st.lists(OPS, max_size=8))

@@ -253,6 +253,7 @@ def test_cli_query_parts_and_connected(knowrob_dir, capsys):
     assert code == 0 and "BattatPlaneHorizontalHolder_1" in out
 
 
+@pytest.mark.slow
 def test_cli_query_transform_grasp_why(knowrob_dir, capsys):
     f = _files(knowrob_dir)
     planned = ["--plan", "--target", "bt:BattatPlaneBody"]

@@ -42,6 +42,7 @@ def test_grasp_slips_are_retried_with_other_grasps_and_finish(seed):
     assert any("grasp-slip" in line for line in lines)
 
 
+@pytest.mark.slow
 def test_same_seed_same_timeline():
     a = simulate(_task(), "slip=0.3", seed=7)[1]
     b = simulate(_task(), "slip=0.3", seed=7)[1]

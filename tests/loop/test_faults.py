@@ -21,6 +21,10 @@ from owlassembly.loop.failures import DetachAction
 from owlassembly.models.sources import bundled_product
 from owlassembly.validator import validate_plan
 
+#: ``make test-slow`` (CI runs it after ``make test``): the rest of the matrices below; ``make test``
+#: keeps one case of each kind of check (every fault kind on the car, one replacement per test)
+SLOW = pytest.mark.slow
+
 
 def _task(product="plane", **kw):
     kb, target, strategy = bundled_product(product)
@@ -177,28 +181,33 @@ def _replace(product, kind, part, point):
     return t, cell, at
 
 
-@pytest.mark.parametrize("point", ["start", "middle", "late"])
-@pytest.mark.parametrize("part", PLANE_HUBS)
+def _cases(parts, points, fast):
+    """(part, point) pairs; all but the ``fast`` one run in ``make test-slow``."""
+    return [pytest.param(part, point, marks=() if (part, point) == fast else SLOW)
+            for part in parts for point in points]
+
+
+@pytest.mark.parametrize("part,point", _cases(PLANE_HUBS, ["start", "middle", "late"], ("UpperBody_1", "middle")))
 def test_plane_hub_found_defective_is_taken_out_and_replaced(part, point):
     t, cell, at = _replace("plane", "defective", part, point)
     _check_detaches(t, cell, part, at)
 
 
-@pytest.mark.parametrize("point", ["middle", "late"])
-@pytest.mark.parametrize("part", PLANE_LEAVES)
+@pytest.mark.parametrize("part,point", _cases(PLANE_LEAVES, ["middle", "late"], ("Nut_2", "middle")))
 def test_plane_leaf_found_defective_is_replaced(part, point):
     t, cell, at = _replace("plane", "defective", part, point)
     _check_detaches(t, cell, part, at)
 
 
-@pytest.mark.parametrize("part", [*PLANE_HUBS, "Bolt_1", "Nut_1", "RearWheel_2"])
+@pytest.mark.parametrize("part", [pytest.param(p, marks=() if p == "UpperBody_1" else SLOW)
+                                  for p in [*PLANE_HUBS, "Bolt_1", "Nut_1", "RearWheel_2"]])
 def test_plane_part_vanishing_mid_run_is_replaced_by_the_spare(part):
     _replace("plane", "vanish", part, "middle")
 
 
 @pytest.mark.parametrize("kind", ["vanish", "defective"])
-@pytest.mark.parametrize("point", ["start", "middle", "late"])
-@pytest.mark.parametrize("part", CAR_PARTS)
+@pytest.mark.parametrize("part,point", [pytest.param(part, point, marks=() if point == "middle" else SLOW)
+                                        for part in CAR_PARTS for point in ["start", "middle", "late"]])
 def test_car_parts_are_replaced(part, point, kind):
     t, cell, at = _replace("car", kind, part, point)
     if kind == "defective":
@@ -268,7 +277,9 @@ CAR_CASES = [
 ]
 
 
-@pytest.mark.parametrize("faults,finishes,account", PLANE_CASES + [("car:" + f, x, a) for f, x, a in CAR_CASES])
+@pytest.mark.parametrize("faults,finishes,account",
+                         # every fault kind is in CAR_CASES: the plane's cases run in ``make test-slow``
+                         [pytest.param(*c, marks=SLOW) for c in PLANE_CASES] + [("car:" + f, x, a) for f, x, a in CAR_CASES])
 def test_every_fault_kind_on_the_bundled_products(faults, finishes, account):
     product = "plane"
     if faults.startswith("car:"):
@@ -306,7 +317,9 @@ KNOWROB_CASES = [
 ]
 
 
-@pytest.mark.parametrize("faults,seed,finishes,account", KNOWROB_CASES)
+@pytest.mark.parametrize("faults,seed,finishes,account",
+                         [pytest.param(*c, marks=() if c[0] in ("missing=BattatBolt_3", "vanish=PlaneUpperBody_1@3")
+                                       else SLOW) for c in KNOWROB_CASES])
 def test_every_fault_kind_on_the_knowrob_plane(knowrob_dir, faults, seed, finishes, account):
     t = _knowrob_task(knowrob_dir)
     ok, lines, _cell = _run(t, faults, seed)

@@ -55,9 +55,11 @@ def _export(capsys, tmp_path, *source) -> Path:
     return out
 
 
-@pytest.mark.parametrize("source", [["--product", "plane"], ["--product", "car"],
-                                    [str(PRODUCTS_DIR / "gearbox.yaml")], [str(PRODUCTS_DIR / "table.yaml")]],
-                         ids=["plane", "car", "gearbox", "table"])
+@pytest.mark.parametrize("source", [
+    pytest.param(["--product", "plane"], id="plane", marks=pytest.mark.slow),
+    pytest.param(["--product", "car"], id="car", marks=pytest.mark.slow),
+    pytest.param([str(PRODUCTS_DIR / "gearbox.yaml")], id="gearbox"),
+    pytest.param([str(PRODUCTS_DIR / "table.yaml")], id="table", marks=pytest.mark.slow)])
 def test_the_exported_result_loads_with_soma_and_violates_no_disjointness(source, soma_dir, tmp_path, capsys):
     out = _export(capsys, tmp_path, *source)
     kb = _with_soma(out, soma_dir, _model(source))

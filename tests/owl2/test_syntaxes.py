@@ -352,7 +352,7 @@ def _shape(data: dict) -> list:
     return [(a["connection_type"], a["assemblage_type"]) for a in data["actions"]]
 
 
-@pytest.mark.parametrize("product", ["plane", "car"])
+@pytest.mark.parametrize("product", [pytest.param("plane", marks=pytest.mark.slow), "car"])
 def test_a_product_in_functional_syntax_and_owl_xml_plans_like_its_turtle(product, tmp_path, capsys, horned):
     ttl = product_path(product)
     graph = list(ox.parse(Path(ttl).read_bytes(), format=ox.RdfFormat.TURTLE, base_iri="file://" + ttl))

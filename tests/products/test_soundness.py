@@ -2,7 +2,8 @@
 products (owlassembly.models.generate), checked from the raw triples of the belief state.
 
 Properties of every generated case (Hypothesis; ``OWLASSEMBLY_HYPOTHESIS_EXAMPLES`` examples per
-test, default 100 — ``make test`` on a developer's machine; CI runs 300):
+test, default 25 — ``make test`` on a developer's machine, about 7 s; CI runs 300, ``.ci/run``.
+Hypothesis draws small products first and larger ones later, so 100 examples take about 60 s):
 
 (a) the scene has every needed part -> the plan is complete;
 (b) a needed part is missing -> the plan is incomplete;
@@ -36,7 +37,7 @@ from owlassembly.assembly.planning import plan
 from owlassembly.models.generate import MODULE_KINDS, Module, deep, mixed, part_count, random_product, to_yaml, wide
 from owlassembly.validator import validate_plan
 
-EXAMPLES = int(os.environ.get("OWLASSEMBLY_HYPOTHESIS_EXAMPLES", "100"))
+EXAMPLES = int(os.environ.get("OWLASSEMBLY_HYPOTHESIS_EXAMPLES", "25"))
 PROPERTY = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None, print_blob=False,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 MAX_PARTS = 12          # the finished product, base included

@@ -76,6 +76,7 @@ def _airplane(knowrob_dir, drop_bolts=()):
     return kb
 
 
+@pytest.mark.slow
 def test_verdict_covers_the_assemblages_the_target_links_to(knowrob_dir):
     """BattatPlaneBody ⊑ linkedByAssemblage exactly 1 RearWingFixedOnBody: without a free bolt for it
     the plan is incomplete and says which assemblage and restriction is open."""
@@ -155,9 +156,10 @@ def test_a_complete_plan_the_validator_rejects_exits_4(monkeypatch, capsys):
 
 @pytest.mark.parametrize("product,faults", [
     ("plane", "missing=UpperBody_1,appear=UpperBody_9:plane:UpperBody@5"),
-    ("plane", "missing=MotorGrill_1,appear=MotorGrill_9:plane:MotorGrill@5"),
-    ("plane", "missing=UnderBody_1,appear=UnderBody_9:plane:UnderBody@5"),
-    ("car", "missing=Axle_1,appear=Axle_9:car:Axle@2"),
+    *[pytest.param(product, faults, marks=pytest.mark.slow) for product, faults in [
+        ("plane", "missing=MotorGrill_1,appear=MotorGrill_9:plane:MotorGrill@5"),
+        ("plane", "missing=UnderBody_1,appear=UnderBody_9:plane:UnderBody@5"),
+        ("car", "missing=Axle_1,appear=Axle_9:car:Axle@2")]],
 ])
 def test_hub_part_replaced_in_the_loop_finishes(product, faults, capsys):
     """A vanished hub part takes back the planned sub-assemblages around it; with the replacement

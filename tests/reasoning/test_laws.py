@@ -190,6 +190,7 @@ def class_exprs(kb: KnowledgeBase):
     return atoms
 
 
+@pytest.mark.slow
 @LAW_SETTINGS
 @given(ontologies(), st.data())
 def test_specializable_monotone_over_and_or(ttl, data):
@@ -239,6 +240,7 @@ class CycleProbe(Reasoner):
             self._busy.discard(key)
 
 
+@pytest.mark.slow
 @LAW_SETTINGS
 @given(ontologies(), st.data())
 def test_specializable_is_independent_of_query_order(ttl, data):

@@ -103,7 +103,8 @@ def check_markers(task, msgs) -> None:
             assert (m.color.r, m.color.g, m.color.b) == pytest.approx(COLOURS[FIXTURE][:3])
 
 
-@pytest.mark.parametrize("faults,seed", [("", 0), ("slip=0.4,vanish=Bolt_2@3,move=Chassis_1@2,missing=Nut_1", 5)])
+@pytest.mark.parametrize("faults,seed", [("", 0), pytest.param("slip=0.4,vanish=Bolt_2@3,move=Chassis_1@2,missing=Nut_1", 5,
+                                                                 marks=pytest.mark.slow)])
 def test_plane_bag_decodes_and_ends_in_the_belief_state(tmp_path, faults, seed):
     loaded = load_source(product="plane")
     task, ok, bag = record(tmp_path, loaded, faults, seed)
@@ -173,6 +174,7 @@ def test_generated_product_through_the_cli(tmp_path):
     check_final(task, msgs)
 
 
+@pytest.mark.slow
 def test_cli_plane_record_and_determinism(tmp_path, capsys):
     """The issue's 'done when': `simulate --product plane --record run_bag`."""
     a, b = tmp_path / "run_bag", tmp_path / "run_bag2"

@@ -56,6 +56,7 @@ def check_channels(channels: dict, got: dict, frames: set[str]) -> None:
     assert ents and {e.frame_id for e in ents} <= frames and all(e.cubes and e.texts for e in ents)
 
 
+@pytest.mark.slow
 def test_simulate_foxglove_cli(tmp_path):
     """The command as a user runs it, in its own process: the client connects, subscribes, the
     run starts (--foxglove-wait) and every channel's messages decode."""

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from optional_extras import need
 
 need("rosbags")
@@ -24,6 +26,7 @@ def run_json(capsys, argv) -> tuple[int, dict]:
     return rc, json.loads(out) if rc == 0 else {}
 
 
+@pytest.mark.slow
 def test_recorded_perceptions_replan_offline(tmp_path, capsys):
     bag = tmp_path / "bag"
     faults = "vanish=Bolt_2@3,move=Chassis_1@2,slip=0.2"
@@ -54,6 +57,7 @@ def write_string_bag(path, topic: str, payloads: list[str]) -> None:
             w.write(conn, 1_000_000_000 + i, bytes(ts.serialize_cdr(String(data=p), "std_msgs/msg/String")))
 
 
+@pytest.mark.slow
 def test_a_users_perception_topic(tmp_path, capsys):
     bag = tmp_path / "user"
     write_string_bag(bag, "/perception", [

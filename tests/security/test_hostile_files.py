@@ -100,7 +100,8 @@ def test_hostile_ontology_file_is_refused(case, tmp_path, capsys):
 BOMBS = ["billion-laughs", "quadratic-blowup", "entity-in-attributes", "deep-xml", "literal-17MiB-turtle"]
 
 
-@pytest.mark.parametrize("case", BOMBS)
+@pytest.mark.parametrize("case", [pytest.param(c, marks=() if c == "billion-laughs" else pytest.mark.slow)
+                                  for c in BOMBS])
 def test_bombs_stay_under_200_MB_in_a_fresh_process(case, tmp_path):
     name, content, says = BAD_FILES[case]
     path = _write(tmp_path, name, content)

@@ -88,7 +88,14 @@ SERVING = {
 }
 
 
-@pytest.mark.parametrize("case", sorted(SERVING))
+#: the damages whose refusal replays the most: `make test-slow`
+SLOW_SERVING = {"args-a-list", "args-huge-text", "args-wrong-content", "digest-changed", "result-nan",
+                "spec-unknown-product", "store-size-text", "timeline-len-changed"}
+assert set(SERVING) >= SLOW_SERVING
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.slow if c in SLOW_SERVING else ())
+                                  for c in sorted(SERVING)])
 def test_a_damaged_task_is_refused_and_the_other_serves(case, template, tmp_path):
     db, (victim, other) = _copy(template, tmp_path)
     stmts, says = SERVING[case]

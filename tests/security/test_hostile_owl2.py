@@ -58,7 +58,13 @@ def _extra():
     need("pyhornedowl")
 
 
-@pytest.mark.parametrize("case", sorted(BAD))
+#: one document per syntax in `make test`, the others in `make test-slow` (a child process each)
+FAST_BAD = {"ofn-truncated", "omn-garbage-frame", "owx-external-entity"}
+assert set(BAD) >= FAST_BAD
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=() if c in FAST_BAD else pytest.mark.slow)
+                                  for c in sorted(BAD)])
 def test_hostile_owl2_document_is_refused_in_a_child_process(case, tmp_path):
     name, content, says = BAD[case]
     path = tmp_path / name

@@ -92,6 +92,7 @@ def test_parse_errors_never_quote_file_content(rooted, roots):
             assert SECRET not in err and name in err and "malformed" in err, err
 
 
+@pytest.mark.slow
 def test_fifos_devices_and_big_or_slow_files_are_refused(start_server, tmp_path, roots):
     root, _ = roots
     fifo = root / "pipe.ttl"
@@ -349,6 +350,7 @@ def test_delete_a_task(client, server):
     assert client.get(f"/tasks/{other}").status_code == 200
 
 
+@pytest.mark.slow
 def test_idle_tasks_are_evicted_and_resume_from_the_journal(start_server, tmp_path):
     s = start_server(tmp_path / "j.sqlite3", max_live_tasks=2)
     manager = s.app.state.manager

@@ -9,6 +9,8 @@ import json
 import sys
 from pathlib import Path
 
+import pytest
+
 from optional_extras import need
 
 need("rosbags")
@@ -53,6 +55,7 @@ def drive(c, tid, fail_first: bool = False) -> None:
     raise AssertionError("the task did not finish")
 
 
+@pytest.mark.slow
 def test_each_task_is_recorded_and_shown_live(start_server, tmp_path):
     bags = tmp_path / "bags"
     live = LiveServer(0)
@@ -94,6 +97,7 @@ def test_each_task_is_recorded_and_shown_live(start_server, tmp_path):
     assert (bags / other / "metadata.yaml").is_file(), "a deleted task's bag is closed"
 
 
+@pytest.mark.slow
 def test_restart_continues_in_a_new_bag(start_server, tmp_path):
     bags, db = tmp_path / "bags", tmp_path / "journal.sqlite3"
     s1 = start_server(db, watcher=ServiceRos(bags))

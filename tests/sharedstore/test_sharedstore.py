@@ -220,8 +220,10 @@ def test_two_agents_car_on_oxigraph_cli_and_sparql_shows_every_assemblage(oxigra
     certify(ep)
 
 
-@pytest.mark.parametrize("agents", [1, 2, 3])
-@pytest.mark.parametrize("source", ["car", "plane", *[p.name for p in EXAMPLES]])
+@pytest.mark.parametrize("source,agents", [
+    # `make test`: two agents on each product but the plane; the rest in `make test-slow`
+    pytest.param(source, agents, marks=() if (agents == 2 and source != "plane") else pytest.mark.slow)
+    for source in ["car", "plane", *[p.name for p in EXAMPLES]] for agents in [1, 2, 3]])
 def test_agents_never_take_the_same_part(source, agents):
     ep = EmbeddedEndpoint()
     if source.endswith(".yaml"):
@@ -240,7 +242,7 @@ def test_agents_never_take_the_same_part(source, agents):
     certify(ep)
 
 
-@pytest.mark.parametrize("seed", [1, 2, 3, 5, 8])
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=() if s == 3 else pytest.mark.slow) for s in [1, 2, 3, 5, 8]])
 def test_agents_on_generated_products(seed, tmp_path):
     gp = random_product(random.Random(seed), max_parts=10)
     path = tmp_path / f"random{seed}.yaml"
@@ -260,7 +262,8 @@ def test_agents_on_generated_products(seed, tmp_path):
     certify(ep2)
 
 
-@pytest.mark.parametrize("product,agents", [("car", 2), ("car", 4), ("plane", 2)])
+@pytest.mark.parametrize("product,agents", [("car", 2), pytest.param("car", 4, marks=pytest.mark.slow),
+                                            pytest.param("plane", 2, marks=pytest.mark.slow)])
 def test_enough_arms_reach_the_critical_path(product, agents):
     ep = EmbeddedEndpoint()
     loaded_cell(ep, product=product)
@@ -269,8 +272,10 @@ def test_enough_arms_reach_the_critical_path(product, agents):
     _check_team(res, agents)
 
 
-@pytest.mark.parametrize("faults,seed", [("slip=0.3", 1), ("slip=0.3", 4), ("spare=car:Wheel,missing=Wheel_2", 0),
-                                         ("spare=car:Axle,defective=Axle_1@3", 0), ("vanish=Seat_1@1", 0)])
+@pytest.mark.parametrize("faults,seed", [
+    ("spare=car:Wheel,missing=Wheel_2", 0),
+    *[pytest.param(f, s, marks=pytest.mark.slow) for f, s in [
+        ("slip=0.3", 1), ("slip=0.3", 4), ("spare=car:Axle,defective=Axle_1@3", 0), ("vanish=Seat_1@1", 0)]]])
 def test_faults_with_two_agents(faults, seed):
     ep = EmbeddedEndpoint()
     loaded_cell(ep, product="car")
@@ -290,6 +295,7 @@ def _cell_beliefs(ep):
     return r.mirror, r.version
 
 
+@pytest.mark.slow
 def test_store_restarted_mid_run_resumes_with_identical_beliefs(oxigraph):
     loaded_cell(http(oxigraph), product="car")
     ref = _team(http(oxigraph), 2, faults=FaultSpec.parse("slip=0.2"), seed=2)
@@ -399,6 +405,7 @@ def test_unreachable_during_retry_budget_raises():
     assert time.monotonic() - t0 < 5
 
 
+@pytest.mark.slow
 def test_knowrob_plane_one_and_two_agents_on_oxigraph(oxigraph, knowrob_dir):
     """The KnowRob BattatPlaneBody (the paper's plane, 27,000 triples) through a real server."""
     loaded = load_source([knowrob_dir / KNOWROB_PLANE_FILE], package_paths=[str(knowrob_dir)],
