@@ -1,5 +1,7 @@
 import json
 
+import pytest
+
 from owlassembly.cli import main
 
 
@@ -11,6 +13,7 @@ def test_explain_text(knowrob_dir, capsys):
     assert "specify(BodyOnChassis_a, usesConnection, ChassisSnapInConnection and (linksAssemblage some ChassisWithAxles), 1)" in out
 
 
+@pytest.mark.slow
 def test_explain_class_json(knowrob_dir, capsys):
     rc = main(["explain", str(knowrob_dir / "knowrob_planning/owl/planning_test.owl"), "--package-path",
                str(knowrob_dir), "--individual", "planning_test:TestContainer_1", "--class", "knowrob:Sink",

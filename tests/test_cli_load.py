@@ -220,6 +220,7 @@ def test_registry_accepts_new_commands(capsys, monkeypatch, small):
 
 
 # ---------------------------------------------------------------------------------- KnowRob
+@pytest.mark.slow
 def test_load_knowrob_airplane(capsys, knowrob_dir):
     code, out, err = run(capsys, "load", "--format", "json", "--package-path", str(knowrob_dir),
                          str(knowrob_dir / AIRPLANE))
@@ -231,6 +232,7 @@ def test_load_knowrob_airplane(capsys, knowrob_dir):
     assert data["profile"]["propertyChainAxiom"] == 5
 
 
+@pytest.mark.slow
 def test_python_dash_m(small):
     res = subprocess.run([sys.executable, "-m", "owlassembly", "load", str(small)], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr

@@ -69,6 +69,7 @@ def test_layout_is_deterministic_and_layered(car):
         assert sum(x for x, _n in row) == pytest.approx(0.0)                 # centred
 
 
+@pytest.mark.slow
 def test_draw_png_and_svg(body, tmp_path):
     kb, p, acts = body
     png = draw_plan(p, tmp_path / "body.png", acts)
@@ -101,6 +102,7 @@ def test_graph_cycle_is_drawn(tmp_path):
     assert (tmp_path / "cycle.png").stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_cli_graph(tmp_path, capsys, knowrob_dir):
     out = tmp_path / "car.png"
     assert main(["graph", "--product", "car", "-o", str(out)]) == 0

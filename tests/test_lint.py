@@ -229,6 +229,7 @@ def test_cli_json(tmp_path, write_ttl, capsys):
     assert f["message"] and f["hint"]
 
 
+@pytest.mark.slow
 def test_cli_airplane(knowrob_dir, capsys):
     rc = main(["lint", str(knowrob_dir / AIRPLANE), "--package-path", str(knowrob_dir)])
     assert rc == 3

@@ -321,7 +321,8 @@ KNOWROB_COUNTS = {
 }
 
 
-@pytest.mark.parametrize("rel", list(KNOWROB_COUNTS), ids=lambda r: Path(r).stem)
+@pytest.mark.parametrize("rel", [pytest.param(r, id=Path(r).stem, marks=() if r == AIRPLANE else pytest.mark.slow)
+                                 for r in KNOWROB_COUNTS])
 def test_knowrob_closure_loads(knowrob_dir, rel):
     kb = KnowledgeBase.from_files([knowrob_dir / rel], [str(knowrob_dir)], strict=True)
     (report,) = kb.reports
@@ -338,6 +339,7 @@ def test_knowrob_closure_loads(knowrob_dir, rel):
     assert kb.tbox.problems == []
 
 
+@pytest.mark.slow
 def test_knowrob_closures_share_the_common_files(airplane_kb, toycar_kb, planning_kb):
     common = set(planning_kb.reports[0].files) - {planning_kb.reports[0].files[0]}
     assert common <= set(airplane_kb.reports[0].files)

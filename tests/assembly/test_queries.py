@@ -275,6 +275,7 @@ def test_cli_query_transform_grasp_why(knowrob_dir, capsys):
     assert code == 0 and "of BattatBolt_1" in out
 
 
+@pytest.mark.slow
 def test_cli_query_errors(knowrob_dir, capsys):
     f = _files(knowrob_dir)
     code, _, err = _cli(capsys, "query", "parts", "@root", *f)

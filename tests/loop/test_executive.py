@@ -23,6 +23,7 @@ def test_simulated_cell_without_faults_finishes(product):
     assert t.done() and t.account().startswith("finished")
 
 
+@pytest.mark.slow
 def test_knowrob_plane_in_the_cell(knowrob_dir):
     kb = KnowledgeBase.from_files([knowrob_dir / "knowrob_assembly/owl/battat_airplane_test.owl"], [knowrob_dir])
     t = AssemblyTask(kb, "bt:BattatPlaneBody")

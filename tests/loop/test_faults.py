@@ -206,8 +206,9 @@ def test_plane_part_vanishing_mid_run_is_replaced_by_the_spare(part):
 
 
 @pytest.mark.parametrize("kind", ["vanish", "defective"])
-@pytest.mark.parametrize("part,point", [pytest.param(part, point, marks=() if point == "middle" else SLOW)
-                                        for part in CAR_PARTS for point in ["start", "middle", "late"]])
+@pytest.mark.parametrize("part,point", [
+    pytest.param(part, point, marks=() if (point == "middle" and part in ("Chassis_1", "Wheel_1", "CoupeBody_1"))
+                 else SLOW) for part in CAR_PARTS for point in ["start", "middle", "late"]])
 def test_car_parts_are_replaced(part, point, kind):
     t, cell, at = _replace("car", kind, part, point)
     if kind == "defective":
@@ -332,6 +333,7 @@ def test_every_fault_kind_on_the_knowrob_plane(knowrob_dir, faults, seed, finish
             assert text in acc, acc
 
 
+@pytest.mark.slow
 def test_impossible_fault_exits_3_naming_the_missing_part_type(capsys):
     """The only free bolt for a connection vanishes (all five are needed): exit 3 and an account
     that names the part type."""
@@ -377,6 +379,7 @@ def test_budgets_on_the_command_line(capsys):
     assert main(["simulate", "--max-retries", "-1"]) == 2
 
 
+@pytest.mark.slow
 def test_simulate_json_timeline_and_summary(capsys):
     assert main(["simulate", "--product", "plane", "--seed", "11", "--format", "json",
                  "--faults", "slip=0.3,spare=plane:Window,defective=Window_1@20"]) == 0

@@ -109,6 +109,7 @@ def _select(kb: KnowledgeBase, query: str) -> list[str]:
     return sorted(str(sol[0].value) for sol in _store(kb).query(query))
 
 
+@pytest.mark.slow
 def test_a_knowrob2_user_queries_the_result_with_somas_terms(soma_dir, tmp_path, capsys):
     out = _export(capsys, tmp_path, "--product", "plane")
     kb = _with_soma(out, soma_dir, product_path("plane"))

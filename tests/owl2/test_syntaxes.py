@@ -307,6 +307,7 @@ def test_a_catalog_beside_the_file_is_read_within_the_service_policy(tmp_path, h
 
 
 # ---------------------------------------------------------------------------------- closure cache
+@pytest.mark.slow
 def test_the_closure_cache_serves_functional_syntax_and_sees_catalog_changes(tmp_path, monkeypatch, soma_dir, horned):
     monkeypatch.setenv("OWLASSEMBLY_CACHE_DIR", str(tmp_path / "cache"))
     monkeypatch.delenv("OWLASSEMBLY_CACHE", raising=False)

@@ -22,6 +22,7 @@ property test run alone computes what it needs itself.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import random
@@ -53,6 +54,13 @@ def run(source):
     kb, target, strategy = load_yaml_product(source)
     initial = has_affordance(kb)
     return plan(kb, target, strategy=strategy), kb, initial
+
+
+@functools.cache
+def planned(name: str):
+    """``run`` on tests/products/NAME.yaml, once per process: the tests below only read the plan
+    and the knowledge base after planning (``validator_report`` loads a fresh one)."""
+    return run(product_file(name))
 
 
 def plan_json(p) -> dict:
@@ -110,7 +118,7 @@ def test_every_product_file_compiles():
 
 
 def test_table_is_complete_with_each_leg_and_bolt_used_once():
-    p, kb, initial = run(product_file("table"))
+    p, kb, initial = planned("table")
     assert p.complete, p.verdict()
     assert soundness_violations(kb, initial) == []
     use = part_usage(kb)
@@ -120,7 +128,7 @@ def test_table_is_complete_with_each_leg_and_bolt_used_once():
 
 
 def test_table_with_spares_and_decoys():
-    p, kb, initial = run(product_file("table_spare"))
+    p, kb, initial = planned("table_spare")
     assert p.complete, p.verdict()
     assert soundness_violations(kb, initial) == []
     use = part_usage(kb)
@@ -132,13 +140,13 @@ def test_table_with_spares_and_decoys():
 
 
 def test_table_with_a_missing_bolt_is_incomplete():
-    p, kb, initial = run(product_file("table_missing"))
+    p, kb, initial = planned("table_missing")
     assert not p.complete, "three bolts cannot fix four legs"
     assert p.unsatisfied
 
 
 def test_gearbox_uses_each_screw_once():
-    p, kb, initial = run(product_file("gearbox"))
+    p, kb, initial = planned("gearbox")
     assert p.complete, p.verdict()
     assert soundness_violations(kb, initial) == []
     use = part_usage(kb)
@@ -146,7 +154,7 @@ def test_gearbox_uses_each_screw_once():
 
 
 def test_chain_is_complete():
-    p, kb, initial = run(product_file("chain"))
+    p, kb, initial = planned("chain")
     assert p.complete, p.verdict()
     assert soundness_violations(kb, initial) == []
     use = part_usage(kb)
@@ -154,7 +162,7 @@ def test_chain_is_complete():
 
 
 def test_diamond_is_complete_with_one_shared_sub_assemblage():
-    p, kb, initial = run(product_file("diamond"))
+    p, kb, initial = planned("diamond")
     assert p.complete, p.verdict()
     assert soundness_violations(kb, initial) == []
     posts = [c for c in part_connections(kb) if _short(c).startswith("PostInBase")]
@@ -164,7 +172,7 @@ def test_diamond_is_complete_with_one_shared_sub_assemblage():
 
 @pytest.mark.parametrize("name", ["table", "table_spare", "table_missing", "gearbox", "chain", "diamond"])
 def test_validator_agrees_on_the_product_files(name):
-    p, kb, initial = run(product_file(name))
+    p, kb, initial = planned(name)
     report = validator_report(product_file(name), p)
     sound = soundness_violations(kb, initial) == []
     assert report.valid == sound, "\n".join(report.lines())

@@ -12,6 +12,7 @@ by ``test_satisfied_existential_quirk`` and by the conformance suite.
 
 from __future__ import annotations
 
+import os
 import tempfile
 from pathlib import Path
 
@@ -36,7 +37,9 @@ PREFIXES = f"""\
 N_CLASSES = 6
 N_PROPS = 2
 N_INDIVIDUALS = 5
-LAW_SETTINGS = settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+#: generated ontologies per law: 20 in a developer's `make test`, 80 in CI (.ci/run)
+LAW_EXAMPLES = int(os.environ.get("OWLASSEMBLY_LAW_EXAMPLES", "20"))
+LAW_SETTINGS = settings(max_examples=LAW_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 # ---------------------------------------------------------------- generated ontologies

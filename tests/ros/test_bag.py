@@ -103,8 +103,8 @@ def check_markers(task, msgs) -> None:
             assert (m.color.r, m.color.g, m.color.b) == pytest.approx(COLOURS[FIXTURE][:3])
 
 
-@pytest.mark.parametrize("faults,seed", [("", 0), pytest.param("slip=0.4,vanish=Bolt_2@3,move=Chassis_1@2,missing=Nut_1", 5,
-                                                                 marks=pytest.mark.slow)])
+@pytest.mark.slow
+@pytest.mark.parametrize("faults,seed", [("", 0), ("slip=0.4,vanish=Bolt_2@3,move=Chassis_1@2,missing=Nut_1", 5)])
 def test_plane_bag_decodes_and_ends_in_the_belief_state(tmp_path, faults, seed):
     loaded = load_source(product="plane")
     task, ok, bag = record(tmp_path, loaded, faults, seed)
@@ -142,7 +142,8 @@ def test_plane_bag_decodes_and_ends_in_the_belief_state(tmp_path, faults, seed):
         assert ok and task.done()
 
 
-@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", [pytest.param(p, id=p.stem, marks=() if p.stem == "gearbox" else pytest.mark.slow)
+                                  for p in EXAMPLES])
 def test_documented_examples(tmp_path, path):
     loaded = load_source([path])
     task, _ok, bag = record(tmp_path, loaded, "slip=0.2", seed=1)
@@ -159,6 +160,7 @@ def test_car_with_faults(tmp_path):
     check_markers(task, msgs)
 
 
+@pytest.mark.slow
 def test_generated_product_through_the_cli(tmp_path):
     gen = random_product(random.Random(11), spares=1)
     product = tmp_path / "gen.yaml"

@@ -134,6 +134,7 @@ def test_a_huge_literal_is_a_400_not_a_500(rooted, roots):
         assert c.get("/health").status_code == 200
 
 
+@pytest.mark.slow
 def test_files_inside_the_roots_still_work(rooted, knowrob_dir):
     with rooted.client() as c:
         tid = _create(c, files=[str(knowrob_dir / "knowrob_assembly/owl/battat_airplane_test.owl")],
@@ -388,6 +389,7 @@ def test_next_action_is_idempotent_until_reported(start_server, tmp_path):
 
 
 # ====================================================================================== the CLI
+@pytest.mark.slow
 def test_host_in_brackets_binds_the_ipv6_loopback(tmp_path):
     from owlassembly.cli.serve import bind_host, is_loopback
 

@@ -11,6 +11,8 @@ import subprocess
 import sys
 import threading
 
+import pytest
+
 from owlassembly.loop import AssemblyTask
 from owlassembly.models.sources import bundled_product
 from owlassembly.service.tasks import belief_digest
@@ -242,6 +244,7 @@ def _reference():
     return digest, nxt.id, kb.text(nxt.action.assemblage)
 
 
+@pytest.mark.slow
 def test_restart_and_resume_keeps_the_beliefs(start_server, tmp_path):
     db = tmp_path / "tasks.sqlite3"
     a = start_server(db)
@@ -313,6 +316,7 @@ def test_resume_refuses_a_journal_that_does_not_replay(start_server, tmp_path):
         assert len(ops) == 3  # nothing was appended to the refused task
 
 
+@pytest.mark.slow
 def test_ontology_files_task_resumes(start_server, tmp_path, knowrob_dir):
     """A task on ontology files with package paths (the KnowRob plane), resumed after a restart."""
     db = tmp_path / "tasks.sqlite3"
@@ -386,6 +390,7 @@ def test_serve_refuses_a_remote_bind_without_allow_remote(capsys):
     assert not is_loopback("0.0.0.0") and not is_loopback("192.168.1.2") and not is_loopback("example.org")
 
 
+@pytest.mark.slow
 def test_serve_command_prints_a_generated_token_and_serves(tmp_path):
     import socket
 

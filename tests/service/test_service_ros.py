@@ -127,6 +127,7 @@ def test_serve_refuses_bad_options(tmp_path, capsys):
     assert "--foxglove 9999 is the service's --port" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_failing_recording_never_fails_an_operation(start_server, tmp_path, monkeypatch, caplog):
     from owlassembly.ros import bag as bagmod
 

@@ -24,6 +24,7 @@ def _app(oxigraph, tmp_path, **kw):
     return TestClient(app, headers={"Authorization": f"Bearer {TOKEN}"})
 
 
+@pytest.mark.slow
 def test_two_service_tasks_share_one_cell(oxigraph, tmp_path):
     with _app(oxigraph, tmp_path) as c:
         a = c.post("/tasks", json={"product": "car"}).json()          # loads the cell, plans
@@ -55,6 +56,7 @@ def test_two_service_tasks_share_one_cell(oxigraph, tmp_path):
     assert not ep.ask(f"ASK {{ GRAPH <{CELL}> {{ ?x <http://owlassembly.org/ontology/store#claimedBy> ?a }} }}")
 
 
+@pytest.mark.slow
 def test_a_shared_task_resumes_from_the_store_after_a_restart(oxigraph, tmp_path):
     with _app(oxigraph, tmp_path) as c:
         a = c.post("/tasks", json={"product": "car"}).json()

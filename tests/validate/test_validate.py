@@ -480,6 +480,7 @@ def test_cli_validate_bad_input(plane, tmp_path, capsys):
     assert "not in the knowledge base" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_cli_validate_knowrob(knowrob_dir, battat_plan, tmp_path, capsys):
     path = write(tmp_path, "battat.json", battat_plan)
     rc = main(["validate", path, str(knowrob_dir / AIRPLANE), "--package-path", str(knowrob_dir)])
