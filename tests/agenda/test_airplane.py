@@ -119,6 +119,7 @@ def test_plan_is_deterministic(fresh_kb):
         [[tuple(b.kb.text(x) for x in t) for t in s.asserted] for s in b.steps]
 
 
+@pytest.mark.slow
 def test_plan_cli_json_contract(knowrob_dir, capsys):
     import json
 

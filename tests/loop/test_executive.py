@@ -35,7 +35,7 @@ def test_knowrob_plane_in_the_cell(knowrob_dir):
     assert ok2
 
 
-@pytest.mark.parametrize("seed", [1, 2, 3])
+@pytest.mark.parametrize("seed", [pytest.param(1, marks=pytest.mark.slow), 2, pytest.param(3, marks=pytest.mark.slow)])
 def test_grasp_slips_are_retried_with_other_grasps_and_finish(seed):
     t = _task()
     ok, lines = simulate(t, "slip=0.25", seed=seed)
@@ -154,6 +154,7 @@ def _slip_part(t, part, until):
     return slips, None
 
 
+@pytest.mark.slow
 def test_repeated_slips_without_alternative_keep_trying_then_stop_honestly():
     """Transient failures on the only usable part: never avoided, retried up to --max-retries
     (backing off behind other ready actions), then an account that says so (never 'missing')."""
@@ -204,6 +205,7 @@ def test_fault_spec_parsing():
         FaultSpec.parse("nonsense")
 
 
+@pytest.mark.slow
 def test_simulate_cli(capsys):
     from owlassembly.cli import main
     assert main(["simulate", "--product", "car", "--seed", "1"]) == 0

@@ -60,7 +60,8 @@ def _assert_finished(t, ok, lines):
 
 
 # ------------------------------------------------------------------ transient failures
-@pytest.mark.parametrize("product,seed", [("plane", 11), ("plane", 5), ("car", 2), ("car", 7)])
+@pytest.mark.parametrize("product,seed", [("plane", 11), pytest.param("plane", 5, marks=SLOW), ("car", 2),
+                                          pytest.param("car", 7, marks=SLOW)])
 def test_slips_on_the_only_usable_part_are_retried_to_the_end(product, seed):
     """The issue's repro (plane, seed 11, slip 0.3) gave up on Bolt_5 after three slips; slips are
     transient, so the run finishes, no part is avoided without an alternative."""
@@ -226,6 +227,7 @@ def _check_detaches(t, cell, part, at):
     assert all(r["part"].endswith("#" + part) for r in detached)
 
 
+@pytest.mark.slow
 def test_no_stale_or_duplicate_assemblages_after_a_hub_is_replaced():
     t, _cell, _at = _replace("plane", "vanish", "UpperBody_1", "late")
     m, kb = t.model, t.kb
@@ -319,8 +321,8 @@ KNOWROB_CASES = [
 
 
 @pytest.mark.parametrize("faults,seed,finishes,account",
-                         [pytest.param(*c, marks=() if c[0] in ("missing=BattatBolt_3", "vanish=PlaneUpperBody_1@3")
-                                       else SLOW) for c in KNOWROB_CASES])
+                         [pytest.param(*c, marks=() if c[0] == "vanish=PlaneUpperBody_1@3" else SLOW)
+                                  for c in KNOWROB_CASES])
 def test_every_fault_kind_on_the_knowrob_plane(knowrob_dir, faults, seed, finishes, account):
     t = _knowrob_task(knowrob_dir)
     ok, lines, _cell = _run(t, faults, seed)
@@ -370,6 +372,7 @@ def test_appearing_part_may_be_named_by_later_faults():
     spec.check(_task())
 
 
+@pytest.mark.slow
 def test_budgets_on_the_command_line(capsys):
     assert main(["simulate", "--faults", "slip=1", "--max-retries", "2"]) == 3
     out = capsys.readouterr().out

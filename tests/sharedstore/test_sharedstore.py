@@ -118,6 +118,7 @@ def test_conflict_loses_version_check_refreshes_and_continues(oxigraph):
     assert len({r["tx"]["value"] for r in rows}) == 2
 
 
+@pytest.mark.slow
 def test_concurrent_writers_on_one_cell_lose_nothing(oxigraph):
     """Threads writing at once: every acknowledged write is in the store and the version counts them."""
     ep0 = http(oxigraph)
@@ -221,8 +222,9 @@ def test_two_agents_car_on_oxigraph_cli_and_sparql_shows_every_assemblage(oxigra
 
 
 @pytest.mark.parametrize("source,agents", [
-    # `make test`: two agents on each product but the plane; the rest in `make test-slow`
-    pytest.param(source, agents, marks=() if (agents == 2 and source != "plane") else pytest.mark.slow)
+    # `make test`: two agents on the car and on the table with a bolt short; the rest in `make test-slow`
+    pytest.param(source, agents, marks=() if (agents == 2 and source in ("car", "table_three_bolts.yaml"))
+                 else pytest.mark.slow)
     for source in ["car", "plane", *[p.name for p in EXAMPLES]] for agents in [1, 2, 3]])
 def test_agents_never_take_the_same_part(source, agents):
     ep = EmbeddedEndpoint()
@@ -377,6 +379,7 @@ def test_wrong_graph_is_a_clear_error(oxigraph, capsys):
         Replica(http(oxigraph), "urn:nothing").open()
 
 
+@pytest.mark.slow
 def test_plan_with_store_is_committed_and_continued(oxigraph, capsys):
     assert main(["plan", "--store", oxigraph.url, "--product", "car", "--format", "json"]) == 0
     first = json.loads(capsys.readouterr().out)
