@@ -90,7 +90,17 @@ GOALS = [
 ]
 
 
-@pytest.mark.parametrize("goal,max_steps,complete", GOALS, ids=[g[0] for g in GOALS])
+#: the goals planned in `make test`: the last of the complete goals (its plan builds nine of the ten
+#: intermediate goals as sub-assemblages), the unreachable ones and the reused ones; the intermediate
+#: complete goals run in `make test-slow`
+FAST_GOALS = {"PropellerFixedOnMotorGrill", "FrontWheelLeftLooseOnChassis", "FrontWheelRightFixedOnChassis",
+              "PlaneBodyOnVerticalHolder", "RearWingWithRightWheel", "RearWingWithLooseWheels",
+              "RearWingWithFixedWheels", "PlaneChassisOnHorizontalHolder", "RearWingOnHorizontalHolder"}
+assert {g[0] for g in GOALS} >= FAST_GOALS
+
+
+@pytest.mark.parametrize("goal,max_steps,complete", [pytest.param(*g, id=g[0], marks=() if g[0] in FAST_GOALS
+                                                                  else pytest.mark.slow) for g in GOALS])
 def test_goal_classes(fresh_kb, goal, max_steps, complete):
     p = plan(fresh_kb(), f"bt:{goal}")
     assert p.complete is complete
