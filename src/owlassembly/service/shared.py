@@ -35,6 +35,9 @@ from .tasks import event_json as _event_json
 class SharedTaskManager(TaskManager):
     """A :class:`~owlassembly.service.tasks.TaskManager` whose tasks live on a shared cell."""
 
+    #: a replica refreshed from the store changes it outside the operation's transaction
+    logged_changes = False
+
     def __init__(self, journal, *, make_endpoint: Callable[[str], Endpoint], graph: str, **kwargs) -> None:
         super().__init__(journal, **kwargs)
         self.make_endpoint = make_endpoint
@@ -125,6 +128,7 @@ class SharedTaskManager(TaskManager):
         self._replicas[live.id] = r
         live.pending = None
         live.spec, live.created_at, live.task, live.base = spec, rec.created_at, task, frozenset(task.kb.store.match())
+        live.beliefs = None    # the digest's delta is computed from the reopened replica
         live.seq, live.digest, live.size = ops[-1].seq, ops[-1].digest, len(task.kb.store)
         live.events = [_event_json(i, e) for i, e in enumerate(task.timeline)]
         live.resumed = True
