@@ -22,7 +22,7 @@ run: $(BIN)/.installed
 	@$(BIN)/owlassembly plan
 
 # The suite in two parts that together are every test: `make test` runs the tests not marked
-# slow (about 200 s of CPU, on two cores), `make test-slow` the ones marked
+# slow (200-250 s of CPU, on two cores), `make test-slow` the ones marked
 # `@pytest.mark.slow` (the long matrices, the KnowRob-sized runs, servers, ROS, benchmarks).
 # CI (.ci/run) runs both. PYTEST_ARGS adds pytest options, e.g. PYTEST_ARGS='tests/loop -x'.
 # PYTHONDONTWRITEBYTECODE is cleared for the run: with it set (some shells and containers export
