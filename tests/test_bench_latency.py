@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 
 def test_loop_bench_measures_each_event_kind(tmp_path, capsys):
     from owlassembly.cli import main
@@ -18,6 +20,7 @@ def test_loop_bench_measures_each_event_kind(tmp_path, capsys):
     assert all(r["replanned"] == (r["event"] == "used-part-vanished") for r in recs)
 
 
+@pytest.mark.slow
 def test_service_bench_runs_cycles_over_http(tmp_path, capsys):
     from owlassembly.cli import main
     out = tmp_path / "service.json"

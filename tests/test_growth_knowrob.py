@@ -7,6 +7,9 @@ from pathlib import Path
 
 import pytest
 
+#: KnowRob-sized generated products (seconds each): `make test-slow`
+pytestmark = pytest.mark.slow
+
 from owlassembly.assembly.planning import plan
 from owlassembly.bench.harness import KNOWROB_TARGET
 from owlassembly.models.knowrob_wide import STRATEGY, knowrob_wide, knowrob_wide_kb, namespace

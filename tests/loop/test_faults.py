@@ -21,6 +21,10 @@ from owlassembly.loop.failures import DetachAction
 from owlassembly.models.sources import bundled_product
 from owlassembly.validator import validate_plan
 
+#: ``make test-slow`` (CI runs it after ``make test``): the rest of the matrices below; ``make test``
+#: keeps one case of each kind of check (every fault kind on the car, one replacement per test)
+SLOW = pytest.mark.slow
+
 
 def _task(product="plane", **kw):
     kb, target, strategy = bundled_product(product)
@@ -56,7 +60,8 @@ def _assert_finished(t, ok, lines):
 
 
 # ------------------------------------------------------------------ transient failures
-@pytest.mark.parametrize("product,seed", [("plane", 11), ("plane", 5), ("car", 2), ("car", 7)])
+@pytest.mark.parametrize("product,seed", [("plane", 11), pytest.param("plane", 5, marks=SLOW), ("car", 2),
+                                          pytest.param("car", 7, marks=SLOW)])
 def test_slips_on_the_only_usable_part_are_retried_to_the_end(product, seed):
     """The issue's repro (plane, seed 11, slip 0.3) gave up on Bolt_5 after three slips; slips are
     transient, so the run finishes, no part is avoided without an alternative."""
@@ -178,28 +183,34 @@ def _replace(product, kind, part, point):
     return t, cell, at
 
 
-@pytest.mark.parametrize("point", ["start", "middle", "late"])
-@pytest.mark.parametrize("part", PLANE_HUBS)
+def _cases(parts, points, fast):
+    """(part, point) pairs; all but the ``fast`` one run in ``make test-slow``."""
+    return [pytest.param(part, point, marks=() if (part, point) == fast else SLOW)
+            for part in parts for point in points]
+
+
+@pytest.mark.parametrize("part,point", _cases(PLANE_HUBS, ["start", "middle", "late"], ("UpperBody_1", "middle")))
 def test_plane_hub_found_defective_is_taken_out_and_replaced(part, point):
     t, cell, at = _replace("plane", "defective", part, point)
     _check_detaches(t, cell, part, at)
 
 
-@pytest.mark.parametrize("point", ["middle", "late"])
-@pytest.mark.parametrize("part", PLANE_LEAVES)
+@pytest.mark.parametrize("part,point", _cases(PLANE_LEAVES, ["middle", "late"], ("Nut_2", "middle")))
 def test_plane_leaf_found_defective_is_replaced(part, point):
     t, cell, at = _replace("plane", "defective", part, point)
     _check_detaches(t, cell, part, at)
 
 
-@pytest.mark.parametrize("part", [*PLANE_HUBS, "Bolt_1", "Nut_1", "RearWheel_2"])
+@pytest.mark.parametrize("part", [pytest.param(p, marks=() if p == "UpperBody_1" else SLOW)
+                                  for p in [*PLANE_HUBS, "Bolt_1", "Nut_1", "RearWheel_2"]])
 def test_plane_part_vanishing_mid_run_is_replaced_by_the_spare(part):
     _replace("plane", "vanish", part, "middle")
 
 
 @pytest.mark.parametrize("kind", ["vanish", "defective"])
-@pytest.mark.parametrize("point", ["start", "middle", "late"])
-@pytest.mark.parametrize("part", CAR_PARTS)
+@pytest.mark.parametrize("part,point", [
+    pytest.param(part, point, marks=() if (point == "middle" and part in ("Chassis_1", "Wheel_1", "CoupeBody_1"))
+                 else SLOW) for part in CAR_PARTS for point in ["start", "middle", "late"]])
 def test_car_parts_are_replaced(part, point, kind):
     t, cell, at = _replace("car", kind, part, point)
     if kind == "defective":
@@ -217,6 +228,7 @@ def _check_detaches(t, cell, part, at):
     assert all(r["part"].endswith("#" + part) for r in detached)
 
 
+@pytest.mark.slow
 def test_no_stale_or_duplicate_assemblages_after_a_hub_is_replaced():
     t, _cell, _at = _replace("plane", "vanish", "UpperBody_1", "late")
     m, kb = t.model, t.kb
@@ -269,7 +281,9 @@ CAR_CASES = [
 ]
 
 
-@pytest.mark.parametrize("faults,finishes,account", PLANE_CASES + [("car:" + f, x, a) for f, x, a in CAR_CASES])
+@pytest.mark.parametrize("faults,finishes,account",
+                         # every fault kind is in CAR_CASES: the plane's cases run in ``make test-slow``
+                         [pytest.param(*c, marks=SLOW) for c in PLANE_CASES] + [("car:" + f, x, a) for f, x, a in CAR_CASES])
 def test_every_fault_kind_on_the_bundled_products(faults, finishes, account):
     product = "plane"
     if faults.startswith("car:"):
@@ -307,7 +321,9 @@ KNOWROB_CASES = [
 ]
 
 
-@pytest.mark.parametrize("faults,seed,finishes,account", KNOWROB_CASES)
+@pytest.mark.parametrize("faults,seed,finishes,account",
+                         [pytest.param(*c, marks=() if c[0] == "vanish=PlaneUpperBody_1@3" else SLOW)
+                                  for c in KNOWROB_CASES])
 def test_every_fault_kind_on_the_knowrob_plane(knowrob_dir, faults, seed, finishes, account):
     t = _knowrob_task(knowrob_dir)
     ok, lines, _cell = _run(t, faults, seed)
@@ -320,6 +336,7 @@ def test_every_fault_kind_on_the_knowrob_plane(knowrob_dir, faults, seed, finish
             assert text in acc, acc
 
 
+@pytest.mark.slow
 def test_impossible_fault_exits_3_naming_the_missing_part_type(capsys):
     """The only free bolt for a connection vanishes (all five are needed): exit 3 and an account
     that names the part type."""
@@ -356,6 +373,7 @@ def test_appearing_part_may_be_named_by_later_faults():
     spec.check(_task())
 
 
+@pytest.mark.slow
 def test_budgets_on_the_command_line(capsys):
     assert main(["simulate", "--faults", "slip=1", "--max-retries", "2"]) == 3
     out = capsys.readouterr().out
@@ -365,6 +383,7 @@ def test_budgets_on_the_command_line(capsys):
     assert main(["simulate", "--max-retries", "-1"]) == 2
 
 
+@pytest.mark.slow
 def test_simulate_json_timeline_and_summary(capsys):
     assert main(["simulate", "--product", "plane", "--seed", "11", "--format", "json",
                  "--faults", "slip=0.3,spare=plane:Window,defective=Window_1@20"]) == 0

@@ -309,6 +309,7 @@ def test_a_catalog_beside_the_file_is_read_within_the_service_policy(tmp_path, h
 
 
 # ---------------------------------------------------------------------------------- closure cache
+@pytest.mark.slow
 def test_the_closure_cache_serves_functional_syntax_and_sees_catalog_changes(tmp_path, monkeypatch, soma_dir, horned):
     monkeypatch.setenv("OWLASSEMBLY_CACHE_DIR", str(tmp_path / "cache"))
     monkeypatch.delenv("OWLASSEMBLY_CACHE", raising=False)
@@ -350,7 +351,7 @@ def _plan(capsys, path) -> dict:
 
 
 
-@pytest.mark.parametrize("product", ["plane", "car"])
+@pytest.mark.parametrize("product", [pytest.param("plane", marks=pytest.mark.slow), "car"])
 def test_a_product_in_functional_syntax_and_owl_xml_plans_like_its_turtle(product, tmp_path, capsys, horned):
     ttl = product_path(product)
     graph = list(ox.parse(Path(ttl).read_bytes(), format=ox.RdfFormat.TURTLE, base_iri="file://" + ttl))

@@ -92,6 +92,7 @@ def test_parse_errors_never_quote_file_content(rooted, roots):
             assert SECRET not in err and name in err and "malformed" in err, err
 
 
+@pytest.mark.slow
 def test_fifos_devices_and_big_or_slow_files_are_refused(start_server, tmp_path, roots):
     root, _ = roots
     fifo = root / "pipe.ttl"
@@ -133,6 +134,7 @@ def test_a_huge_literal_is_a_400_not_a_500(rooted, roots):
         assert c.get("/health").status_code == 200
 
 
+@pytest.mark.slow
 def test_files_inside_the_roots_still_work(rooted, knowrob_dir):
     with rooted.client() as c:
         tid = _create(c, files=[str(knowrob_dir / "knowrob_assembly/owl/battat_airplane_test.owl")],
@@ -349,6 +351,7 @@ def test_delete_a_task(client, server):
     assert client.get(f"/tasks/{other}").status_code == 200
 
 
+@pytest.mark.slow
 def test_idle_tasks_are_evicted_and_resume_from_the_journal(start_server, tmp_path):
     s = start_server(tmp_path / "j.sqlite3", max_live_tasks=2)
     manager = s.app.state.manager
@@ -386,6 +389,7 @@ def test_next_action_is_idempotent_until_reported(start_server, tmp_path):
 
 
 # ====================================================================================== the CLI
+@pytest.mark.slow
 def test_host_in_brackets_binds_the_ipv6_loopback(tmp_path):
     from owlassembly.cli.serve import bind_host, is_loopback
 
