@@ -89,6 +89,7 @@ def test_draw_rejects_unknown_formats(car, tmp_path):
         draw(hierarchy(p, acts), tmp_path / "car.jpg")
 
 
+@pytest.mark.slow  # in `make test-slow` (CI runs both parts)
 def test_graph_cycle_is_drawn(tmp_path):
     import networkx as nx
 

@@ -387,6 +387,7 @@ def _ox(t):
     return ox.Literal(t.lexical, language=t.language) if t.language else ox.Literal(t.lexical, datatype=ox.NamedNode(t.datatype))
 
 
+@pytest.mark.slow  # in `make test-slow` (CI runs both parts)
 def test_the_knowrob_plane_world_in_functional_syntax_plans_exactly_like_its_rdf_xml(knowrob_dir, tmp_path, horned,
                                                                                      monkeypatch):
     """All 28 files of the KnowRob plane world (paper §7) written in functional syntax by

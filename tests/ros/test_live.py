@@ -87,6 +87,7 @@ def test_simulate_foxglove_cli(tmp_path):
     assert [a.id for a in actions] == [m.id for topic, _t, _s, m in recorded if topic == "/owlassembly/actions"]
 
 
+@pytest.mark.slow  # in `make test-slow` (CI runs both parts)
 def test_live_server_in_process_republishes_for_late_viewers():
     """A viewer that connects after the run still gets the state (republished every second)."""
     server = LiveServer(0)

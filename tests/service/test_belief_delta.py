@@ -31,7 +31,7 @@ def _random_events(rnd: random.Random, live, k: int) -> dict:
     return {"kind": "part-appeared", "part": f"Spare{k}", "type": "nowhere"}
 
 
-@pytest.mark.parametrize(("product", "seed"), [pytest.param("plane", 1, marks=pytest.mark.slow), ("car", 2), ("car", 3)])
+@pytest.mark.parametrize(("product", "seed"), [pytest.param("plane", 1, marks=pytest.mark.slow), ("car", 2), pytest.param("car", 3, marks=pytest.mark.slow)])
 def test_kept_digest_equals_the_full_digest_after_random_operations(tmp_path, product, seed):
     rnd = random.Random(seed)
     tm = TaskManager(Journal(tmp_path / "j.db"))

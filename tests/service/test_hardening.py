@@ -370,6 +370,7 @@ def test_idle_tasks_are_evicted_and_resume_from_the_journal(start_server, tmp_pa
         assert len(manager._live) <= 2
 
 
+@pytest.mark.slow  # in `make test-slow` (CI runs both parts)
 def test_next_action_is_idempotent_until_reported(start_server, tmp_path):
     db = tmp_path / "j.sqlite3"
     s = start_server(db)

@@ -204,6 +204,7 @@ def _team(ep, agents: int, **kw):
     return run_team(lambda _name: ep, CELL, agents=agents, **kw)
 
 
+@pytest.mark.slow  # in `make test-slow` (CI runs both parts)
 def test_two_agents_car_on_oxigraph_cli_and_sparql_shows_every_assemblage(oxigraph, capsys):
     code = main(["simulate", "--agents", "2", "--store", oxigraph.url, "--product", "car", "--format", "json"])
     out = json.loads(capsys.readouterr().out)
