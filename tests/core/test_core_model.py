@@ -427,3 +427,20 @@ def test_a_joint_that_joins_other_parts_is_seen_anew(stack):
     kb.store.add(n("C1"), cons, n("b2_bottom"))
     assert m.distinct_part_filter(n("C9"), needs, n("b1_top"))
     assert not m.distinct_part_filter(n("C9"), needs, n("b2_top"))
+
+
+def test_a_linked_assemblage_whose_connection_only_needs_is_a_sub_assemblage(small_kb):
+    """A3 (a Four) links A2 (a Three) only through what its connection needs (C2 consumes
+    nothing): whatever satisfies A3's ``linksAssemblage some Three`` must be specified for A3 to
+    be. A four-block stack was once called complete this way (the validator disagreed)."""
+    kb = small_kb(TBOX + "".join(_block(k) for k in range(3)) + """
+ex:A3 a ex:Four, owl:NamedIndividual ; oa:usesConnection ex:C3 ; oa:hasAtomicPart ex:b2, ex:b1 .
+ex:C3 a ex:OnBlock, owl:NamedIndividual ; oa:consumesAffordance ex:b2_bottom, ex:b1_top .
+ex:A2 a ex:Three, owl:NamedIndividual ; oa:usesConnection ex:C2 ; oa:hasAtomicPart ex:b1 .
+ex:C2 a oa:AssemblyConnection, owl:NamedIndividual ; oa:needsAffordance ex:b1_bottom .
+""", catalog=ontology_catalog())
+    m = AssemblyModel(kb)
+    a3, a2 = kb.iri("ex:A3"), kb.iri("ex:A2")
+    assert a2 in m.r.values(m.connection(a3), m.links)
+    assert a2 in m.subassemblages(a3) and a2 in m.closure(a3)
+    assert m.underspecified(a2) and not m.specified(a3)

@@ -25,10 +25,12 @@ from owlassembly.agenda import (
     register_specification_method,
 )
 from owlassembly.agenda.planner import Outcome, PlannerOptions
+from owlassembly.assembly.actions import designators_json
 from owlassembly.assembly.planning import PlanStatus, plan
 from owlassembly.classexpr import Named
 from owlassembly.errors import PlanningError
 from owlassembly.models import ontology_catalog
+from owlassembly.validator import validate_final
 
 from .test_core_model import OA_NS, TBOX, _block, _on
 
@@ -118,7 +120,7 @@ def test_every_step_asserts_what_it_decided(kb_of):
 @pytest.mark.xfail(strict=True, reason="planner gap (issue 20 report): no attempt finds the four-block stack; "
                    "the Three's connection is created as a plain AssemblyConnection that needs b0's affordance "
                    "and consumes nothing. The verdict is honest since the model counts assemblages linked "
-                   "through needed affordances (INCOMPLETE, tests/assembly/test_linked_through_needs.py)")
+                   "through needed affordances (INCOMPLETE, see the next test and test_core_model.py)")
 def test_a_four_block_stack_needs_four_blocks(kb_of):
     p = plan(kb_of(blocks(4), base=NO_PLATE), "ex:Four")
     m = p.model
@@ -126,6 +128,20 @@ def test_a_four_block_stack_needs_four_blocks(kb_of):
     assert all(not m.underspecified(b) for b in linked) or not p.complete
     _sound(p)
     assert [c for _a, c, _x, _s in _structure(p)] == ["Four", "Three", "Two"]
+
+
+def test_a_four_block_stack_is_complete_only_when_the_validator_agrees(kb_of):
+    """Whatever the planner finds for the four-block stack (see the xfail above), its verdict is
+    the independent validator's."""
+    p = plan(kb_of(blocks(4), base=NO_PLATE), "ex:Four")
+    m = p.model
+    data = p.to_json()
+    data["actions"] = designators_json(p)
+    report = validate_final(p.kb, data)
+    assert report.valid, report.lines()
+    if p.complete:
+        linked = [b for b in m.r.values(m.connection(p.root), m.links) if b != p.root]
+        assert all(not m.underspecified(b) for b in linked)
 
 
 def test_a_three_needs_three_blocks(kb_of):
