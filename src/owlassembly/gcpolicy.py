@@ -1,4 +1,5 @@
-"""Fewer cyclic garbage collections while planning.
+"""Fewer cyclic garbage collections while planning (and while a load's triples are put in their
+defined order, :mod:`owlassembly.ontology.order`).
 
 A plan allocates many small objects that live as long as the plan does (agenda items, steps,
 cache entries: about 80 per step). With CPython's default thresholds (700, 10, 10) every 25 % of

@@ -25,11 +25,11 @@ The order depends on the triples only: the same graph, in any syntax and any ord
 
 from __future__ import annotations
 
-import gc
 import hashlib
 import re
 from collections.abc import Iterable
 
+from ..gcpolicy import fewer_collections
 from ..terms import IRI, BNode, Literal, Term
 from ..vocab import RDF_FIRST, RDF_NIL, RDF_REST
 
@@ -248,18 +248,13 @@ class _Keys:
         return (_BNODE_KIND, self.content(c), ctx)
 
 
+@fewer_collections  # many small tuples, no cycles: the collector's full passes are wasted here
 def canonical_coded(triples: Iterable[RawTriple]) -> tuple[list[Term], list[int], list[tuple[int, int, int]]]:
     """The triples in the defined order of this module, coded: ``(terms, ranked, coded)``, each
     triple of ``coded`` as three positions in ``terms``, and ``ranked`` the positions of the
     terms in their defined order (in which to give them ids, so that ids are defined too).
     Repeated triples are kept (next to each other). Predicates must be IRIs."""
-    gc_was_on = gc.isenabled()
-    gc.disable()  # many small tuples, no cycles: no collections meanwhile
-    try:
-        return _canonical_coded(triples)
-    finally:
-        if gc_was_on:
-            gc.enable()
+    return _canonical_coded(triples)
 
 
 def _canonical_coded(triples: Iterable[RawTriple]) -> tuple[list[Term], list[int], list[tuple[int, int, int]]]:
