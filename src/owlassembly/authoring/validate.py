@@ -39,6 +39,8 @@ class Index:
         self._part_anc: dict[str, list[str]] = {}
         self._aff_anc: dict[str, list[str]] = {}
         self._consumed: dict[str, list[tuple[str, SceneAffordance]]] = {}
+        self._declaring: dict[str, list[str]] | None = None
+        self._offers: dict[str, list[tuple[str, int]]] = {}
 
     # -- parts --------------------------------------------------------------------------------
     def part_ancestors(self, p: str) -> list[str]:
@@ -71,12 +73,14 @@ class Index:
 
     def offers(self, p: str) -> list[tuple[str, int]]:
         """Effective affordance offers of p (inherited ones first), as (affordance type, count)."""
-        out: list[tuple[str, int]] = []
-        for a in reversed(self.part_ancestors(p)):
-            for o in self.m.parts[a].offers:
-                if all(x != o.affordance for x, _ in out):
-                    out.append((o.affordance, o.count))
-        return out
+        hit = self._offers.get(p)
+        if hit is None:
+            out: dict[str, int] = {}
+            for a in reversed(self.part_ancestors(p)):
+                for o in self.m.parts[a].offers:
+                    out.setdefault(o.affordance, o.count)
+            hit = self._offers[p] = list(out.items())
+        return list(hit)
 
     def offered_count(self, p: str, aff: str) -> int:
         """How many affordances of p are instances of affordance type aff."""
@@ -113,8 +117,20 @@ class Index:
         return None
 
     def declaring_parts(self, aff: str) -> list[str]:
-        """Part types that declare (not inherit) an offer of an affordance of type aff."""
-        return [p.name for p in self.m.parts.values() if any(self.aff_sub(o.affordance, aff) for o in p.offers)]
+        """Part types that declare (not inherit) an offer of an affordance of type aff, in the
+        model's order of parts."""
+        if self._declaring is None:
+            # one pass over the parts for every affordance type (asked once per consumed
+            # affordance of every connection: a scan of all parts each time was quadratic)
+            out: dict[str, list[str]] = {}
+            for p in self.m.parts.values():
+                covered: dict[str, None] = {}
+                for o in p.offers:
+                    covered.update(dict.fromkeys(self.aff_ancestors(o.affordance)))
+                for a in covered:
+                    out.setdefault(a, []).append(p.name)
+            self._declaring = out
+        return list(self._declaring.get(aff, ()))
 
     # -- connections --------------------------------------------------------------------------
     def slots(self, c: str) -> list[Slot]:
@@ -337,10 +353,14 @@ def _sexed_kinds(ix: Index, aff: str) -> set[tuple[str, str]]:
 
 def _check_connection_parts(m: Model, ix: Index) -> None:
     """A connection joins at least two distinct parts, and its male and female affordances pair up."""
+    listing: dict[str, list] = {}  # connection type -> the assemblage types that list their parts
+    for a in m.assemblages.values():
+        if a.connection is not None and a.parts is not None:
+            listing.setdefault(a.connection, []).append(a)
     for c in m.connections.values():
         owners = list(dict.fromkeys(o for s in ix.owner_sets(c.name) for o in s))
         n_parts = sum(s.count for s in ix.slots(c.name))
-        listed = [a for a in m.assemblages.values() if a.connection == c.name and a.parts is not None]
+        listed = listing.get(c.name, [])
         if len(owners) == 1 and n_parts < 2 and not any(sum(r.count for r in a.parts or []) >= 2 for a in listed):
             raise c.where.error(
                 f"connection {c.name!r} joins a single part: every affordance it consumes "
@@ -364,10 +384,20 @@ def _check_connection_parts(m: Model, ix: Index) -> None:
 
 def _check_offered_in_scene(m: Model, ix: Index) -> None:
     """Every consumed affordance is offered by a part type that can be in the scene (not abstract)."""
-    concrete = [p for p in m.parts if not m.parts[p].abstract]
+    # the affordance types some concrete part type offers (offered_count(p, t) > 0 for some p):
+    # one pass over the parts, not one per consumed affordance
+    offered: set[str] = set()
+    for p in m.parts:
+        if m.parts[p].abstract:
+            continue
+        totals: dict[str, int] = {}
+        for x, n in ix.offers(p):
+            for t in ix.aff_ancestors(x):
+                totals[t] = totals.get(t, 0) + n
+        offered.update(t for t, n in totals.items() if n)
     for c in m.connections.values():
         for cons in c.consumes:
-            if not any(ix.offered_count(p, cons.affordance) for p in concrete):
+            if cons.affordance not in offered:
                 raise cons.where.error(
                     f"affordance type {cons.affordance!r} is offered only by abstract part types "
                     f"({', '.join(ix.declaring_parts(cons.affordance))}), which cannot be in the scene, so "
@@ -377,12 +407,14 @@ def _check_offered_in_scene(m: Model, ix: Index) -> None:
 def unconsumed_affordances(m: Model, ix: Index) -> list[str]:
     """Warnings: assembly affordances that a part type offers but no connection consumes."""
     out = []
+    consumed = {x.affordance for c in m.connections.values() for x in c.consumes}
+    # aff_related(a, b) for some consumed b: b is a or an ancestor of a, or a is an ancestor of b
+    above_consumed = {t for b in consumed for t in ix.aff_ancestors(b)}
     for p in m.parts.values():
         for o in p.offers:
             if not ix.assembly_kinds(o.affordance):
                 continue  # grasp affordances are used by the robot's hand, not by connections
-            if not any(ix.aff_related(o.affordance, x.affordance) for c in m.connections.values()
-                       for x in c.consumes):
+            if o.affordance not in above_consumed and consumed.isdisjoint(ix.aff_ancestors(o.affordance)):
                 out.append(f"{o.where.file}:{o.where.line}: {o.where.path}: warning: affordance "
                            f"{o.affordance!r} of part type {p.name!r} is consumed by no connection")
     return out
