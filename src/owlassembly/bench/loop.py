@@ -82,11 +82,13 @@ def run(product: str = "plane", samples: int = 300) -> list[dict]:
             if mobile is not None:
                 events.append(("used-part-vanished", {"kind": "part-vanished", "part": task.kb.text(mobile)}))
         for kind, ev in events:
+            repairs = task.repairs
             c0, w0 = time.process_time(), time.perf_counter()
             res = task.perceive(ev)
             nxt = task.next_action()
             c1, w1 = time.process_time(), time.perf_counter()
             out.append({"bench": "loop", "product": product, "event": kind, "replanned": bool(res.replanned),
+                        "repaired": task.repairs > repairs,
                         "cpu_s": c1 - c0, "wall_s": w1 - w0, "round": rnd,
                         "has_action": isinstance(nxt, ActionRequest)})
             if len(out) >= samples:
@@ -110,15 +112,18 @@ def summarize(records: list[dict]) -> list[dict]:
         wall = [r["wall_s"] for r in rs]
         rows.append({"product": rs[0]["product"], "event": kind, "samples": len(rs),
                      "replanned": sum(r["replanned"] for r in rs),
+                     "repaired": sum(r.get("repaired", False) for r in rs),
                      "cpu_median_ms": 1000 * statistics.median(cpu), "cpu_p95_ms": 1000 * (_pct(cpu, 0.95) or 0.0),
                      "wall_median_ms": 1000 * statistics.median(wall), "wall_p95_ms": 1000 * (_pct(wall, 0.95) or 0.0)})
     return rows
 
 
 def table(rows: list[dict]) -> str:
-    lines = ["| product | event | samples | replanned | CPU median ms | CPU p95 ms | wall median ms | wall p95 ms |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| product | event | samples | replanned | of which repaired | CPU median ms | CPU p95 ms | "
+             "wall median ms | wall p95 ms |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['product']} | {r['event']} | {r['samples']} | {r['replanned']} | {r['cpu_median_ms']:.2f} | "
+        lines.append(f"| {r['product']} | {r['event']} | {r['samples']} | {r['replanned']} | {r.get('repaired', 0)} | "
+                     f"{r['cpu_median_ms']:.2f} | "
                      f"{r['cpu_p95_ms']:.2f} | {r['wall_median_ms']:.2f} | {r['wall_p95_ms']:.2f} |")
     return "\n".join(lines)

@@ -18,11 +18,12 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from ..agenda import load_strategy
 from ..assembly.actions import ActionPlanner, AssembleAction, plan_actions
 from ..assembly.beliefs import AssemblyBeliefs
-from ..assembly.planning import Plan, _explain_incomplete, find_strategy, plan
+from ..assembly.planning import Plan, PlanStatus, _explain_incomplete, find_strategy, plan
 from ..belief import Pose
 from ..classexpr import Card, Named, Some, inv
 from ..errors import BeliefConflictError, OwlAssemblyError, UnknownTermError
 from ..reasoning.notation import expr_str
+from ..store import Op
 from ..vocab import XSD_BOOLEAN
 from .events import check_event, check_strategy
 from .failures import (
@@ -36,6 +37,7 @@ from .failures import (
     plural,
     reason_words,
 )
+from .repair import check_remaining
 
 if TYPE_CHECKING:
     from ..kb import KnowledgeBase
@@ -43,6 +45,10 @@ if TYPE_CHECKING:
 
 class _NoAlternative(Exception):
     """Raised inside a store transaction to take back a tentative replanning."""
+
+
+#: what a perception handler returns (instead of True) when it repaired the plan in place
+_REPAIRED = "repaired"
 
 
 @dataclass(frozen=True)
@@ -171,6 +177,8 @@ class AssemblyTask:
         self.built: list[int] = []
         self.gave_up: str | None = None
         self.replans = 0
+        #: replannings that were repairs in place (:meth:`_repair_vanished`; counted in replans too)
+        self.repairs = 0
         self.timeline: list[Event] = []
         self.issued: dict[str, AssembleAction | DetachAction] = {}
         self.reported: set[str] = set()
@@ -606,9 +614,9 @@ class AssemblyTask:
         if kind != "pose-changed":
             self.no_alternative.clear()   # the parts changed: a part without alternative may have one now
         self._log("perceive", msg, event=kind, perception=dict(event))
-        if replan:
+        if replan is True:
             self.replan(msg)
-        return ReportResult(True, replan, msg, tuple(ch))
+        return ReportResult(True, bool(replan), msg, tuple(ch))
 
     def _individual(self, name: str) -> int:
         try:
@@ -774,6 +782,10 @@ class AssemblyTask:
             return msg + "; the plan did not use it", False
         if broken:
             msg += "; no longer established: " + ", ".join(kb.name(a) for a in dict.fromkeys(broken))
+        elif slots and self._plan_holds() and not self.to_detach:
+            repaired = self._repair_vanished(part, types, slots)
+            if repaired is not None:
+                return msg + "; " + repaired, _REPAIRED
         taken = self._take_back_unexecuted(keep=[a for a in broken if a in self.scope])
         if taken:
             msg += f"; {len(taken)} planned assemblage(s) taken back"
@@ -781,6 +793,47 @@ class AssemblyTask:
         if spare is not None:
             msg += f"; {kb.name(spare)} takes its place"
         return msg, True
+
+    def _repair_vanished(self, part: int, types: list, slots: list) -> str | None:
+        """Repair the plan after a part it uses vanished, taking back only the decisions that
+        depend on the part (paper §9, future work: taking back decisions): the connections that
+        needed it get a spare of the same types in its place (:meth:`_substitute`); every other
+        decision stays. The repaired plan counts as complete only if the model finds the root fully
+        specified *and* the independent validator (:func:`~owlassembly.loop.repair.check_remaining`:
+        the beliefs before the repair as the initial state, the substitution as its step, the
+        actions still to execute) finds no violation. Otherwise nothing is changed and None is
+        returned: the caller takes back every unexecuted decision and replans (as before).
+        Called within the perception's store transaction, after the part left the beliefs."""
+        kb, m = self.kb, self.model
+        n = len(self.timeline)
+        why = "no spare of the same types with free affordances"
+        try:
+            with kb.store.transaction():
+                with kb.store.transaction() as ch:
+                    spare = self._substitute(part, types, slots)
+                if spare is None:
+                    raise _NoAlternative
+                why = f"{kb.name(self.root)} is not fully specified with {kb.name(spare)}"
+                if not m.specified(self.root):
+                    raise _NoAlternative
+                asserted = [c.triple for c in ch if c.op is Op.ASSERT]
+                retracted = [c.triple for c in ch if c.op is not Op.ASSERT]
+                report = check_remaining(self, asserted, retracted)
+                if not (report.valid and report.complete):
+                    why = "the validator disagrees: " + "; ".join(report.lines()[:3])
+                    raise _NoAlternative
+        except _NoAlternative:
+            del self.timeline[n:]
+            self._log("repair", f"{kb.name(part)} vanished: no repair in place ({why}); replanning")
+            return None
+        self.plan = Plan(kb=kb, target=self.plan.target, root=self.root, strategy=self.plan.strategy,
+                         status=PlanStatus.COMPLETE, model=m, planner=self.plan.planner,
+                         timing={"repair": "substitution"})
+        self.replans += 1
+        self.repairs += 1
+        self._log("repair", f"{kb.name(spare)} takes the place of {kb.name(part)}; the other decisions stay "
+                            f"({len(asserted)} triple(s) asserted; checked by the validator)")
+        return f"{kb.name(spare)} takes its place (plan repaired)"
 
     def _part_types(self, part: int) -> list:
         return [t for t in self.model.r.most_specific_types(part) if type(t) is Named]
