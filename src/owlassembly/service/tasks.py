@@ -44,6 +44,7 @@ from ..ontology.locations import default_package_paths
 from ..store import Op
 from ..terms import IRI, BNode, Literal
 from .journal import CorruptRecord, Journal, JournalError, Operation, now
+from .templates import Template, Templates, template_key
 
 if TYPE_CHECKING:
     from ..kb import KnowledgeBase
@@ -151,6 +152,15 @@ class BeliefDelta:
         self.version = -1
         self.rebuilds = 0
         self.rebuild()
+
+    @classmethod
+    def of(cls, kb: KnowledgeBase, base: frozenset, added: dict, removed: dict) -> BeliefDelta:
+        """A delta known to be ``added``/``removed`` for the store as it is now (a task copied from
+        a template, whose delta was kept when the template was made): no walk of the store."""
+        d = cls.__new__(cls)
+        d.kb, d.base, d.added, d.removed = kb, base, dict(added), dict(removed)
+        d.version, d.rebuilds = kb.store.version, 0
+        return d
 
     def rebuild(self) -> None:
         kb = self.kb
@@ -395,7 +405,7 @@ class TaskManager:
     logged_changes = True
 
     def __init__(self, journal: Journal, *, verify_each: bool = True, policy: FilePolicy | None = None,
-                 max_live: int = limits.MAX_LIVE_TASKS, watcher=None) -> None:
+                 max_live: int = limits.MAX_LIVE_TASKS, watcher=None, templates: bool = True) -> None:
         if max_live < 1:
             raise ValueError("max_live must be at least 1")
         self.journal = journal
@@ -409,6 +419,8 @@ class TaskManager:
         self._lock = threading.Lock()
         self._live: OrderedDict[str, LiveTask] = OrderedDict()   # least recently used first
         self._quarantined: dict[str, str] = {}
+        #: created tasks kept as copies, so the same task is not planned again (``service.templates``)
+        self.templates: Templates | None = Templates() if templates else None
 
     # ------------------------------------------------------------------ lookup
     def peek(self, task_id: str) -> LiveTask | None:
@@ -517,25 +529,41 @@ class TaskManager:
             kb, target, strategy = spec.load(self.policy)
             if spec.strategy:
                 check_strategy(kb, spec.strategy)
-            src, _files = sources_digest(kb, self.policy)
-            base = frozenset(kb.store.match())
+            src, files = sources_digest(kb, self.policy)
             base_size = len(kb.store)
             args = _roundtrip(spec.to_json())
-            beliefs = BeliefDelta(kb, base)
-            v0 = kb.store.version
-            with kb.store.transaction() as ch:
-                task = AssemblyTask(kb, target, strategy=strategy, root=spec.root, max_retries=spec.max_retries)
-            beliefs.update(ch, v0)
+            key = template_key(spec.to_json(), src, files, engine_version())
+            tpl = self.templates.get(key) if self.templates is not None else None
+            if tpl is not None and len(tpl.base) == base_size:
+                # the same spec and the same file bytes: the task planned then is the task planned now
+                task, base = tpl.copy(), tpl.base
+                kb = task.kb
+                beliefs = BeliefDelta.of(kb, base, tpl.added, tpl.removed)
+                result, changes, digest = dict(tpl.result), [list(c) for c in tpl.changes], tpl.digest
+            else:
+                base = frozenset(kb.store.match())
+                beliefs = BeliefDelta(kb, base)
+                v0 = kb.store.version
+                with kb.store.transaction() as ch:
+                    task = AssemblyTask(kb, target, strategy=strategy, root=spec.root, max_retries=spec.max_retries)
+                beliefs.update(ch, v0)
+                result = {"root": kb.text(task.root), "target": kb.text(task.plan.target),
+                          "complete": task.plan.complete, "steps": len(task.plan.steps)}
+                changes = [self._change(kb, c) for c in ch]
+                digest = beliefs.digest()
+                if self.templates is not None:
+                    made = Template.of(key, task, base=base, added=dict(beliefs.added), removed=dict(beliefs.removed),
+                                       result=dict(result), changes=[list(c) for c in changes], digest=digest,
+                                       size=len(kb.store))
+                    if made is not None:
+                        self.templates.put(made)
         except OwlAssemblyError:
             raise
         except (ValueError, TypeError, KeyError, AttributeError) as e:
             raise OperationError(f"cannot create the task ({type(e).__name__}: {e})") from e
         tid = uuid.uuid4().hex[:16]
         live = LiveTask(tid, spec=spec, created_at=now(), task=task, base=base, beliefs=beliefs)
-        result = {"root": kb.text(task.root), "target": kb.text(task.plan.target),
-                  "complete": task.plan.complete, "steps": len(task.plan.steps)}
-        digest = beliefs.digest()
-        op = Operation(tid, 0, "create", args, result, [self._change(kb, c) for c in ch], len(kb.store),
+        op = Operation(tid, 0, "create", args, result, changes, len(kb.store),
                        digest, len(task.timeline), live.created_at)
         self.journal.create_task(tid, spec.to_json(), src, base_size, engine_version(), op)
         live.seq, live.digest, live.size = 0, digest, len(kb.store)

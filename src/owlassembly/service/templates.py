@@ -1,0 +1,151 @@
+"""Task templates: a task created once, kept as a frozen copy, so that a later creation of the same
+task starts from a copy of its planned state instead of planning again (issue 17: service
+throughput).
+
+Planning is deterministic: the same knowledge base, target, root and strategy give the same plan,
+the same timeline and the same changes to the beliefs. A template is keyed by
+:func:`template_key`, a sha256 over everything a creation depends on: the task's spec (product or
+files, package paths, catalog, target, strategy, root, retry limit), the engine version and the
+*sources digest* — the bytes of every file the knowledge base was loaded from, as the load just
+read them (so an edited file, or a new file that an import now resolves to, gives another key).
+That is the criterion the journal already uses to resume a task by replay: when it holds, replaying
+the creation gives this task. Each creation still loads the knowledge base (that is how the files
+and their imports are found and read); a hit then skips planning, the action order and the belief
+frames.
+
+A template holds the task and its knowledge base pickled right after creation, before any
+operation, plus what the creation journals (result, changes, digest, sizes). The compiled TBox is
+not copied: it is derived from the ontology's axioms, which no task operation changes (operations
+change individuals only), and every copy shares the template's (it is read-only after compiling,
+its caches are filled deterministically). Everything else — terms, store, reasoner, planner, model,
+belief frames — is the copy's own. A copy that cannot be made (an object that does not pickle) is
+simply not cached: the task is created the normal way.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import pickle
+import sys
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from ..tbox import TBox
+
+if TYPE_CHECKING:
+    from ..loop import AssemblyTask
+
+#: templates kept per task manager (least recently used dropped first)
+MAX_TEMPLATES = 8
+
+#: the object graph of a task nests deeply (the store's indexes, the planner's items)
+_RECURSION = 20_000
+
+
+def template_key(spec_json: dict, sources_digest: str, files: list[str], engine: str) -> str:
+    """The digest of everything that determines a created task (see the module text)."""
+    blob = json.dumps({"spec": spec_json, "sources": sources_digest, "files": list(files), "engine": engine,
+                       "format": 1}, sort_keys=True).encode("utf-8")
+    return hashlib.sha256(blob).hexdigest()
+
+
+class _Pickler(pickle.Pickler):
+    def __init__(self, f, tbox: TBox) -> None:
+        super().__init__(f, protocol=pickle.HIGHEST_PROTOCOL)
+        self.tbox = tbox
+
+    def persistent_id(self, obj: Any) -> Any:
+        return "tbox" if obj is self.tbox else None
+
+
+class _Unpickler(pickle.Unpickler):
+    def __init__(self, f, tbox: TBox) -> None:
+        super().__init__(f)
+        self.tbox = tbox
+
+    def persistent_load(self, pid: Any) -> Any:
+        if pid != "tbox":
+            raise pickle.UnpicklingError(f"unknown persistent id {pid!r}")
+        return self.tbox
+
+
+def _deep(fn):
+    old = sys.getrecursionlimit()
+    if old < _RECURSION:
+        sys.setrecursionlimit(_RECURSION)
+    try:
+        return fn()
+    finally:
+        if old < _RECURSION:
+            sys.setrecursionlimit(old)
+
+
+@dataclass
+class Template:
+    """A created task, frozen: :meth:`copy` gives a new, independent task in the same state."""
+
+    key: str
+    blob: bytes
+    tbox: TBox
+    #: what the creation journals, and the belief delta it leaves (see ``service.tasks``)
+    base: frozenset
+    added: dict
+    removed: dict
+    result: dict
+    changes: list
+    digest: str
+    size: int
+
+    @classmethod
+    def of(cls, key: str, task: AssemblyTask, **kw) -> Template | None:
+        """A template of ``task`` (just created: no operation run on it, no observer), or None if
+        its objects cannot be copied."""
+        tbox = task.kb.tbox
+        f = io.BytesIO()
+        try:
+            _deep(lambda: _Pickler(f, tbox).dump(task))
+        except (pickle.PicklingError, TypeError, AttributeError, RecursionError):
+            return None
+        return cls(key, f.getvalue(), tbox, **kw)
+
+    def copy(self) -> AssemblyTask:
+        return _deep(lambda: _Unpickler(io.BytesIO(self.blob), self.tbox).load())
+
+
+class Templates:
+    """The templates of one task manager, by key (thread-safe; at most ``max_entries``)."""
+
+    def __init__(self, max_entries: int = MAX_TEMPLATES) -> None:
+        self.max_entries = max_entries
+        self._lock = threading.Lock()
+        self._by_key: OrderedDict[str, Template] = OrderedDict()
+        self.hits = 0
+        self.misses = 0
+
+    def get(self, key: str) -> Template | None:
+        with self._lock:
+            tpl = self._by_key.get(key)
+            if tpl is None:
+                self.misses += 1
+                return None
+            self._by_key.move_to_end(key)
+            self.hits += 1
+            return tpl
+
+    def put(self, tpl: Template) -> None:
+        with self._lock:
+            self._by_key[tpl.key] = tpl
+            self._by_key.move_to_end(tpl.key)
+            while len(self._by_key) > self.max_entries:
+                self._by_key.popitem(last=False)
+
+    def clear(self) -> None:
+        with self._lock:
+            self._by_key.clear()
+
+    def __len__(self) -> int:
+        return len(self._by_key)
