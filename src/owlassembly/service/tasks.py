@@ -23,6 +23,7 @@ not show (a rolled-back inner transaction, a change outside an operation).
 from __future__ import annotations
 
 import builtins
+import contextlib
 import copy
 import hashlib
 import json
@@ -533,30 +534,34 @@ class TaskManager:
             base_size = len(kb.store)
             args = _roundtrip(spec.to_json())
             key = template_key(spec.to_json(), src, files, engine_version())
-            tpl = self.templates.get(key) if self.templates is not None else None
-            if tpl is not None and len(tpl.base) == base_size:
-                # the same spec and the same file bytes: the task planned then is the task planned now
-                task, base = tpl.copy(), tpl.base
-                kb = task.kb
-                beliefs = BeliefDelta.of(kb, base, tpl.added, tpl.removed)
-                result, changes, digest = dict(tpl.result), [list(c) for c in tpl.changes], tpl.digest
-            else:
-                base = frozenset(kb.store.match())
-                beliefs = BeliefDelta(kb, base)
-                v0 = kb.store.version
-                with kb.store.transaction() as ch:
-                    task = AssemblyTask(kb, target, strategy=strategy, root=spec.root, max_retries=spec.max_retries)
-                beliefs.update(ch, v0)
-                result = {"root": kb.text(task.root), "target": kb.text(task.plan.target),
-                          "complete": task.plan.complete, "steps": len(task.plan.steps)}
-                changes = [self._change(kb, c) for c in ch]
-                digest = beliefs.digest()
-                if self.templates is not None:
-                    made = Template.of(key, task, base=base, added=dict(beliefs.added), removed=dict(beliefs.removed),
-                                       result=dict(result), changes=[list(c) for c in changes], digest=digest,
-                                       size=len(kb.store))
-                    if made is not None:
-                        self.templates.put(made)
+            with self.templates.making(key) if self.templates is not None else contextlib.nullcontext():
+                # one creation per key at a time: those that wait copy the template it leaves
+                tpl = self.templates.get(key) if self.templates is not None else None
+                copied = tpl.copy() if tpl is not None and len(tpl.base) == base_size else None
+                if tpl is not None and copied is not None:
+                    # the same spec and the same file bytes: the task planned then is the task planned now
+                    task, base = copied, tpl.base
+                    kb = task.kb
+                    beliefs = BeliefDelta.of(kb, base, tpl.added, tpl.removed)
+                    result, changes, digest = dict(tpl.result), [list(c) for c in tpl.changes], tpl.digest
+                else:
+                    base = frozenset(kb.store.match())
+                    beliefs = BeliefDelta(kb, base)
+                    v0 = kb.store.version
+                    with kb.store.transaction() as ch:
+                        task = AssemblyTask(kb, target, strategy=strategy, root=spec.root,
+                                            max_retries=spec.max_retries)
+                    beliefs.update(ch, v0)
+                    result = {"root": kb.text(task.root), "target": kb.text(task.plan.target),
+                              "complete": task.plan.complete, "steps": len(task.plan.steps)}
+                    changes = [self._change(kb, c) for c in ch]
+                    digest = beliefs.digest()
+                    if self.templates is not None:
+                        made = Template.of(key, task, base=base, added=dict(beliefs.added),
+                                           removed=dict(beliefs.removed), result=dict(result),
+                                           changes=[list(c) for c in changes], digest=digest, size=len(kb.store))
+                        if made is not None:
+                            self.templates.put(made)
         except OwlAssemblyError:
             raise
         except (ValueError, TypeError, KeyError, AttributeError) as e:

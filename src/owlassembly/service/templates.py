@@ -24,13 +24,14 @@ simply not cached: the task is created the normal way.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import io
 import json
 import pickle
-import sys
 import threading
 from collections import OrderedDict
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -41,10 +42,6 @@ if TYPE_CHECKING:
 
 #: templates kept per task manager (least recently used dropped first)
 MAX_TEMPLATES = 8
-
-#: the object graph of a task nests deeply (the store's indexes, the planner's items)
-_RECURSION = 20_000
-
 
 def template_key(spec_json: dict, sources_digest: str, files: list[str], engine: str) -> str:
     """The digest of everything that determines a created task (see the module text)."""
@@ -73,17 +70,6 @@ class _Unpickler(pickle.Unpickler):
         return self.tbox
 
 
-def _deep(fn):
-    old = sys.getrecursionlimit()
-    if old < _RECURSION:
-        sys.setrecursionlimit(_RECURSION)
-    try:
-        return fn()
-    finally:
-        if old < _RECURSION:
-            sys.setrecursionlimit(old)
-
-
 @dataclass
 class Template:
     """A created task, frozen: :meth:`copy` gives a new, independent task in the same state."""
@@ -107,13 +93,18 @@ class Template:
         tbox = task.kb.tbox
         f = io.BytesIO()
         try:
-            _deep(lambda: _Pickler(f, tbox).dump(task))
+            _Pickler(f, tbox).dump(task)
         except (pickle.PicklingError, TypeError, AttributeError, RecursionError):
             return None
         return cls(key, f.getvalue(), tbox, **kw)
 
-    def copy(self) -> AssemblyTask:
-        return _deep(lambda: _Unpickler(io.BytesIO(self.blob), self.tbox).load())
+    def copy(self) -> AssemblyTask | None:
+        """A new task in the template's state, or None if it cannot be made (the caller plans)."""
+        try:
+            return _Unpickler(io.BytesIO(self.blob), self.tbox).load()
+        except (pickle.UnpicklingError, RecursionError, MemoryError, AttributeError, TypeError, ValueError,
+                EOFError):
+            return None
 
 
 class Templates:
@@ -123,6 +114,7 @@ class Templates:
         self.max_entries = max_entries
         self._lock = threading.Lock()
         self._by_key: OrderedDict[str, Template] = OrderedDict()
+        self._making: dict[str, list] = {}     # key -> [lock, waiters]
         self.hits = 0
         self.misses = 0
 
@@ -135,6 +127,22 @@ class Templates:
             self._by_key.move_to_end(key)
             self.hits += 1
             return tpl
+
+    @contextlib.contextmanager
+    def making(self, key: str) -> Iterator[None]:
+        """Hold the key's creation lock: one task of a key is planned at a time, and creations
+        that wait for it find its template."""
+        with self._lock:
+            slot = self._making.setdefault(key, [threading.Lock(), 0])
+            slot[1] += 1
+        try:
+            with slot[0]:
+                yield
+        finally:
+            with self._lock:
+                slot[1] -= 1
+                if not slot[1]:
+                    del self._making[key]
 
     def put(self, tpl: Template) -> None:
         with self._lock:
