@@ -62,3 +62,27 @@ def test_identity_is_shared_and_immutable() -> None:
     assert Pose.identity() == Pose()
     assert not Pose.identity()._matrix.flags.writeable
     assert Pose.identity().inverse() == Pose.identity()
+
+
+def _checked_pose(t, q) -> tuple:
+    """What the constructor computed through pytransform3d's checked calls (before issue 17's
+    fast path): the stored translation, quaternion and matrix."""
+    q_wxyz = pr.check_quaternion(pr.quaternion_wxyz_from_xyzw(q), unit=True)
+    quat = tuple(float(v) for v in pr.quaternion_xyzw_from_wxyz(q_wxyz))
+    matrix = pt.transform_from_pq(np.concatenate([[float(v) for v in t], q_wxyz]))
+    return tuple(float(v) for v in t), quat, matrix
+
+
+def test_the_constructor_gives_the_bits_of_the_checked_calls() -> None:
+    rnd = random.Random(3)
+    cases = [((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)), ((1.0, -2.0, 3.5), (0.0, 0.0, 0.0, -1.0)),
+             ((0.1, 0.2, 0.3), (1e-7, 0.0, 0.0, 1.0)), ((0.0, 0.0, 0.0), (1.0, 1.0, 1.0, 1.0))]
+    for _ in range(2000):
+        scale = 10 ** rnd.uniform(-6, 3)
+        cases.append((tuple(rnd.uniform(-5, 5) for _ in range(3)), tuple(scale * rnd.gauss(0, 1) for _ in range(4))))
+    for t, q in cases:
+        p = Pose(t, q)
+        want_t, want_q, want_m = _checked_pose(t, q)
+        assert p.translation == want_t and p.quaternion == want_q, (t, q)
+        assert p._matrix.tobytes() == want_m.tobytes(), (t, q)
+        assert all(type(v) is float for v in (*p.translation, *p.quaternion))

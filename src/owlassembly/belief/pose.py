@@ -32,6 +32,12 @@ def _floats(values: Iterable[float], n: int, what: str) -> tuple[float, ...]:
     return out
 
 
+def _unit(v: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """``pytransform3d.rotations.norm_vector`` (the same operations)."""
+    n = np.linalg.norm(v)
+    return v if n == 0.0 else v / n
+
+
 def _parse(text: str, n: int, what: str) -> tuple[float, ...]:
     try:
         values = [float(tok) for tok in text.split()]
@@ -44,35 +50,28 @@ def _quaternion_from_valid_rotation(R: npt.NDArray[np.float64]) -> npt.NDArray[n
     """``pytransform3d.rotations.quaternion_from_matrix(R, strict_check=False)`` for a rotation
     matrix known to be valid (a product of valid transforms): the same arithmetic, step by step,
     without the orthonormality and determinant checks that cost most of its time (with
-    ``strict_check=False`` they only warn). ``tests/belief/test_pose_fast.py`` checks that both
-    give the same bits."""
-    q = np.empty(4)
-    trace = np.trace(R)
+    ``strict_check=False`` they only warn), on Python floats (the same IEEE operations, ``sqrt``
+    correctly rounded in both). ``tests/belief/test_pose_fast.py`` checks that both give the same
+    bits."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    trace = r00 + r11 + r22
     if trace > 0.0:
-        sqrt_trace = np.sqrt(1.0 + trace)
-        q[0] = 0.5 * sqrt_trace
-        q[1] = 0.5 / sqrt_trace * (R[2, 1] - R[1, 2])
-        q[2] = 0.5 / sqrt_trace * (R[0, 2] - R[2, 0])
-        q[3] = 0.5 / sqrt_trace * (R[1, 0] - R[0, 1])
-    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
-        sqrt_trace = np.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
-        q[0] = 0.5 / sqrt_trace * (R[2, 1] - R[1, 2])
-        q[1] = 0.5 * sqrt_trace
-        q[2] = 0.5 / sqrt_trace * (R[1, 0] + R[0, 1])
-        q[3] = 0.5 / sqrt_trace * (R[0, 2] + R[2, 0])
-    elif R[1, 1] > R[2, 2]:
-        sqrt_trace = np.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
-        q[0] = 0.5 / sqrt_trace * (R[0, 2] - R[2, 0])
-        q[1] = 0.5 / sqrt_trace * (R[1, 0] + R[0, 1])
-        q[2] = 0.5 * sqrt_trace
-        q[3] = 0.5 / sqrt_trace * (R[2, 1] + R[1, 2])
+        sqrt_trace = math.sqrt(1.0 + trace)
+        q = (0.5 * sqrt_trace, 0.5 / sqrt_trace * (r21 - r12), 0.5 / sqrt_trace * (r02 - r20),
+             0.5 / sqrt_trace * (r10 - r01))
+    elif r00 > r11 and r00 > r22:
+        sqrt_trace = math.sqrt(1.0 + r00 - r11 - r22)
+        q = (0.5 / sqrt_trace * (r21 - r12), 0.5 * sqrt_trace, 0.5 / sqrt_trace * (r10 + r01),
+             0.5 / sqrt_trace * (r02 + r20))
+    elif r11 > r22:
+        sqrt_trace = math.sqrt(1.0 + r11 - r00 - r22)
+        q = (0.5 / sqrt_trace * (r02 - r20), 0.5 / sqrt_trace * (r10 + r01), 0.5 * sqrt_trace,
+             0.5 / sqrt_trace * (r21 + r12))
     else:
-        sqrt_trace = np.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
-        q[0] = 0.5 / sqrt_trace * (R[1, 0] - R[0, 1])
-        q[1] = 0.5 / sqrt_trace * (R[0, 2] + R[2, 0])
-        q[2] = 0.5 / sqrt_trace * (R[2, 1] + R[1, 2])
-        q[3] = 0.5 * sqrt_trace
-    return q
+        sqrt_trace = math.sqrt(1.0 + r22 - r00 - r11)
+        q = (0.5 / sqrt_trace * (r10 - r01), 0.5 / sqrt_trace * (r02 + r20), 0.5 / sqrt_trace * (r21 + r12),
+             0.5 * sqrt_trace)
+    return np.array(q)
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,11 +92,22 @@ class Pose:
         q = _floats(self.quaternion, 4, "quaternion")
         if math.hypot(*q) < 1e-12:
             raise ValueError(f"quaternion {q} has zero norm")
-        q_wxyz = pr.check_quaternion(pr.quaternion_wxyz_from_xyzw(q), unit=True)
+        # What ``pr.check_quaternion(pr.quaternion_wxyz_from_xyzw(q), unit=True)``, then
+        # ``pr.quaternion_xyzw_from_wxyz`` and ``pt.transform_from_pq`` compute, step by step and
+        # in the same order (each normalises its input again), without their argument checks and
+        # intermediate arrays: the same bits (``tests/belief/test_pose_fast.py``), a fifth of the time.
+        q1 = _unit(np.asarray(q, dtype=np.float64))                  # quaternion_wxyz_from_xyzw
+        q2 = _unit(np.array([q1[3], q1[0], q1[1], q1[2]]))           # check_quaternion(unit=True)
+        w, x, y, z = _unit(q2).tolist()      # quaternion_xyzw_from_wxyz and matrix_from_quaternion
         object.__setattr__(self, "translation", t)
-        object.__setattr__(self, "quaternion",
-                           tuple(float(v) for v in pr.quaternion_xyzw_from_wxyz(q_wxyz)))
-        matrix = pt.transform_from_pq(np.concatenate([t, q_wxyz]))
+        object.__setattr__(self, "quaternion", (x, y, z, w))
+        x2, y2, z2 = 2.0 * x * x, 2.0 * y * y, 2.0 * z * z
+        xy, xz, yz = 2.0 * x * y, 2.0 * x * z, 2.0 * y * z
+        xw, yw, zw = 2.0 * x * w, 2.0 * y * w, 2.0 * z * w
+        matrix = np.array([[1.0 - y2 - z2, xy - zw, xz + yw, t[0]],
+                           [xy + zw, 1.0 - x2 - z2, yz - xw, t[1]],
+                           [xz - yw, yz + xw, 1.0 - x2 - y2, t[2]],
+                           [0.0, 0.0, 0.0, 1.0]])
         matrix.flags.writeable = False
         object.__setattr__(self, "_matrix", matrix)
 
@@ -129,8 +139,9 @@ class Pose:
     @classmethod
     def _from_valid_matrix(cls, matrix: npt.NDArray[np.float64]) -> Pose:
         """From a product of valid transforms (skips pytransform3d's costly full check)."""
-        q_wxyz = _quaternion_from_valid_rotation(matrix[:3, :3])
-        return cls(tuple(matrix[:3, 3]), tuple(pr.quaternion_xyzw_from_wxyz(q_wxyz)))
+        # ``pr.quaternion_xyzw_from_wxyz`` normalises once more: the same operation here
+        w, x, y, z = _unit(_quaternion_from_valid_rotation(matrix[:3, :3])).tolist()
+        return cls(tuple(matrix[:3, 3].tolist()), (x, y, z, w))
 
     # -- conversions -------------------------------------------------------------------------
     def to_pq(self) -> npt.NDArray[np.float64]:

@@ -37,11 +37,10 @@ def remaining_actions(task: AssemblyTask) -> list[AssembleAction]:
     ap = ActionPlanner(m)
     out: list[AssembleAction] = []
     while todo:
-        for i, a in enumerate(todo):
-            if all(m.established(b) or b in ap.established for b in m.subassemblages(a) if b != a):
-                break
-        else:   # a cycle among the rest: keep their order (the validator says what is wrong)
-            i = 0
+        # the first whose sub-assemblages are built (on a cycle among the rest: the first; the
+        # validator then says what is wrong)
+        i = next((k for k, x in enumerate(todo)
+                  if all(m.established(b) or b in ap.established for b in m.subassemblages(x) if b != x)), 0)
         a = todo.pop(i)
         out.append(ap.action_for(a, len(out) + 1))
         ap.established.add(a)
