@@ -366,13 +366,16 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
     @api.post("/tasks/{task_id}/next-action", tags=["executive"],
               summary="the next action designator, or why none is possible")
     def next_action(task_id: str) -> dict:
-        return manager.perform(task_id, "next_action", {})
+        # answered as JSON directly: the answer is plain JSON already (it is journalled as such),
+        # so FastAPI's generic encoding of the returned value (jsonable_encoder, response model)
+        # is skipped — the same bytes, less work on the robot's two requests per cycle
+        return JSONResponse(manager.perform(task_id, "next_action", {}))  # type: ignore[return-value]
 
     @api.post("/tasks/{task_id}/report", tags=["executive"], summary="report an action's success or failure")
     def report(task_id: str, body: Report) -> dict:
         args = {"action_id": body.action_id, "success": body.success,
                 "details": body.details.model_dump(exclude_none=True) if body.details else {}}
-        return manager.perform(task_id, "report", args)
+        return JSONResponse(manager.perform(task_id, "report", args))  # type: ignore[return-value]
 
     @api.post("/tasks/{task_id}/perceive", tags=["executive"], summary="a perception changes the beliefs")
     def perceive(task_id: str, body: Perceive) -> dict:
