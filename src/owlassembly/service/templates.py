@@ -35,6 +35,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from ..gcpolicy import fewer_collections
 from ..tbox import TBox
 
 if TYPE_CHECKING:
@@ -70,6 +71,21 @@ class _Unpickler(pickle.Unpickler):
         return self.tbox
 
 
+@fewer_collections
+def _load(blob: bytes, tbox: TBox) -> AssemblyTask:
+    """Unpickle a task: some 40,000 objects (the plane), with the collector's thresholds raised as
+    while planning (:mod:`owlassembly.gcpolicy`): otherwise the allocations trigger full
+    collections, which walk every live task of the service."""
+    return _Unpickler(io.BytesIO(blob), tbox).load()
+
+
+@fewer_collections
+def _dump(task: AssemblyTask, tbox: TBox) -> bytes:
+    f = io.BytesIO()
+    _Pickler(f, tbox).dump(task)
+    return f.getvalue()
+
+
 @dataclass
 class Template:
     """A created task, frozen: :meth:`copy` gives a new, independent task in the same state."""
@@ -91,17 +107,16 @@ class Template:
         """A template of ``task`` (just created: no operation run on it, no observer), or None if
         its objects cannot be copied."""
         tbox = task.kb.tbox
-        f = io.BytesIO()
         try:
-            _Pickler(f, tbox).dump(task)
+            blob = _dump(task, tbox)
         except (pickle.PicklingError, TypeError, AttributeError, RecursionError):
             return None
-        return cls(key, f.getvalue(), tbox, **kw)
+        return cls(key, blob, tbox, **kw)
 
     def copy(self) -> AssemblyTask | None:
         """A new task in the template's state, or None if it cannot be made (the caller plans)."""
         try:
-            return _Unpickler(io.BytesIO(self.blob), self.tbox).load()
+            return _load(self.blob, self.tbox)
         except (pickle.UnpicklingError, RecursionError, MemoryError, AttributeError, TypeError, ValueError,
                 EOFError):
             return None
