@@ -223,11 +223,29 @@ class Graph:
     __slots__ = ("pos", "size", "spo")
 
     def __init__(self, triples: Iterable[tuple[str, str, str]] = ()) -> None:
-        self.spo: dict[str, dict[str, dict[str, None]]] = {}
-        self.pos: dict[str, dict[str, dict[str, None]]] = {}
-        self.size = 0
-        for s, p, o in triples:
-            self.add(s, p, o)
+        spo: dict[str, dict[str, dict[str, None]]] = {}
+        pos: dict[str, dict[str, dict[str, None]]] = {}
+        self.spo, self.pos = spo, pos
+        n = 0
+        for s, p, o in triples:   # add(s, p, o), inlined (a graph of the whole knowledge base)
+            ps = spo.get(s)
+            if ps is None:
+                ps = spo[s] = {}
+            os_ = ps.get(p)
+            if os_ is None:
+                os_ = ps[p] = {}
+            if o in os_:
+                continue
+            os_[o] = None
+            po = pos.get(p)
+            if po is None:
+                po = pos[p] = {}
+            ss = po.get(o)
+            if ss is None:
+                ss = po[o] = {}
+            ss[s] = None
+            n += 1
+        self.size = n
 
     def add(self, s: str, p: str, o: str) -> bool:
         os_ = self.spo.setdefault(s, {}).setdefault(p, {})
@@ -275,8 +293,12 @@ class Graph:
     def terms(self) -> set[str]:
         """Every term that occurs in a triple."""
         out: set[str] = set()
-        for s, p, o in self.triples():
-            out.update((s, p, o))
+        for s, ps in self.spo.items():
+            for p, os_ in ps.items():
+                if os_:   # a removal leaves empty entries behind
+                    out.add(s)
+                    out.add(p)
+                    out.update(os_)
         return out
 
     def copy(self) -> Graph:
@@ -307,14 +329,17 @@ def graph_from_kb(kb: KnowledgeBase) -> Graph:
     literals in N-Triples-like form)."""
     text = kb.terms.text
     cache: dict[int, str] = {}
-
-    def t(i: int) -> str:
-        s = cache.get(i)
-        if s is None:
-            s = cache[i] = text(i)
-        return s
-
-    return Graph((t(s), t(p), t(o)) for s, p, o in kb.store.match(None, None, None))
+    out = []
+    for s, p, o in kb.store.match(None, None, None):
+        ts, tp, to = cache.get(s), cache.get(p), cache.get(o)
+        if ts is None:
+            ts = cache[s] = text(s)
+        if tp is None:
+            tp = cache[p] = text(p)
+        if to is None:
+            to = cache[o] = text(o)
+        out.append((ts, tp, to))
+    return Graph(out)
 
 
 # ---------------------------------------------------------------------------------- vocabulary
