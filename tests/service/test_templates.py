@@ -48,12 +48,18 @@ def test_a_copied_task_is_the_task_a_fresh_creation_gives(tmp_path, product):
     assert cached.templates is not None and (cached.templates.hits, cached.templates.misses) == (1, 1)
     assert second.task is not first.task and second.task.kb is not first.task.kb
     assert second.task.kb.store is not first.task.kb.store
+    # the TBox the copies share reads the planned task kept in the template, which nobody operates on
+    (tpl,) = cached.templates._by_key.values()
+    assert second.task.kb.tbox is first.task.kb.tbox is tpl.tbox
+    assert tpl.tbox.store is not first.task.kb.store and tpl.tbox.store is not second.task.kb.store
+    pristine = (len(tpl.tbox.store), tpl.tbox.store.version, len(tpl.tbox.terms))
     assert _create_record(cached, second.id) == _create_record(cached, first.id) == _create_record(fresh, f.id)
     assert second.digest == belief_digest(second.task.kb, second.base) == f.digest
     # every operation answers the same, failures included; the copies do not share beliefs
     expected = _run(fresh, f.id, fail_every=4)
     assert _run(cached, second.id, fail_every=4) == expected
     assert _run(cached, first.id, fail_every=4) == expected
+    assert (len(tpl.tbox.store), tpl.tbox.store.version, len(tpl.tbox.terms)) == pristine
     third = cached.create({"product": product})
     assert _run(cached, third.id, fail_every=4) == expected
     assert cached.templates.hits == 2

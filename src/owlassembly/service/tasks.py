@@ -560,8 +560,13 @@ class TaskManager:
                         made = Template.of(key, task, base=base, added=dict(beliefs.added),
                                            removed=dict(beliefs.removed), result=dict(result),
                                            changes=[list(c) for c in changes], digest=digest, size=len(kb.store))
-                        if made is not None:
+                        first = made.copy() if made is not None else None
+                        if made is not None and first is not None:
+                            # the planned task stays as it is (its TBox, shared by every copy, reads
+                            # its store and terms); the caller gets a copy, like later creations
                             self.templates.put(made)
+                            task, kb = first, first.kb
+                            beliefs = BeliefDelta.of(kb, base, made.added, made.removed)
         except OwlAssemblyError:
             raise
         except (ValueError, TypeError, KeyError, AttributeError) as e:

@@ -16,10 +16,12 @@ frames.
 A template holds the task and its knowledge base pickled right after creation, before any
 operation, plus what the creation journals (result, changes, digest, sizes). The compiled TBox is
 not copied: it is derived from the ontology's axioms, which no task operation changes (operations
-change individuals only), and every copy shares the template's (it is read-only after compiling,
-its caches are filled deterministically). Everything else — terms, store, reasoner, planner, model,
-belief frames — is the copy's own. A copy that cannot be made (an object that does not pickle) is
-simply not cached: the task is created the normal way.
+change individuals only), and every copy shares the template's (its caches are filled
+deterministically; the few class expressions it compiles on demand are read from the store and
+term table it was built on, which belong to the planned task the template was made of — that task
+is never handed out or operated on: even the first creation gets a copy). Everything else — terms,
+store, reasoner, planner, model, belief frames — is the copy's own. A task that cannot be copied
+(an object that does not pickle) is simply not cached: it is created the normal way.
 """
 
 from __future__ import annotations
