@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from owlassembly.assembly.actions import plan_actions
+from owlassembly.errors import PlanningError
 from owlassembly.loop import ActionRequest, AssemblyTask, simulate
 from owlassembly.loop import executive as executive_module
 from owlassembly.loop.repair import check_remaining, remaining_plan_json
@@ -76,6 +78,11 @@ def test_a_used_part_that_vanishes_is_replaced_in_place_on_the_plane():
     assert isinstance(req, ActionRequest) and spare in (req.action.mobile, *req.action.fixed)
     report = check_remaining(t)
     assert report.valid and report.complete
+    # the repaired plan's designators (GET /tasks/{id}/plan, queries on the planned state) are
+    # those of every assemblage still to build, the spare among their parts
+    acts = plan_actions(t.plan)
+    assert {a.assemblage for a in acts} == {a for a in t.scope if not t.model.established(a)}
+    assert any(spare in (a.mobile, *a.fixed) for a in acts)
     ok, lines = simulate(t, None, seed=0)
     assert ok, "\n".join(lines)
 
@@ -165,3 +172,14 @@ def test_the_simulated_cell_with_faults_finishes_with_repairs(faults):
     ok, lines = simulate(t, faults, seed=1)
     assert ok, "\n".join(lines)
     assert t.repairs >= 1, "\n".join(lines)
+
+
+def test_a_check_that_cannot_run_falls_back_to_the_full_replan(monkeypatch):
+    def broken(task, asserted=(), retracted=()):
+        raise PlanningError("no movable part (made up for the test)")
+
+    monkeypatch.setattr(executive_module, "check_remaining", broken)
+    t = _task("car")
+    _mobile, _before, res = _spare_then_vanish(t)
+    assert res.accepted and res.replanned and t.repairs == 0 and t.plan.complete
+    assert any("the check could not run" in e.text for e in t.timeline if e.kind == "repair")

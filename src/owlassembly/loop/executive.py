@@ -818,7 +818,11 @@ class AssemblyTask:
                     raise _NoAlternative
                 asserted = [c.triple for c in ch if c.op is Op.ASSERT]
                 retracted = [c.triple for c in ch if c.op is not Op.ASSERT]
-                report = check_remaining(self, asserted, retracted)
+                try:
+                    report = check_remaining(self, asserted, retracted)
+                except OwlAssemblyError as e:   # a designator or the plan JSON cannot be made
+                    why = f"the check could not run: {e}"
+                    raise _NoAlternative from None
                 if not (report.valid and report.complete):
                     why = "the validator disagrees: " + "; ".join(report.lines()[:3])
                     raise _NoAlternative
@@ -826,9 +830,10 @@ class AssemblyTask:
             del self.timeline[n:]
             self._log("repair", f"{kb.name(part)} vanished: no repair in place ({why}); replanning")
             return None
+        # the same decisions (no step was planned): what the plan created stays its creation
         self.plan = Plan(kb=kb, target=self.plan.target, root=self.root, strategy=self.plan.strategy,
-                         status=PlanStatus.COMPLETE, model=m, planner=self.plan.planner,
-                         timing={"repair": "substitution"})
+                         status=PlanStatus.COMPLETE, created=list(self.plan.created), model=m,
+                         planner=self.plan.planner, timing={"repair": "substitution"})
         self.replans += 1
         self.repairs += 1
         self._log("repair", f"{kb.name(spare)} takes the place of {kb.name(part)}; the other decisions stay "
