@@ -10,7 +10,8 @@ The events, in turn: two spare parts of the type the next action moves appear
 the reference part of the next action), one spare vanishes again (``part-vanished``: a part the
 plan does not use), and the part the next action moves vanishes (``used-part-vanished``: the
 other spare takes its place, the plan is changed). The first three kinds leave a complete plan
-as it is; the last one replans. After each round the current action is reported as done, so the
+as it is; the last one repairs it in place when the validator accepts the repair (the record's
+``repaired``), and replans otherwise. After each round the current action is reported as done, so the
 samples spread over the whole task (from the first action to the last); a finished task starts
 again on a freshly loaded knowledge base (not timed).
 
