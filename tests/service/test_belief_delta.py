@@ -55,8 +55,9 @@ def test_kept_digest_equals_the_full_digest_after_random_operations(tmp_path, pr
         assert live.digest == belief_digest(kb, live.base), f"after operation {k} ({op})"
         journalled = live.seq
     assert journalled > 5 and perceived > 3
-    # the logs were enough: the store was walked once, at creation
-    assert live.beliefs.rebuilds == 1
+    # the logs were enough: the store was never walked for this task (it is a copy of the task
+    # template, whose delta was kept when the planned task was walked once, at creation)
+    assert tm.templates is not None and live.beliefs.rebuilds == 0
     # a resumed task comes back with the same digest
     tm2 = TaskManager(Journal(tmp_path / "j.db"))
     again = tm2.get(live.id)
