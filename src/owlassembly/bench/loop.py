@@ -10,7 +10,8 @@ The events, in turn: two spare parts of the type the next action moves appear
 the reference part of the next action), one spare vanishes again (``part-vanished``: a part the
 plan does not use), and the part the next action moves vanishes (``used-part-vanished``: the
 other spare takes its place, the plan is changed). The first three kinds leave a complete plan
-as it is; the last one replans. After each round the current action is reported as done, so the
+as it is; the last one repairs it in place when the validator accepts the repair (the record's
+``repaired``), and replans otherwise. After each round the current action is reported as done, so the
 samples spread over the whole task (from the first action to the last); a finished task starts
 again on a freshly loaded knowledge base (not timed).
 
@@ -82,11 +83,13 @@ def run(product: str = "plane", samples: int = 300) -> list[dict]:
             if mobile is not None:
                 events.append(("used-part-vanished", {"kind": "part-vanished", "part": task.kb.text(mobile)}))
         for kind, ev in events:
+            repairs = task.repairs
             c0, w0 = time.process_time(), time.perf_counter()
             res = task.perceive(ev)
             nxt = task.next_action()
             c1, w1 = time.process_time(), time.perf_counter()
             out.append({"bench": "loop", "product": product, "event": kind, "replanned": bool(res.replanned),
+                        "repaired": task.repairs > repairs,
                         "cpu_s": c1 - c0, "wall_s": w1 - w0, "round": rnd,
                         "has_action": isinstance(nxt, ActionRequest)})
             if len(out) >= samples:
@@ -110,15 +113,18 @@ def summarize(records: list[dict]) -> list[dict]:
         wall = [r["wall_s"] for r in rs]
         rows.append({"product": rs[0]["product"], "event": kind, "samples": len(rs),
                      "replanned": sum(r["replanned"] for r in rs),
+                     "repaired": sum(r.get("repaired", False) for r in rs),
                      "cpu_median_ms": 1000 * statistics.median(cpu), "cpu_p95_ms": 1000 * (_pct(cpu, 0.95) or 0.0),
                      "wall_median_ms": 1000 * statistics.median(wall), "wall_p95_ms": 1000 * (_pct(wall, 0.95) or 0.0)})
     return rows
 
 
 def table(rows: list[dict]) -> str:
-    lines = ["| product | event | samples | replanned | CPU median ms | CPU p95 ms | wall median ms | wall p95 ms |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| product | event | samples | replanned | of which repaired | CPU median ms | CPU p95 ms | "
+             "wall median ms | wall p95 ms |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['product']} | {r['event']} | {r['samples']} | {r['replanned']} | {r['cpu_median_ms']:.2f} | "
+        lines.append(f"| {r['product']} | {r['event']} | {r['samples']} | {r['replanned']} | {r.get('repaired', 0)} | "
+                     f"{r['cpu_median_ms']:.2f} | "
                      f"{r['cpu_p95_ms']:.2f} | {r['wall_median_ms']:.2f} | {r['wall_p95_ms']:.2f} |")
     return "\n".join(lines)
