@@ -121,6 +121,66 @@ class AssembleAction:
         }
 
 
+@dataclass
+class _Group:
+    """A rigid group of movable parts and the (connection, fixture) pairs that hold it."""
+
+    members: list[int]
+    links: dict[tuple[int, int], None]
+
+
+class _Groups:
+    """The rigid groups of one belief state and one set of simulated actions, found part by part
+    (a walk of the established connections, as :meth:`ActionPlanner.linked_parts` does) and
+    merged when an assemblage is added to the simulated set."""
+
+    def __init__(self, ap: ActionPlanner, version: tuple, source: set[int]) -> None:
+        self.ap = ap
+        self.version = version
+        self.source = source
+        self.seen = set(source)
+        self.by_part: dict[int, _Group] = {}
+
+    def of(self, part: int) -> _Group:
+        g = self.by_part.get(part)
+        if g is None:
+            g = self.ap._walk_group(part)
+            for p in g.members:
+                self.by_part[p] = g
+        return g
+
+    def grow(self, added: list[int]) -> None:
+        """The assemblages ``added`` are established now: their connections join groups."""
+        m = self.ap.m
+        self.seen.update(added)
+        for a in added:
+            for c in m.r.values(a, m.uses):
+                parts = m.connection_parts(c)
+                movable = [p for p in parts if not m.is_fixed_part(p)]
+                if any(p not in self.by_part for p in movable):
+                    # a group not looked at yet: forget the ones it joins, walk them again when asked
+                    for p in movable:
+                        old = self.by_part.get(p)
+                        if old is not None:
+                            for q in old.members:
+                                self.by_part.pop(q, None)
+                    continue
+                groups = list({id(self.by_part[p]): self.by_part[p] for p in movable}.values())
+                if not groups:
+                    continue
+                big = max(groups, key=lambda g: len(g.members))
+                for g in groups:
+                    if g is big:
+                        continue
+                    big.members.extend(g.members)
+                    big.links.update(g.links)
+                    for q in g.members:
+                        self.by_part[q] = big
+                for q in parts:
+                    if m.is_fixed_part(q):
+                        big.links[(c, q)] = None
+
+
 class ActionPlanner:
     """Derives action designators from a belief state. ``established`` holds the assemblages whose
     actions are (to be) executed before the next one; nothing is written to the knowledge base."""
@@ -132,6 +192,7 @@ class ActionPlanner:
         self.established: set[int] = set()
         self._linked_state: tuple = ()
         self._linked: dict = {}
+        self._groups: _Groups | None = None
         v = model.v
         t = self.kb.terms.iri
         self.usesTransform = t(v.usesTransform)
@@ -179,8 +240,30 @@ class ActionPlanner:
                         todo.append(q)
         return tuple(p for p in out if not self.m.is_fixed_part(p))
 
-    def fixture_links(self, part: int) -> list[tuple[int, int]]:
-        """(connection, fixture) pairs attaching part's rigid group to fixtures."""
+    def group(self, part: int) -> _Group:
+        """The rigid group of a movable part: the parts :meth:`linked_parts` finds (in another
+        order) and the (connection, fixture) pairs that hold it. Kept from one query to the next
+        while only :attr:`established` grows: an assemblage added to it merges the groups its
+        connection joins, so designating the N actions of a product costs O(N log N), not a walk of
+        the growing group per action (issue 19: what follows planning grew with N²)."""
+        if self.m.is_fixed_part(part):
+            return _Group(list(self.linked_parts(part)), dict.fromkeys(self._fixture_links_walk(part)))
+        return self._current_groups().of(part)
+
+    def _current_groups(self) -> _Groups:
+        st = self.kb.store
+        g = self._groups
+        est = self.established
+        if g is None or g.version != (st.version, st.epoch) or g.source is not est or not g.seen <= est:
+            g = self._groups = _Groups(self, (st.version, st.epoch), est)
+        elif len(g.seen) != len(est):
+            g.grow(sorted(est - g.seen, key=self.kb.text))
+        return g
+
+    def _walk_group(self, part: int) -> _Group:
+        return _Group(list(self.linked_parts(part)), dict.fromkeys(self._fixture_links_walk(part)))
+
+    def _fixture_links_walk(self, part: int) -> list[tuple[int, int]]:
         out: dict[tuple[int, int], None] = {}
         for p in self.linked_parts(part):
             for c in self.established_connections_of(p):
@@ -189,23 +272,46 @@ class ActionPlanner:
                         out[(c, q)] = None
         return list(out)
 
+    def fixture_links(self, part: int) -> list[tuple[int, int]]:
+        """(connection, fixture) pairs attaching part's rigid group to fixtures, by the
+        connection's and the fixture's IRI."""
+        text = self.kb.text
+        return sorted(self.group(part).links, key=lambda cq: (text(cq[0]), text(cq[1])))
+
     def blocked(self, aff: int, except_conn: int | None = None) -> bool:
         return any(c != except_conn and self.conn_established(c) for c in self.r.values(aff, inv(self.m.blocks)))
 
     # -------------------------------------------------------------- grasps
     def possible_grasps(self, part: int, target_conn: int) -> list[Grasp]:
         """Unblocked grasping affordances of the part or of a part connected to it that the target
-        connection does not consume (reference §3.1 assemblage_possible_grasp)."""
+        connection does not consume (reference §3.1 assemblage_possible_grasp), the part's own
+        first, then those with a grasp specification, then by the affordance's IRI."""
         consumed = set(self.m.consumed(target_conn))
-        out = []
-        for p in self.linked_parts(part):
-            for aff in self.r.values(p, self.m.hasAffordance):
-                if not self.r.is_instance(aff, self.m.GRASP_AFF) or aff in consumed or self.blocked(aff):
-                    continue
-                specs = self.r.values(aff, self.m.graspAt)
-                out.append(Grasp(part, aff, specs[0] if specs else None, None if p == part else p))
-        out.sort(key=lambda g: (g.via is not None, g.specification is None, self.kb.text(g.affordance)))
+        out: list[Grasp] = []
+        for p in self.group(part).members:
+            self._grasps_on(part, p, consumed, out)
+        out.sort(key=self._grasp_key)
         return out
+
+    def best_grasp(self, part: int, target_conn: int) -> Grasp | None:
+        """The first of :meth:`possible_grasps`, looking at the rest of the rigid group only when
+        the part itself offers no usable grasp (its own come first)."""
+        own: list[Grasp] = []
+        self._grasps_on(part, part, set(self.m.consumed(target_conn)), own)
+        if own:
+            return min(own, key=self._grasp_key)
+        every = self.possible_grasps(part, target_conn)
+        return every[0] if every else None
+
+    def _grasp_key(self, g: Grasp) -> tuple:
+        return (g.via is not None, g.specification is None, self.kb.text(g.affordance))
+
+    def _grasps_on(self, part: int, p: int, consumed: set[int], out: list[Grasp]) -> None:
+        for aff in self.r.values(p, self.m.hasAffordance):
+            if not self.r.is_instance(aff, self.m.GRASP_AFF) or aff in consumed or self.blocked(aff):
+                continue
+            specs = self.r.values(aff, self.m.graspAt)
+            out.append(Grasp(part, aff, specs[0] if specs else None, None if p == part else p))
 
     # -------------------------------------------------------------- the four criteria
     def choose_mobile(self, a: int, c: int, parts: list[int]) -> MobileChoice:
@@ -214,18 +320,19 @@ class ActionPlanner:
         for p in parts:
             if self.m.is_fixed_part(p):
                 continue
-            grasps = self.possible_grasps(p, c)
+            best = self.best_grasp(p, c)
             my_affs = [x for x in self.r.values(p, self.m.hasAffordance) if x in consumed]
             fixture_blocked = any(
                 any(self.conn_established(bc) and any(self.m.is_fixed_part(q) for q in self.m.connection_parts(bc))
                     for bc in self.r.values(x, inv(self.m.blocks)) if bc != c)
                 for x in my_affs)
-            attached = bool(self.fixture_links(p))
-            ncon = len(self.linked_parts(p)) - 1
-            key = (0 if grasps else 1, 0 if fixture_blocked else 1, 1 if attached else 0, ncon, self.kb.text(p))
+            grp = self.group(p)
+            attached = bool(grp.links)
+            ncon = len(grp.members) - 1
+            key = (0 if best else 1, 0 if fixture_blocked else 1, 1 if attached else 0, ncon, self.kb.text(p))
             reasons = (
-                "graspable" + (" (via a connected part)" if grasps and grasps[0].via is not None else "")
-                if grasps else "no unblocked grasp",
+                "graspable" + (" (via a connected part)" if best and best.via is not None else "")
+                if best else "no unblocked grasp",
                 "its assembly affordance is blocked by a fixture" if fixture_blocked else "affordance not held by a fixture",
                 "attached to a fixture" if attached else "not attached to a fixture",
                 f"connected to {ncon} other part(s)")
@@ -272,13 +379,13 @@ class ActionPlanner:
         choice = self.choose_mobile(a, c, parts)
         mobile = choice.part
         fixed = tuple(p for p in parts if p != mobile)
-        grasps = self.possible_grasps(mobile, c)
+        grasp = self.best_grasp(mobile, c)
         ms = lambda x: (self.r.most_specific_types(x) or [self.kb.tbox.THING])[0]
         ident = lambda e: e.id if type(e) is Named else self.kb.tbox.THING_ID
         ref, transform = self.connection_transform(c, parts, mobile)
         return AssembleAction(
             index, a, ident(ms(a)), c, ident(ms(c)), mobile, ident(ms(mobile)), fixed,
-            tuple(ident(ms(p)) for p in fixed), grasps[0] if grasps else None, ref, transform,
+            tuple(ident(ms(p)) for p in fixed), grasp, ref, transform,
             tuple(self.fixture_links(mobile)), tuple(take_out), choice)
 
 

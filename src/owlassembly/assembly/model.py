@@ -239,15 +239,64 @@ class AssemblyModel:
 
     def specified(self, a: int) -> bool:
         """a and every assemblage it requires (sub-assemblages and linked assemblages, recursively)
-        satisfy their part, connection and link restrictions."""
-        memo = self._memo("underspecified")
+        satisfy their part, connection and link restrictions.
 
-        def under(b: int) -> bool:
-            got = memo.get(b)
-            if got is None:
-                got = memo[b] = self.underspecified(b)
+        The answer is kept for every assemblage the walk reaches (per belief state), so asking it
+        of each of N nested assemblages costs O(N), not one walk of a's whole closure each (the
+        plan's JSON and the executive ask it of every assemblage). The walk is Tarjan's, without
+        recursion: assemblages that require each other (a cycle) share one answer."""
+        memo = self._memo("specified")
+        got = memo.get(a)
+        if got is not None:
             return got
-        return not any(under(b) for b in self.closure(a))
+        under_memo = self._memo("underspecified")
+
+        def fine(b: int) -> bool:
+            u = under_memo.get(b)
+            if u is None:
+                u = under_memo[b] = self.underspecified(b)
+            return not u
+
+        index = {a: 0}
+        low = {a: 0}
+        ok = {a: fine(a)}  # b and what b requires outside its cycle are specified, as far as seen
+        stack, on_stack = [a], {a}
+        work = [(a, iter(self.required(a)))]
+        while work:
+            v, succ = work[-1]
+            for w in succ:
+                done = memo.get(w)
+                if done is not None:
+                    if not done:
+                        ok[v] = False
+                elif w not in index:
+                    index[w] = low[w] = len(index)
+                    ok[w] = fine(w)
+                    stack.append(w)
+                    on_stack.add(w)
+                    work.append((w, iter(self.required(w))))
+                    break
+                elif w in on_stack:
+                    low[v] = min(low[v], index[w])
+            else:
+                work.pop()
+                parent = work[-1][0] if work else None
+                if low[v] == index[v]:  # v roots a cycle (or stands alone): settle it
+                    comp = []
+                    while True:
+                        w = stack.pop()
+                        on_stack.discard(w)
+                        comp.append(w)
+                        if w == v:
+                            break
+                    val = all(ok[w] for w in comp)
+                    for w in comp:
+                        memo[w] = val
+                    if parent is not None and not val:
+                        ok[parent] = False
+                elif parent is not None:  # v is in its parent's cycle: settled with it
+                    low[parent] = min(low[parent], low[v])
+        return memo[a]
 
     # ------------------------------------------------------------------ parts of the same type
     def distinct_part_filter(self, conn: int, prop: int, aff: int) -> bool:
