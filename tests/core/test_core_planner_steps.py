@@ -1,0 +1,226 @@
+"""The planning loop's steps record by record (paper §5.3): every field of every step — kind,
+outcome, subject, property, domain, what it asserted and retracted, the values it selected, its
+note — of plans of the tiny block stack (tests/core/test_core_planner.py), including the steps that
+find no value, the give-up, values detached from connections outside the focus, and the planner's
+later-attempt variant (integrate items first). Each plan takes milliseconds. Part of the fast test
+set of ``make mutate``."""
+
+from __future__ import annotations
+
+import pytest
+
+from owlassembly.agenda import ItemKind, load_owlassembly_strategy
+from owlassembly.agenda.planner import Outcome, Planner
+from owlassembly.assembly.model import AssemblyModel
+from owlassembly.assembly.planning import PlanStatus, plan
+from owlassembly.classexpr import Named
+from owlassembly.models import ontology_catalog
+from owlassembly.reasoning.core import Reasoner
+from owlassembly.reasoning.explain import Individual, Individuals
+from owlassembly.reasoning.notation import expr_str
+
+from .test_core_planner import NO_PLATE, blocks
+
+
+@pytest.fixture
+def kb_of(small_kb):
+    def make(extra: str, base: str = NO_PLATE):
+        return small_kb(base + extra, catalog=ontology_catalog())
+    return make
+
+
+def _prop(kb, p: int) -> str:
+    return kb.name(p) if p >= 0 else kb.name(~p) + "⁻"
+
+
+def _dom(kb, d) -> str:
+    if type(d) is Individual:
+        return kb.name(d.id)
+    if type(d) is Individuals:
+        return "{" + ", ".join(kb.name(i) for i in d.ids) + "}"
+    return expr_str(kb, d)
+
+
+def trace(kb, steps) -> list[tuple]:
+    """Every field of every step, with names for ids."""
+    return [(s.index, s.kind.name, s.outcome.name, kb.name(s.subject), _prop(kb, s.prop), _dom(kb, s.domain),
+             [" ".join(kb.name(x) for x in t) for t in s.asserted],
+             [" ".join(kb.name(x) for x in t) for t in s.retracted],
+             [kb.name(x) for x in s.selection], s.note) for s in steps]
+
+
+CONN2 = ["AssemblyConnection_2 type AssemblyConnection", "Three_1 usesConnection AssemblyConnection_2"]
+USES = "needsAffordance min 2 (hasAffordance⁻ some Block)"
+
+THREE = [
+    (1, "DECOMPOSE", "STEP", "Three_1", "usesConnection", USES, CONN2, [], ["AssemblyConnection_2"], ""),
+    (2, "CLASSIFY", "STEP", "AssemblyConnection_2", "type", "OnBlock", ["AssemblyConnection_2 type OnBlock"], [],
+     ["OnBlock"], ""),
+    (3, "INTEGRATE", "STEP", "AssemblyConnection_2", "consumesAffordance", "Bottom",
+     ["AssemblyConnection_2 consumesAffordance b0_bottom"], [], ["b0_bottom"], ""),
+    (4, "DECOMPOSE", "STEP", "b0_top", "needsAffordance⁻", "usesConnection⁻ some Two",
+     ["OnBlock_3 type OnBlock", "OnBlock_3 consumesAffordance b0_top"], [], ["OnBlock_3"], ""),
+    (5, "DECOMPOSE", "STEP", "OnBlock_3", "usesConnection⁻", "Two", ["Two_4 type Two", "Two_4 usesConnection OnBlock_3"],
+     [], ["Two_4"], ""),
+    (6, "INTEGRATE", "STEP", "AssemblyConnection_2", "consumesAffordance", "Top",
+     ["AssemblyConnection_2 consumesAffordance b1_top"], [], ["b1_top"], ""),
+    (7, "INTEGRATE", "STEP", "OnBlock_3", "consumesAffordance", "Bottom", ["OnBlock_3 consumesAffordance b2_bottom"],
+     [], ["b2_bottom"], ""),
+]
+
+
+def test_every_field_of_every_step_of_the_three_block_plan(kb_of):
+    kb = kb_of(blocks(3))
+    p = plan(kb, "ex:Three")
+    assert p.status is PlanStatus.COMPLETE
+    assert trace(kb, p.steps) == THREE
+    assert [kb.name(x) for x in p.created] == ["Three_1", "AssemblyConnection_2", "OnBlock_3", "Two_4"]
+    pl = p.planner
+    assert not pl.agenda and pl.gave_up is None and pl.gave_up_item is None and not pl.failing
+    # the individuals the plan visited: the root, the values it created or chose
+    assert {"Three_1", "AssemblyConnection_2", "OnBlock_3", "Two_4", "b0_bottom", "b1_top", "b2_bottom"} <= \
+        {kb.name(x) for x in pl.touched}
+
+
+NO_TOP = "giving up on `integrate OnBlock_2 −consumesAffordance→ Top`: no free Top is present " \
+         "(every candidate is missing, used elsewhere or inconsistent)"
+
+
+def test_a_requirement_no_value_meets_is_tried_once_more_then_given_up(kb_of):
+    """One block for a Two: the connection gets its bottom, finds no free top (no value, no
+    candidate to detach), is tried again after the other item and then given up."""
+    kb = kb_of(blocks(1))
+    p = plan(kb, "ex:Two")
+    start = [
+        (1, "DECOMPOSE", "STEP", "Two_1", "usesConnection", USES,
+         ["OnBlock_2 type OnBlock", "Two_1 usesConnection OnBlock_2"], [], ["OnBlock_2"], ""),
+        (2, "INTEGRATE", "STEP", "OnBlock_2", "consumesAffordance", "Bottom",
+         ["OnBlock_2 consumesAffordance b0_bottom"], [], ["b0_bottom"], ""),
+        (3, "INTEGRATE", "NO_VALUE", "OnBlock_2", "consumesAffordance", "Top", [], [], [],
+         "no consistent value; no candidate value"),
+        (4, "INTEGRATE", "NO_VALUE", "OnBlock_2", "needsAffordance", "hasAffordance⁻ some Block", [], [], [],
+         "no consistent value; no candidate value"),
+        (5, "INTEGRATE", "NO_VALUE", "OnBlock_2", "consumesAffordance", "Top", [], [], [], NO_TOP),
+    ]
+    assert trace(kb, p.steps) == start
+    assert [s.item for s in p.steps] == [
+        "decompose Two_1 −usesConnection→ needsAffordance min 2 (hasAffordance⁻ some Block)",
+        "integrate OnBlock_2 −consumesAffordance→ Bottom", "integrate OnBlock_2 −consumesAffordance→ Top",
+        "integrate OnBlock_2 −needsAffordance→ hasAffordance⁻ some Block",
+        "integrate OnBlock_2 −consumesAffordance→ Top"]
+    assert p.status is PlanStatus.GAVE_UP and not p.complete
+    assert p.steps[2].cause == p.steps[4].cause == "OnBlock_2 ⊑ consumesAffordance exactly 1 Top"
+    assert p.steps[1].cause == "OnBlock_2 ⊑ consumesAffordance exactly 1 Bottom"
+    assert p.steps[3].cause == "Two_1 ⊑ hasAtomicPart exactly 2 Block"
+    pl = p.planner
+    assert pl.gave_up == NO_TOP
+    gu = pl.gave_up_item
+    assert gu is not None and gu.kind is ItemKind.INTEGRATE and kb.name(gu.subject) == "OnBlock_2"
+    assert gu.describe(kb) == "integrate OnBlock_2 −consumesAffordance→ Top"
+    # the verdict names the requirement given up, and what it left unreached
+    text = p.verdict()
+    assert text.startswith("INCOMPLETE: Two_1 (Two) is not fully specified")
+    assert "OnBlock_2 does not satisfy consumesAffordance exactly 1 Top: " + NO_TOP in text
+    assert ("Two_1 does not satisfy hasAtomicPart exactly 2 Block: not reached: planning stopped when another "
+            "requirement was given up (integrate OnBlock_2 −consumesAffordance→ Top)") in text
+    # a planner that has given up takes no further step
+    assert pl.step() is None and len(pl.steps) == 5
+
+
+DETACH = [
+    (1, "DECOMPOSE", "STEP", "Two_1", "usesConnection", USES,
+     ["OnBlock_2 type OnBlock", "Two_1 usesConnection OnBlock_2"], [], ["OnBlock_2"], ""),
+    (2, "INTEGRATE", "STEP", "OnBlock_2", "consumesAffordance", "Bottom",
+     ["OnBlock_2 consumesAffordance b0_bottom"], [], ["b0_bottom"], ""),
+    (3, "INTEGRATE", "NO_VALUE", "OnBlock_2", "consumesAffordance", "Top", [], [], [],
+     "no consistent value; 2 detach item(s) added"),
+    (4, "DETACH", "STEP", "Z1", "consumesAffordance", "b0_top", [], ["Z1 consumesAffordance b0_top"], ["b0_top"], ""),
+    (5, "INTEGRATE", "NO_VALUE", "OnBlock_2", "needsAffordance", "hasAffordance⁻ some Block", [], [], [],
+     "no consistent value; 1 detach item(s) added"),
+    (6, "DETACH", "STEP", "Z2", "consumesAffordance", "b1_top", [], ["Z2 consumesAffordance b1_top"], ["b1_top"], ""),
+    (7, "INTEGRATE", "STEP", "OnBlock_2", "consumesAffordance", "Top", ["OnBlock_2 consumesAffordance b1_top"], [],
+     ["b1_top"], ""),
+]
+
+HELD = ("ex:Z1 a oa:HolderConnection ; oa:consumesAffordance ex:b0_top .\n"
+        "ex:Z2 a oa:HolderConnection ; oa:consumesAffordance ex:b1_top .\n")
+
+
+def test_values_held_outside_the_focus_are_detached(kb_of):
+    """Both tops are consumed by holder connections, which are outside the strategy's focus (its
+    needsAffordance pattern is about part connections): consumesAffordance is inverse-functional,
+    so the connection finds no free top, and detach items free the held ones."""
+    kb = kb_of(blocks(2) + HELD)
+    p = plan(kb, "ex:Two")
+    assert p.status is PlanStatus.COMPLETE
+    assert trace(kb, p.steps) == DETACH
+    assert p.steps[3].cause == "item #6: integrate OnBlock_2 −consumesAffordance→ Top"
+    assert p.steps[5].cause == "item #4: integrate OnBlock_2 −needsAffordance→ hasAffordance⁻ some Block"
+    assert [s.item for s in p.steps][2:6] == [
+        "integrate OnBlock_2 −consumesAffordance→ Top", "detach Z1 −consumesAffordance→ b0_top",
+        "integrate OnBlock_2 −needsAffordance→ hasAffordance⁻ some Block", "detach Z2 −consumesAffordance→ b1_top"]
+
+
+def test_values_held_inside_the_focus_are_not_detached(kb_of):
+    """The same tops held by part connections (in focus) stay where they are: nothing to detach."""
+    kb = kb_of(blocks(2) + HELD.replace("oa:HolderConnection", "ex:OnBlock"))
+    p = plan(kb, "ex:Two")
+    assert not p.complete
+    assert all(s.kind is not ItemKind.DETACH for s in p.steps)
+    notes = [s.note for s in p.steps if s.outcome is Outcome.NO_VALUE]
+    assert notes[0] == "no consistent value; no candidate value"
+
+
+def _planner(kb, reverse: bool) -> tuple[Planner, AssemblyModel]:
+    """A planner with the assembly model's hooks, as one planning attempt sets it up
+    (assembly/planning.py); ``reverse`` is the later attempts' variant."""
+    r = Reasoner(kb)
+    m = AssemblyModel(kb, r)
+    r.reverse_alternatives = reverse
+    pl = Planner(kb, load_owlassembly_strategy(kb), r)
+    pl.value_filter = m.distinct_part_filter
+    pl.value_preference = m.preferred_affordances
+    pl.value_defer = m.joined_alike
+    pl.integrate_first = reverse
+    return pl, m
+
+
+def _run(kb, target: str, reverse: bool):
+    pl, m = _planner(kb, reverse)
+    with kb.store.transaction():
+        root = pl.create_value([Named(kb.iri(target))])
+    pl.start(root)
+    pl.run()
+    return pl, m, root
+
+
+def test_the_planner_directly_plans_what_plan_plans(kb_of):
+    kb = kb_of(blocks(3))
+    pl, m, root = _run(kb, "ex:Three", reverse=False)
+    assert trace(kb, pl.steps) == THREE and m.specified(root)
+
+
+def test_integrate_items_first(kb_of):
+    """The later attempts' variant: the connection's integrate items go before the decompositions
+    (right after inhibition), and its needed affordances are chosen before it is classified."""
+    kb = kb_of(blocks(3))
+    pl, m, root = _run(kb, "ex:Three", reverse=True)
+    assert m.specified(root)
+    assert trace(kb, pl.steps) == [
+        (1, "DECOMPOSE", "STEP", "Three_1", "usesConnection", USES, CONN2, [], ["AssemblyConnection_2"], ""),
+        (2, "INTEGRATE", "STEP", "AssemblyConnection_2", "needsAffordance", "hasAffordance⁻ some Block",
+         ["AssemblyConnection_2 needsAffordance b0_bottom", "AssemblyConnection_2 needsAffordance b1_bottom"], [],
+         ["b0_bottom", "b1_bottom"], ""),
+        (3, "CLASSIFY", "STEP", "AssemblyConnection_2", "type", "OnBlock", ["AssemblyConnection_2 type OnBlock"], [],
+         ["OnBlock"], ""),
+        (4, "INTEGRATE", "STEP", "AssemblyConnection_2", "consumesAffordance", "Bottom",
+         ["AssemblyConnection_2 consumesAffordance b0_bottom"], [], ["b0_bottom"], ""),
+        (5, "INTEGRATE", "STEP", "AssemblyConnection_2", "consumesAffordance", "Top",
+         ["AssemblyConnection_2 consumesAffordance b1_top"], [], ["b1_top"], ""),
+        (6, "DECOMPOSE", "STEP", "b1_bottom", "needsAffordance⁻", "usesConnection⁻ some Two",
+         ["OnBlock_3 type OnBlock", "OnBlock_3 consumesAffordance b1_bottom"], [], ["OnBlock_3"], ""),
+        (7, "INTEGRATE", "STEP", "OnBlock_3", "consumesAffordance", "Top", ["OnBlock_3 consumesAffordance b2_top"], [],
+         ["b2_top"], ""),
+        (8, "DECOMPOSE", "STEP", "OnBlock_3", "usesConnection⁻", "Two", ["Two_4 type Two", "Two_4 usesConnection OnBlock_3"],
+         [], ["Two_4"], ""),
+    ]

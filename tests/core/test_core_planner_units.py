@@ -1,0 +1,360 @@
+"""The planner's parts (paper §5.3) as units on a tiny car TBox written in the test, with a
+strategy built in the test: fresh individual names, item kinds and keys, patterns, focus,
+selection vectors, property specialisation, the types of new values, domain comparison and domain
+inference. Each test takes milliseconds. Part of the fast test set of ``make mutate``."""
+
+from __future__ import annotations
+
+import pytest
+
+from owlassembly.agenda import Criterion, CriterionKind, ItemKind, Pattern
+from owlassembly.agenda.items import Item
+from owlassembly.agenda.planner import Planner, _Buckets, _cause_key, _reserves, fresh_individual
+from owlassembly.agenda.strategy import Strategy
+from owlassembly.classexpr import And, Named, Or, Some, Value, inv
+from owlassembly.reasoning.explain import Classify, Detach, Individual, Individuals, Specify
+
+TBOX = """\
+ex:hasPart a owl:ObjectProperty .
+ex:hasEngine a owl:ObjectProperty ; rdfs:subPropertyOf ex:hasPart .
+ex:hasWheel a owl:ObjectProperty ; rdfs:subPropertyOf ex:hasPart ; rdfs:range ex:Wheel .
+ex:hasFrontWheel a owl:ObjectProperty ; rdfs:subPropertyOf ex:hasWheel .
+ex:mounts a owl:ObjectProperty, owl:InverseFunctionalProperty .
+ex:mountsTight a owl:ObjectProperty ; rdfs:subPropertyOf ex:mounts .
+ex:paint a owl:ObjectProperty .
+ex:Part a owl:Class .
+ex:Wheel a owl:Class ; rdfs:subClassOf ex:Part .
+ex:Engine a owl:Class ; rdfs:subClassOf ex:Part .
+ex:Diesel a owl:Class ; rdfs:subClassOf ex:Engine .
+ex:Petrol a owl:Class ; rdfs:subClassOf ex:Engine .
+ex:Heavy a owl:Class .
+ex:Colour a owl:Class .
+ex:Car a owl:Class ; rdfs:subClassOf
+    [ a owl:Restriction ; owl:onProperty ex:hasEngine ; owl:someValuesFrom ex:Engine ],
+    [ a owl:Restriction ; owl:onProperty ex:hasWheel ; owl:minQualifiedCardinality "2"^^xsd:nonNegativeInteger ;
+      owl:onClass ex:Wheel ] .
+ex:Racer a owl:Class ; rdfs:subClassOf ex:Car,
+    [ a owl:Restriction ; owl:onProperty ex:hasFrontWheel ; owl:qualifiedCardinality "2"^^xsd:nonNegativeInteger ;
+      owl:onClass ex:Wheel ],
+    [ a owl:Restriction ; owl:onProperty ex:mountsTight ; owl:hasValue ex:w9 ],
+    [ a owl:Restriction ; owl:onProperty ex:mountsTight ; owl:maxQualifiedCardinality "3"^^xsd:nonNegativeInteger ;
+      owl:onClass ex:Part ] .
+ex:car a ex:Car, owl:NamedIndividual ; ex:hasWheel ex:w1 .
+ex:racer a ex:Racer, owl:NamedIndividual .
+ex:w1 a ex:Wheel . ex:w2 a ex:Wheel . ex:w9 a ex:Wheel .
+ex:e1 a ex:Diesel .
+ex:Car_1 a ex:Car .
+"""
+
+
+def _strategy(kb, focus=(), selection=()) -> Strategy:
+    return Strategy("test", (kb.iri("ex:hasPart"),), tuple(focus), tuple(selection))
+
+
+@pytest.fixture
+def car(small_kb):
+    """``car(focus=(), selection=(), extra="") -> (kb, planner, name -> id, name -> Named)``."""
+    def make(focus=(), selection=(), extra: str = "", reasoner=None):
+        kb = small_kb(TBOX + extra)
+        pl = Planner(kb, _strategy(kb, focus, selection), reasoner)
+        return kb, pl, (lambda n: kb.iri(f"ex:{n}")), (lambda n: Named(kb.iri(f"ex:{n}")))
+    return make
+
+
+# ---------------------------------------------------------------------------- fresh individuals
+def test_fresh_individuals_take_the_first_free_number(car):
+    kb, pl, i, N = car()
+    # Car_1 is in a triple: taken
+    new, n = fresh_individual(kb, i("Car"))
+    assert (kb.name(new), n) == ("Car_2", 2)
+    # counting on from a given counter
+    new, n = fresh_individual(kb, i("Car"), 5)
+    assert (kb.name(new), n) == ("Car_6", 6)
+    assert kb.text(new) == kb.text(i("Car")) + "_6"
+    # a name interned but in no triple (an attempt rolled back) is free again; one used as an
+    # object only is taken
+    kb.terms.iri(kb.text(i("Car")) + "_2")
+    kb.store.add(i("car"), i("paint"), kb.terms.iri(kb.text(i("Colour")) + "_1"))
+    assert kb.name(fresh_individual(kb, i("Car"))[0]) == "Car_2"
+    assert kb.name(fresh_individual(kb, i("Colour"))[0]) == "Colour_2"
+    # the planner counts on from its last new individual
+    assert [kb.name(pl.new_individual(i("Wheel"))) for _ in range(2)] == ["Wheel_1", "Wheel_2"]
+    kb.store.add(kb.terms.iri(kb.text(i("Wheel")) + "_9"), kb.RDF_TYPE, i("Wheel"))
+    assert kb.name(pl.new_individual(i("Engine"))) == "Engine_3"
+
+
+# ------------------------------------------------------------------------------ items and keys
+def test_cause_keys_and_reservations(car):
+    kb, pl, i, N = car()
+    cause = (i("car"), Some(i("hasEngine"), N("Engine")))
+    it = Item(7, ItemKind.DECOMPOSE, i("car"), i("hasEngine"), N("Engine"), 1, 0, cause)
+    assert _cause_key(cause) == cause
+    assert _cause_key(it) == ("item", 7)
+    assert not _reserves(it)
+    assert _reserves(it.evolve(prop=inv(i("hasEngine"))))
+    assert not _reserves(it.evolve(kind=ItemKind.INTEGRATE, prop=inv(i("hasEngine"))))
+
+
+def test_buckets_file_items_by_types():
+    b = _Buckets()
+    one = Item(1, ItemKind.INTEGRATE, 10, 3, Named(4), 1, 0, None)
+    two = Item(2, ItemKind.INTEGRATE, 11, 3, Named(4), 1, 0, None)
+    b.put(one, (5,))
+    b.put(two, (5,))
+    assert b.by_types == {(5,): {1: one, 2: two}} and b.where == {1: (5,), 2: (5,)}
+    b.put(one, (5,))            # same types: stays
+    assert b.by_types == {(5,): {1: one, 2: two}}
+    b.put(one, (6,))            # other types: moves
+    assert b.by_types == {(5,): {2: two}, (6,): {1: one}} and b.where[1] == (6,)
+    b.drop(1)
+    assert b.by_types == {(5,): {2: two}} and 1 not in b.where
+    b.drop(1)                   # not filed: nothing happens
+    b.drop(2)
+    assert b.by_types == {} and b.where == {}
+
+
+def test_item_kinds_keys_and_wrapping(car):
+    kb, pl, i, N = car()
+    car_, cause = i("car"), (i("car"), Some(i("hasEngine"), N("Engine")))
+    assert pl.decomposable(i("hasEngine")) and pl.decomposable(i("hasPart"))
+    assert not pl.decomposable(i("mounts")) and not pl.decomposable(i("mounts"))  # cached answer
+    cases = [
+        (Classify(car_, N("Racer")), ItemKind.CLASSIFY, kb.RDF_TYPE, N("Racer"), 1),
+        (Specify(car_, i("hasEngine"), N("Engine"), 1), ItemKind.DECOMPOSE, i("hasEngine"), N("Engine"), 1),
+        (Specify(car_, i("mounts"), N("Part"), 3), ItemKind.INTEGRATE, i("mounts"), N("Part"), 3),
+        (Detach(car_, i("hasWheel"), Individual(i("w1")), 2), ItemKind.DETACH, i("hasWheel"), Individual(i("w1")), 2),
+    ]
+    for n, (e, kind, prop, dom, card) in enumerate(cases):
+        assert pl._kind_of(e) is kind
+        key = pl._key_of(e, cause)
+        assert key == (kind, car_, prop, dom, cause)
+        it = pl.wrap(e, cause, 4, local=(car_, N("Car")), inner=(i("e1"), N("Engine")))
+        assert (it.serial, it.kind, it.subject, it.prop, it.domain, it.card, it.depth, it.cause, it.local, it.inner) == \
+            (2 * n + 1, kind, car_, prop, dom, card, 4, cause, (car_, N("Car")), (i("e1"), N("Engine")))
+        assert it.key() == key and it.inhibition == 0
+        assert pl.wrap(e, it, 0).cause is it and pl._key_of(e, it) == (kind, car_, prop, dom, ("item", it.serial))
+    assert pl.serial == 8
+
+
+# ------------------------------------------------------------------------- patterns and focus
+def test_patterns_match_kind_subject_property_and_domain(car):
+    kb, pl, i, N = car()
+    car_, racer = i("car"), i("racer")
+    integ = Item(1, ItemKind.INTEGRATE, car_, i("hasFrontWheel"), N("Wheel"), 1, 0, None)
+    classify = Item(2, ItemKind.CLASSIFY, car_, kb.RDF_TYPE, N("Racer"), 1, 0, None)
+    m = pl.matches
+    assert m(integ, Pattern(prop=i("hasWheel")), car_)                   # a sub-property matches
+    assert not m(integ, Pattern(prop=i("hasEngine")), car_)
+    assert not m(integ, Pattern(), car_)                                 # no property: rdf:type only
+    assert m(classify, Pattern(), car_) and m(classify, Pattern(kinds=(ItemKind.CLASSIFY,)), car_)
+    assert not m(integ, Pattern(kinds=(ItemKind.DECOMPOSE,), prop=i("hasWheel")), car_)
+    assert m(integ, Pattern(kinds=(ItemKind.DECOMPOSE, ItemKind.INTEGRATE), prop=i("hasWheel")), car_)
+    # the subject: an individual, or classes it must be an instance of (not checked without one)
+    assert m(integ, Pattern(subject=car_, prop=i("hasWheel")), car_)
+    assert not m(integ, Pattern(subject=racer, prop=i("hasWheel")), car_)
+    assert m(integ, Pattern(subject=racer, prop=i("hasWheel")), None)
+    assert m(integ, Pattern(subject_classes=(N("Car"),), prop=i("hasWheel")), car_)
+    assert not m(integ, Pattern(subject_classes=(N("Car"), N("Racer")), prop=i("hasWheel")), car_)
+    assert m(integ, Pattern(subject_classes=(N("Car"), N("Racer")), prop=i("hasWheel")), racer)
+    assert m(integ, Pattern(subject_classes=(N("Racer"),), prop=i("hasWheel")), None)
+    # the domain: specializable to the pattern's, or individuals that are instances of it
+    wheel = Pattern(prop=i("hasWheel"), domain=N("Wheel"))
+    assert m(integ, wheel, car_) and not m(integ, Pattern(prop=i("hasWheel"), domain=N("Engine")), car_)
+    assert m(integ.evolve(domain=N("Part")), wheel, car_)      # Part can still become a Wheel
+    assert not m(integ.evolve(domain=N("Heavy")), wheel, car_)
+    assert m(integ.evolve(domain=Individual(i("w1"))), wheel, car_)
+    assert not m(integ.evolve(domain=Individual(i("e1"))), wheel, car_)
+    assert m(integ.evolve(domain=Individuals((i("w1"), i("w2")))), wheel, car_)
+    assert not m(integ.evolve(domain=Individuals((i("w1"), i("e1")))), wheel, car_)
+
+
+def test_focus(car):
+    kb, pl, i, N = car()
+    engine = Item(1, ItemKind.DECOMPOSE, i("car"), i("hasEngine"), N("Engine"), 1, 0, None)
+    assert pl.in_focus(engine)                                   # no focus: everything
+    pl.strategy = _strategy(kb, focus=[Pattern(prop=i("hasWheel")), Pattern(prop=i("mounts"), subject_classes=(N("Racer"),))])
+    wheel = Item(1, ItemKind.INTEGRATE, i("car"), i("hasFrontWheel"), N("Wheel"), 1, 0, None)
+    assert pl.in_focus(wheel)
+    assert not pl.in_focus(wheel.evolve(prop=i("hasEngine")))
+    assert pl.in_focus(wheel.evolve(subject=i("racer"), prop=i("mounts")))
+    assert not pl.in_focus(wheel.evolve(prop=i("mounts")))
+    # an item through an inverse property is in focus when the item it stands for, seen from
+    # its value's side, would be: w1 −hasWheel⁻→ Car is the car's hasWheel item
+    back = Item(2, ItemKind.DECOMPOSE, i("w1"), inv(i("hasWheel")), N("Car"), 1, 0, None)
+    assert pl.in_focus(back)
+    assert not pl.in_focus(back.evolve(prop=inv(i("hasEngine"))))
+    assert not pl.in_focus(back.evolve(subject=i("w1"), prop=i("hasEngine")))
+
+
+def test_focused_properties_are_followed_from_the_root(car):
+    kb, pl, i, N = car(extra=(
+        "ex:car ex:mounts ex:m1 . ex:m1 ex:paint ex:red . ex:x1 ex:mountsTight ex:car . ex:car ex:paint ex:blue .\n"
+        "ex:w1 ex:hasEngine ex:e1 . ex:e9 ex:hasPart ex:car . ex:car ex:hasWheel \"label\" .\n"))
+    pl.strategy = _strategy(kb, focus=[Pattern(prop=i("mounts"))])
+    assert pl._focused_prop(i("mountsTight")) and pl._focused_prop(i("mounts"))
+    assert not pl._focused_prop(i("paint")) and not pl._focused_prop(i("hasPart"))
+    # through focused and decomposable properties, both ways, breadth first; no literal, no paint
+    assert [kb.name(x) for x in pl._linked(i("car"))] == ["car", "e9", "w1", "m1", "x1", "e1"]
+
+
+# ------------------------------------------------------------------------------- selection
+def _vec_planner(car, selection, last=None):
+    kb, pl, i, N = car(selection=selection)
+    pl.last_subject = last
+    return kb, pl, i, N
+
+
+def test_the_selection_vector_has_one_value_per_criterion(car):
+    kb, pl, i, N = car()
+    crit = [Criterion(CriterionKind.INHIBITION, 9), Criterion(CriterionKind.CONTINUITY, 8),
+            Criterion(CriterionKind.DEPTH, 7), Criterion(CriterionKind.PATTERN, 6, Pattern(prop=i("hasWheel"))),
+            Criterion(CriterionKind.CUSTOM, 5, func=lambda planner, item: item.card * 10)]
+    kb, pl, i, N = car(selection=crit)
+    it = Item(1, ItemKind.INTEGRATE, i("car"), i("hasWheel"), N("Wheel"), 2, 3, None, inhibition=4)
+    pl.last_subject = i("car")
+    assert pl.vector(it) == (-4, 1, 3, 1, 20)
+    pl.last_subject = i("racer")
+    assert pl.vector(it.evolve(prop=i("hasEngine"), card=1, depth=0, inhibition=0)) == (0, 0, 0, 0, 10)
+    # integrate items first: ranked right after the inhibition criteria
+    pl.integrate_first = True
+    assert pl.vector(it) == (-4, 1, 0, 3, 1, 20)
+    assert pl.vector(it.evolve(kind=ItemKind.DECOMPOSE)) == (-4, 0, 0, 3, 1, 20)
+    kb, pl, i, N = car(selection=[Criterion(CriterionKind.INHIBITION, 9), Criterion(CriterionKind.INHIBITION, 8),
+                                  Criterion(CriterionKind.DEPTH, 1)])
+    pl.integrate_first = True
+    assert pl.vector(it) == (-4, -4, 1, 3)
+    kb, pl, i, N = car(selection=[Criterion(CriterionKind.DEPTH, 1)])
+    pl.integrate_first = True
+    assert pl.vector(it) == (1, 3)
+    kb, pl, i, N = car()
+    pl.integrate_first = True
+    assert pl.vector(it) == (1,) and pl.vector(it.evolve(kind=ItemKind.CLASSIFY)) == (0,)
+
+
+# ---------------------------------------------------------------------- property specialisation
+def test_the_most_specific_restricted_sub_property_is_asserted(car):
+    kb, pl, i, N = car(extra="ex:racer ex:hasWheel ex:w1 .\nex:e2 a ex:Petrol .\n")
+    sp = pl.specialise_property
+    racer, car_ = i("racer"), i("car")
+    # Racer: hasFrontWheel exactly 2 Wheel (a Card with min > 0): a wheel is a front wheel
+    assert sp(racer, i("hasWheel"), i("w2")) == i("hasFrontWheel")
+    assert sp(racer, i("hasPart"), i("w2")) == i("hasFrontWheel")
+    assert sp(racer, i("hasPart"), i("e1")) == i("hasEngine")      # Car ⊑ hasEngine some Engine
+    assert sp(racer, i("hasFrontWheel"), i("w2")) == i("hasFrontWheel")  # the property itself
+    assert sp(racer, i("hasPart"), i("racer")) == i("hasPart")     # no restriction fits: itself
+    assert sp(car_, i("hasWheel"), i("w2")) == i("hasWheel")        # a Car has no front-wheel restriction
+    assert sp(car_, i("hasPart"), i("w2")) == i("hasWheel")
+    # hasValue: only the value itself; a max cardinality asks for nothing
+    assert sp(racer, i("mounts"), i("w9")) == i("mountsTight")
+    assert sp(racer, i("mounts"), i("w2")) == i("mounts")
+    # the orientation of an inverse property: s −p⁻→ o is o −p'→ s
+    assert pl._orient(i("w2"), inv(i("hasWheel")), racer) == (racer, i("hasFrontWheel"), i("w2"))
+    assert pl._orient(racer, i("hasWheel"), i("w2")) == (racer, i("hasFrontWheel"), i("w2"))
+
+
+# --------------------------------------------------------------------------- new values
+def test_the_types_of_a_new_value(car):
+    kb, pl, i, N = car(extra="ex:big a ex:Car, ex:Heavy .\n")
+    item = Item(1, ItemKind.DECOMPOSE, i("car"), i("hasWheel"), N("Part"), 1, 0, None)
+    dt = pl.decompose_types
+    # the domain, then the ranges of the property on the subject (not owl:Thing, no restriction)
+    assert dt(item, i("hasWheel"), N("Part")) == [N("Part"), N("Wheel")]
+    assert dt(item, i("hasWheel"), N("Wheel")) == [N("Wheel")]
+    assert dt(item, i("hasEngine"), And((N("Engine"), N("Heavy"), Some(i("paint"), N("Colour"))))) == \
+        [N("Engine"), N("Heavy")]
+    union = Or((N("Diesel"), N("Petrol")))
+    assert dt(item, i("hasEngine"), union) == [union]
+    assert dt(item, i("hasEngine"), Some(i("paint"), N("Colour"))) == []
+    assert dt(item, i("paint"), Some(i("paint"), N("Colour"))) == []
+    # a union is committed to its most specific common named ancestor
+    assert pl._commit_union(union) == N("Engine")
+    assert pl._commit_union(Or((N("Diesel"), N("Wheel")))) == N("Part")
+    assert pl._commit_union(Or((N("Diesel"), N("Colour")))) == kb.tbox.THING
+    assert pl._commit_union(N("Diesel")) == N("Diesel")
+
+
+def test_a_new_value_is_typed_with_every_class_not_implied(car):
+    kb, pl, i, N = car()
+    st, rdf_type = kb.store, kb.RDF_TYPE
+
+    def types(x):
+        return sorted(kb.name(o) for o in st.objects(x, rdf_type))
+    with st.transaction():
+        a = pl.create_value([N("Part"), N("Wheel"), N("Heavy"), Some(i("paint"), N("Colour"))])
+        b = pl.create_value([Or((N("Diesel"), N("Petrol")))])
+        c = pl.create_value([])
+        d = pl.create_value([N("Engine"), Or((N("Diesel"), N("Petrol"))), N("Heavy")])
+    assert (kb.name(a), types(a)) == ("Wheel_1", ["Heavy", "Wheel"])
+    assert (kb.name(b), types(b)) == ("Engine_2", ["Engine"])
+    assert (kb.name(c), types(c)) == ("Thing_3", ["Thing"])
+    assert (kb.name(d), types(d)) == ("Engine_4", ["Engine", "Heavy"])
+    assert pl.created == [a, b, c, d]
+
+
+# ------------------------------------------------------------------------------ domains
+def test_domains_compare_by_specializability(car):
+    kb, pl, i, N = car(extra="ex:p1 a ex:Part .\n")
+    ds = pl.domain_spec
+    w1, w2, e1, p1 = (Individual(i(n)) for n in ("w1", "w2", "e1", "p1"))
+    assert ds(N("Part"), N("Wheel")) and not ds(N("Wheel"), N("Engine"))
+    assert ds(w1, w1) and not ds(w1, w2)                     # individuals: the same one
+    assert ds(p1, N("Wheel")) and not ds(w1, N("Engine"))    # an individual specializable to a class
+    assert ds(N("Part"), w1) and ds(N("Wheel"), p1) and not ds(N("Engine"), w1)
+    assert ds(Individuals((i("w2"), i("w1"))), w1) and not ds(Individuals((i("w2"), i("e1"))), w1)
+    assert ds(w1, Individuals((i("w2"), i("w1")))) and not ds(e1, Individuals((i("w2"), i("w1"))))
+    assert ds(N("Engine"), Individuals((i("w2"), i("e1")))) and not ds(N("Engine"), Individuals((i("w1"), i("w2"))))
+
+
+def test_the_domain_of_an_item_is_inferred_from_its_siblings(car):
+    kb, pl, i, N = car(extra="ex:Racer rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:hasPart ; "
+                       "owl:allValuesFrom ex:Part ] .\n")
+    racer = i("racer")
+    mk = lambda n, prop, dom, kind=ItemKind.INTEGRATE: Item(n, kind, racer, prop, dom, 1, 0, None)
+    wheel = mk(1, i("hasWheel"), N("Part"))
+    # the range of the property on the subject narrows the domain (hasWheel rdfs:range Wheel)
+    assert pl.infer_domain(wheel, [wheel]) == (i("hasWheel"), N("Wheel"))
+    # siblings: the most specific property among them and the most specific domain
+    front = mk(2, i("hasFrontWheel"), N("Wheel"))
+    part = mk(3, i("hasPart"), N("Part"))
+    assert pl.infer_domain(part, [part, front]) == (i("hasFrontWheel"), N("Wheel"))
+    # Racer ⊑ hasPart only Part, refined (reference §2.1 step 2) to the one leaf of Part that a
+    # Racer must have: Wheel (hasFrontWheel exactly 2 Wheel)
+    assert pl.infer_domain(part, [part]) == (i("hasPart"), N("Wheel"))
+    on_car = part.evolve(subject=i("car"))
+    assert pl.infer_domain(on_car, [on_car]) == (i("hasPart"), N("Part"))
+    # an individual domain wins
+    decided = mk(4, i("hasWheel"), Individual(i("w2")))
+    assert pl.infer_domain(part, [part, decided]) == (i("hasWheel"), Individual(i("w2")))
+    assert pl.infer_domain(part, [decided, part]) == (i("hasWheel"), Individual(i("w2")))
+    # a restriction domain: the range of its property's inverse on its filler
+    restr = mk(5, i("hasPart"), Some(inv(i("hasWheel")), N("Car")))
+    assert pl.infer_domain(restr, [restr]) == (i("hasPart"), N("Wheel"))
+    value = mk(6, i("paint"), Value(i("paint"), i("w1")))
+    assert pl.infer_domain(value, [value]) == (i("paint"), Value(i("paint"), i("w1")))
+    anything = mk(7, i("paint"), Some(i("paint"), kb.tbox.THING))
+    assert pl.infer_domain(anything, [anything]) == (i("paint"), Some(i("paint"), kb.tbox.THING))
+    thing = mk(8, i("paint"), kb.tbox.THING)
+    assert pl.infer_domain(thing, [thing]) == (i("paint"), kb.tbox.THING)
+    # classify and detach items keep theirs
+    cl = mk(9, kb.RDF_TYPE, N("Racer"), ItemKind.CLASSIFY)
+    assert pl.infer_domain(cl, [cl, wheel]) == (kb.RDF_TYPE, N("Racer"))
+    det = mk(10, i("hasWheel"), Individual(i("w1")), ItemKind.DETACH)
+    assert pl.infer_domain(det, [det, wheel]) == (i("hasWheel"), Individual(i("w1")))
+
+
+def test_inverse_functional_values_taken_elsewhere(car):
+    kb, pl, i, N = car(extra="ex:car ex:mountsTight ex:w2 .\n")
+    racer, car_ = i("racer"), i("car")
+    assert pl._ifp_taken(racer, i("mounts"), i("w2"))        # the car mounts w2 (a sub-property)
+    assert not pl._ifp_taken(car_, i("mounts"), i("w2"))     # by the subject itself
+    assert not pl._ifp_taken(racer, i("mounts"), i("w1"))
+    assert not pl._ifp_taken(racer, i("hasWheel"), i("w2"))  # not inverse-functional
+    assert pl._ifp_taken(i("w2"), inv(i("mounts")), racer)  # w2 −mounts⁻→ racer is racer −mounts→ w2
+    assert not pl._ifp_taken(i("w2"), inv(i("mounts")), car_)
+    assert pl._ifp_holders(i("mountsTight"), i("w2")) == {car_}
+    assert pl._ifp_holders(i("mounts"), i("w2")) == {car_}
+    assert pl._ifp_holders(i("hasWheel"), i("w1")) == set()
+    # decomposing w −mounts⁻→ new: w2 is already mounted, w1 is not
+    assert pl._ifp_object_taken(i("w2"), inv(i("mounts")))
+    assert not pl._ifp_object_taken(i("w1"), inv(i("mounts")))
+    assert not pl._ifp_object_taken(i("w1"), inv(i("hasWheel")))   # car has w1, not inverse-functional
