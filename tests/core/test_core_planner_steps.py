@@ -7,9 +7,11 @@ set of ``make mutate``."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
-from owlassembly.agenda import ItemKind, load_owlassembly_strategy
+from owlassembly.agenda import Criterion, CriterionKind, ItemKind, load_owlassembly_strategy
 from owlassembly.agenda.planner import Outcome, Planner
 from owlassembly.assembly.model import AssemblyModel
 from owlassembly.assembly.planning import PlanStatus, plan
@@ -224,3 +226,145 @@ def test_integrate_items_first(kb_of):
         (8, "DECOMPOSE", "STEP", "OnBlock_3", "usesConnection⁻", "Two", ["Two_4 type Two", "Two_4 usesConnection OnBlock_3"],
          [], ["Two_4"], ""),
     ]
+
+
+def recording(kb):
+    """The default strategy with a last criterion that records every item as it is inserted
+    (the selection vector is computed once, on insertion) and ranks nothing."""
+    s = load_owlassembly_strategy(kb)
+    seen: list[tuple] = []
+
+    def record(planner, item):
+        c = item.cause
+        cause = f"#{c.serial}" if not isinstance(c, tuple) else f"{kb.name(c[0])} ⊑ {expr_str(kb, c[1])}"
+        seen.append((item.serial, item.kind.name, kb.name(item.subject), _prop(kb, item.prop), _dom(kb, item.domain),
+                     item.card, item.depth, cause, item.inhibition))
+        return 0
+    return dataclasses.replace(s, selection=(*s.selection, Criterion(CriterionKind.CUSTOM, 0, func=record))), seen
+
+
+ATOMIC = "Two_1 ⊑ hasAtomicPart exactly 2 Block"
+
+
+def test_the_items_inserted_while_values_are_detached(kb_of):
+    """Serial, kind, subject, property, domain, cardinality, depth, cause and inhibition of every
+    item inserted: the detach items are one level deeper than the item that failed and name it as
+    their cause; an item that found no value goes back with its inhibition raised."""
+    kb = kb_of(blocks(2) + HELD)
+    strategy, seen = recording(kb)
+    p = plan(kb, "ex:Two", strategy=strategy)
+    assert trace(kb, p.steps) == DETACH
+    top, bottom = "OnBlock_2 ⊑ consumesAffordance exactly 1 Top", "OnBlock_2 ⊑ consumesAffordance exactly 1 Bottom"
+    assert seen == [
+        (1, "DECOMPOSE", "Two_1", "usesConnection", USES, 1, 0, ATOMIC, 0),
+        (2, "DECOMPOSE", "Two_1", "usesConnection", "OnBlock", 1, 0, "Two_1 ⊑ usesConnection exactly 1 OnBlock", 0),
+        (3, "DECOMPOSE", "Two_1", "usesConnection", "AssemblyConnection", 1, 0,
+         "Two_1 ⊑ usesConnection exactly 1 AssemblyConnection", 0),
+        (4, "INTEGRATE", "OnBlock_2", "needsAffordance", "hasAffordance⁻ some Block", 2, 0, ATOMIC, 0),
+        (5, "INTEGRATE", "OnBlock_2", "consumesAffordance", "Bottom", 1, 1, bottom, 0),
+        (6, "INTEGRATE", "OnBlock_2", "consumesAffordance", "Top", 1, 1, top, 0),
+        (7, "DETACH", "Z1", "consumesAffordance", "b0_top", 1, 2, "#6", 0),
+        (8, "DETACH", "Z2", "consumesAffordance", "b1_top", 1, 2, "#6", 0),
+        (6, "INTEGRATE", "OnBlock_2", "consumesAffordance", "Top", 1, 1, top, 1),
+        (9, "DETACH", "Z2", "consumesAffordance", "b1_top", 1, 1, "#4", 0),
+        (4, "INTEGRATE", "OnBlock_2", "needsAffordance", "hasAffordance⁻ some Block", 1, 0, ATOMIC, 1),
+    ]
+    assert p.planner.serial == 9 and not p.planner.agenda
+
+
+def test_the_items_inserted_for_the_three_block_stack(kb_of):
+    kb = kb_of(blocks(3))
+    strategy, seen = recording(kb)
+    p = plan(kb, "ex:Three", strategy=strategy)
+    assert trace(kb, p.steps) == THREE
+    linking = "Three_1 ⊑ usesConnection exactly 1 (OnBlock and (linksAssemblage some Two))"
+    assert seen == [
+        (1, "DECOMPOSE", "Three_1", "usesConnection", USES, 1, 0, "Three_1 ⊑ hasAtomicPart exactly 2 Block", 0),
+        (2, "DECOMPOSE", "Three_1", "usesConnection", "OnBlock and (linksAssemblage some Two)", 1, 0, linking, 0),
+        (3, "DECOMPOSE", "Three_1", "usesConnection", "AssemblyConnection", 1, 0,
+         "Three_1 ⊑ usesConnection exactly 1 AssemblyConnection", 0),
+        (4, "INTEGRATE", "AssemblyConnection_2", "needsAffordance", "hasAffordance⁻ some Block", 2, 0,
+         "Three_1 ⊑ hasAtomicPart exactly 2 Block", 0),
+        (5, "CLASSIFY", "AssemblyConnection_2", "type", "OnBlock", 1, 0, linking, 0),
+        (6, "INTEGRATE", "AssemblyConnection_2", "needsAffordance",
+         "hasAffordance⁻ some (hasAffordance some (needsAffordance⁻ some (usesConnection⁻ some Two)))", 1, 0, linking, 0),
+        (7, "INTEGRATE", "AssemblyConnection_2", "consumesAffordance", "Bottom", 1, 1,
+         "AssemblyConnection_2 ⊑ consumesAffordance exactly 1 Bottom", 0),
+        (8, "INTEGRATE", "AssemblyConnection_2", "consumesAffordance", "Top", 1, 1,
+         "AssemblyConnection_2 ⊑ consumesAffordance exactly 1 Top", 0),
+        (9, "DECOMPOSE", "b0_top", "needsAffordance⁻", "usesConnection⁻ some Two", 1, 0, linking, 0),
+        (10, "DECOMPOSE", "OnBlock_3", "usesConnection⁻", "Two", 1, 0, linking, 0),
+        (11, "INTEGRATE", "OnBlock_3", "consumesAffordance", "Bottom", 1, 1, "OnBlock_3 ⊑ consumesAffordance exactly 1 Bottom", 0),
+        (12, "INTEGRATE", "OnBlock_3", "needsAffordance", "hasAffordance⁻ some Block", 1, 1,
+         "Two_4 ⊑ hasAtomicPart exactly 2 Block", 0),
+    ]
+
+
+def test_only_the_values_held_outside_the_focus_are_detached(kb_of):
+    """b0's top is held by a part connection (in focus), b1's by a holder connection: only the
+    latter is detached, although b0's top comes first."""
+    kb = kb_of(blocks(2) + HELD.replace("ex:Z1 a oa:HolderConnection", "ex:Z1 a ex:OnBlock"))
+    p = plan(kb, "ex:Two")
+    detached = [(kb.name(s.subject), [kb.name(x) for x in s.selection]) for s in p.steps if s.kind is ItemKind.DETACH]
+    assert detached == [("Z2", ["b1_top"])]
+    consumes = kb.iri("http://owlassembly.org/ontology/assembly#consumesAffordance")
+    assert (kb.iri("ex:Z1"), consumes, kb.iri("ex:b0_top")) in kb.store
+    assert (kb.iri("ex:Z2"), consumes, kb.iri("ex:b1_top")) not in kb.store
+
+
+# ----------------------------------------------------------------------------- the indexes
+def check_indexes(pl: Planner) -> None:
+    """The planner's indexes are what the agenda holds (Planner.__init__): the keys with their
+    multiplicity, the reserved subjects, the open items by (cause, property) and all items by
+    subject, each the version on the agenda; the buckets file the open items of their group."""
+    from collections import Counter
+
+    from owlassembly.agenda.items import is_individual_domain
+    from owlassembly.agenda.planner import _cause_key, _reserves
+
+    items = list(pl.agenda)
+    assert all(pl.agenda.current(it.serial) is it for it in items)
+    assert +pl._keys == Counter(it.key() for it in items)
+    assert all(v >= 0 for v in pl._keys.values())
+    assert +pl._reserved == Counter(it.subject for it in items if _reserves(it))
+    by_cause: dict = {}
+    by_subject: dict = {}
+    for it in items:
+        if not is_individual_domain(it.domain):
+            by_cause.setdefault((_cause_key(it.cause), it.prop), {})[it.serial] = it
+        by_subject.setdefault(it.subject, {})[it.serial] = it
+    assert {k: v for k, v in pl._by_cause.items() if v} == by_cause
+    assert {k: v for k, v in pl._by_subject.items() if v} == by_subject
+    for it in items:
+        if it.serial in pl._versions:
+            assert pl._versions[it.serial] is it
+    st = pl.kb.store
+    for gkey, b in pl._buckets.items():
+        group = by_cause.get(gkey, {})
+        assert set(b.where) <= set(group)
+        assert {s for bucket in b.by_types.values() for s in bucket} == set(b.where)
+        assert all(bucket for bucket in b.by_types.values())
+        for types, bucket in b.by_types.items():
+            for serial, it in bucket.items():
+                assert b.where[serial] == types and group[serial] is it
+                if pl._buckets_at == (st.version, st.epoch):
+                    assert types == pl.r.types(it.subject)
+
+
+def _stepwise(kb, target: str, reverse: bool) -> Planner:
+    pl, _m = _planner(kb, reverse)
+    with kb.store.transaction():
+        root = pl.create_value([Named(kb.iri(target))])
+    pl.start(root)
+    check_indexes(pl)
+    while pl.step() is not None:
+        check_indexes(pl)
+    return pl
+
+
+@pytest.mark.parametrize("reverse", [False, True], ids=["default", "integrate-first"])
+@pytest.mark.parametrize("n, target, extra", [
+    (3, "ex:Three", ""), (4, "ex:Four", ""), (1, "ex:Two", ""), (2, "ex:Two", HELD), (5, "ex:Four", "")])
+def test_the_indexes_follow_the_agenda_at_every_step(kb_of, n, target, extra, reverse):
+    pl = _stepwise(kb_of(blocks(n) + extra), target, reverse)
+    assert pl.steps
