@@ -368,3 +368,29 @@ def _stepwise(kb, target: str, reverse: bool) -> Planner:
 def test_the_indexes_follow_the_agenda_at_every_step(kb_of, n, target, extra, reverse):
     pl = _stepwise(kb_of(blocks(n) + extra), target, reverse)
     assert pl.steps
+
+
+def test_a_deferred_item_is_a_step_and_goes_back_on_the_agenda(kb_of):
+    from owlassembly.agenda import SPECIFICATION_METHODS, Defer, Pattern, register_specification_method
+
+    from .test_core_model import OA_NS
+    kb = kb_of(blocks(3))
+    calls = []
+
+    def defer_first(planner, item, prop, domain, taken):
+        calls.append((item.serial, kb.name(item.subject), _dom(kb, domain)))
+        return Defer("later") if len(calls) == 1 else None
+    register_specification_method("test_core_defer_first", defer_first)
+    try:
+        s = load_owlassembly_strategy(kb)
+        pattern = Pattern("integrate-any", (ItemKind.INTEGRATE,), prop=kb.iri(OA_NS + "needsAffordance"))
+        p = plan(kb, "ex:Three", strategy=dataclasses.replace(s, perform=(*s.perform, (pattern, "test_core_defer_first"))))
+    finally:
+        SPECIFICATION_METHODS.pop("test_core_defer_first", None)
+    assert p.complete and [s.index for s in p.steps] == list(range(1, len(p.steps) + 1))
+    deferred = [s for s in p.steps if s.outcome is Outcome.DEFERRED]
+    assert len(deferred) == 1
+    d = deferred[0]
+    assert (d.kind, kb.name(d.subject), d.asserted, d.retracted, d.selection, d.note) == \
+        (ItemKind.INTEGRATE, "AssemblyConnection_2", (), (), (), "deferred: later")
+    assert calls[0][1] == "AssemblyConnection_2" and len(calls) > 1

@@ -9,7 +9,7 @@ import pytest
 
 from owlassembly.agenda import Criterion, CriterionKind, ItemKind, Pattern
 from owlassembly.agenda.items import Item
-from owlassembly.agenda.planner import Planner, _Buckets, _cause_key, _reserves, fresh_individual
+from owlassembly.agenda.planner import Outcome, Planner, _Buckets, _cause_key, _reserves, fresh_individual
 from owlassembly.agenda.strategy import Strategy
 from owlassembly.classexpr import And, Named, Or, Some, Value, inv
 from owlassembly.reasoning.explain import Classify, Detach, Individual, Individuals, Specify
@@ -358,3 +358,84 @@ def test_inverse_functional_values_taken_elsewhere(car):
     assert pl._ifp_object_taken(i("w2"), inv(i("mounts")))
     assert not pl._ifp_object_taken(i("w1"), inv(i("mounts")))
     assert not pl._ifp_object_taken(i("w1"), inv(i("hasWheel")))   # car has w1, not inverse-functional
+
+
+# ------------------------------------------------------------------------- performing items
+def test_an_integrate_item_whose_domain_stays_a_restriction_is_restricted_not_specified(car):
+    kb, pl, i, N = car()
+    car_ = i("car")
+    dom = Some(i("paint"), kb.tbox.THING)
+    cause = (car_, dom)
+    item = Item(5, ItemKind.INTEGRATE, car_, i("paint"), dom, 1, 2, cause)
+    pl.steps.append(None)  # the step's index counts the steps before it
+    step = pl.perform(item)
+    assert (step.index, step.item, step.kind, step.subject, step.prop, step.domain, step.cause, step.outcome,
+            step.asserted, step.retracted, step.selection, step.note) == \
+        (2, "integrate car −paint→ paint some Thing", ItemKind.INTEGRATE, car_, i("paint"), dom,
+         "car ⊑ paint some Thing", Outcome.RESTRICTED, (), (), (), "domain restricted")
+    # the item goes back on the agenda with the computed domain (here: the same restriction)
+    back = pl.agenda.current(5)
+    assert back is not None and back.domain == dom and back.depth == 2 and pl._present(back.key())
+    assert not pl.failing and pl.gave_up is None
+
+
+def test_choosing_a_value_to_integrate(car):
+    kb, pl, i, N = car(extra="ex:w3 a ex:Wheel .\nex:racer ex:mountsTight ex:w3 .\n")
+    car_, w1, w2, w3, w9 = i("car"), i("w1"), i("w2"), i("w3"), i("w9")
+    item = Item(1, ItemKind.INTEGRATE, car_, i("hasWheel"), N("Wheel"), 1, 0, None)
+    ci = pl.choose_integrate
+    # store order; w1 is already a value of the car
+    assert ci(item, i("hasWheel"), N("Wheel"), []) == w2
+    assert ci(item, i("hasWheel"), N("Wheel"), [w2]) == w3
+    pl.excluded.add(w3)
+    assert ci(item, i("hasWheel"), N("Wheel"), [w2]) == w9
+    pl.excluded.clear()
+    # an inverse-functional property: w3 is mounted by the racer already
+    assert ci(item, i("mounts"), N("Wheel"), [w1, w2]) == w9
+    on_racer = item.evolve(subject=i("racer"))
+    assert ci(on_racer, i("mounts"), N("Wheel"), [w1, w2, w9]) is None   # its own w3: already a value
+    # the preference hook: its candidates first, if they are in the domain
+    asked = []
+    pl.value_preference = lambda s, p: asked.append((s, p)) or [i("e1"), w9]
+    assert ci(item, i("hasWheel"), N("Wheel"), []) == w9 and asked == [(car_, i("hasWheel"))]
+    pl.value_preference = None
+    # the defer hook: those it names are tried last
+    deferred = []
+    pl.value_defer = lambda s, p, o: deferred.append((s, p, o)) or o in (w2, w9)
+    assert ci(item, i("hasWheel"), N("Wheel"), []) == w3
+    assert (car_, i("hasWheel"), w2) in deferred
+    assert ci(item, i("hasWheel"), N("Wheel"), [w3]) == w2
+    # the filter hook refuses candidates, deferred ones too
+    pl.value_filter = lambda s, p, o: o != w2
+    assert ci(item, i("hasWheel"), N("Wheel"), [w3]) == w9
+    pl.value_filter = lambda s, p, o: False
+    assert ci(item, i("hasWheel"), N("Wheel"), []) is None
+    pl.value_defer = None
+    pl.value_filter = lambda s, p, o: o == w3
+    assert ci(item, i("hasWheel"), N("Wheel"), []) == w3
+
+
+def test_a_detach_item_removes_the_first_asserted_value_in_its_domain(car):
+    kb, pl, i, N = car(extra="ex:car ex:hasFrontWheel ex:w2 ; ex:hasEngine ex:e1 .\n")
+    car_, st = i("car"), kb.store
+    hw = i("hasWheel")
+    item = Item(1, ItemKind.DETACH, car_, hw, N("Wheel"), 1, 0, None)
+    # the asserted values in order (w2 through the sub-property first); removed where asserted
+    with st.transaction():
+        assert pl._specify_one(item, hw, N("Wheel"), []) == i("w2")
+    assert (car_, i("hasFrontWheel"), i("w2")) not in st and (car_, hw, i("w1")) in st
+    with st.transaction():
+        assert pl._specify_one(item, hw, N("Wheel"), [i("w1")]) is None
+        assert pl._specify_one(item, hw, Individuals((i("e1"), i("w1"))), []) == i("w1")
+    assert (car_, hw, i("w1")) not in st
+    with st.transaction():
+        assert pl._specify_one(item, i("hasPart"), N("Engine"), [i("e1")]) is None
+        assert pl._specify_one(item, i("hasPart"), Individual(i("w9")), []) is None
+        assert pl._specify_one(item, i("hasPart"), Individual(i("e1")), []) == i("e1")
+    assert (car_, i("hasEngine"), i("e1")) not in st
+    # through an inverse property: w −p⁻→ s is s −p→ w
+    kb.store.add(car_, hw, i("w9"))
+    back = Item(2, ItemKind.DETACH, i("w9"), inv(hw), N("Car"), 1, 0, None)
+    with st.transaction():
+        assert pl._specify_one(back, inv(hw), N("Car"), []) == car_
+    assert (car_, hw, i("w9")) not in st
