@@ -21,6 +21,7 @@ from owlassembly.reasoning.core import Reasoner
 from owlassembly.reasoning.explain import Individual, Individuals
 from owlassembly.reasoning.notation import expr_str
 
+from .test_core_model import OA_NS
 from .test_core_planner import NO_PLATE, blocks
 
 
@@ -394,3 +395,36 @@ def test_a_deferred_item_is_a_step_and_goes_back_on_the_agenda(kb_of):
     assert (d.kind, kb.name(d.subject), d.asserted, d.retracted, d.selection, d.note) == \
         (ItemKind.INTEGRATE, "AssemblyConnection_2", (), (), (), "deferred: later")
     assert calls[0][1] == "AssemblyConnection_2" and len(calls) > 1
+
+
+def test_the_initial_agenda_covers_what_is_linked_to_a_given_root(kb_of):
+    """Planning from an existing Three whose connection C1 has b1's bottom already (reference
+    defect #1 fixed, PlannerOptions.traverse_initial): C1 is linked to the root, so its own
+    restrictions are on the first agenda, one level deeper, and it gets its top. Without the
+    traversal nothing asks for C1's top, and the plan is incomplete."""
+    from owlassembly.agenda.planner import PlannerOptions
+
+    from .test_core_model import _on
+    extra = blocks(3) + _on("A1", "Three", "C1", 1, None)
+    kb = kb_of(extra)
+    strategy, seen = recording(kb)
+    p = plan(kb, "ex:Three", root="ex:A1", strategy=strategy)
+    assert p.status is PlanStatus.COMPLETE and kb.name(p.root) == "A1"
+    linking = "A1 ⊑ usesConnection exactly 1 (OnBlock and (linksAssemblage some Two))"
+    assert seen[:3] == [
+        (1, "INTEGRATE", "C1", "needsAffordance", "hasAffordance⁻ some Block", 1, 0, "A1 ⊑ hasAtomicPart exactly 2 Block", 0),
+        (2, "DECOMPOSE", "b1_top", "needsAffordance⁻", "usesConnection⁻ some Two", 1, 0, linking, 0),
+        (3, "INTEGRATE", "C1", "consumesAffordance", "Top", 1, 1, "C1 ⊑ consumesAffordance exactly 1 Top", 0)]
+    assert trace(kb, p.steps) == [
+        (1, "DECOMPOSE", "STEP", "b1_top", "needsAffordance⁻", "usesConnection⁻ some Two",
+         ["OnBlock_1 type OnBlock", "OnBlock_1 consumesAffordance b1_top"], [], ["OnBlock_1"], ""),
+        (2, "DECOMPOSE", "STEP", "OnBlock_1", "usesConnection⁻", "Two", ["Two_2 type Two", "Two_2 usesConnection OnBlock_1"],
+         [], ["Two_2"], ""),
+        (3, "INTEGRATE", "STEP", "C1", "consumesAffordance", "Top", ["C1 consumesAffordance b0_top"], [], ["b0_top"], ""),
+        (4, "INTEGRATE", "STEP", "OnBlock_1", "consumesAffordance", "Bottom", ["OnBlock_1 consumesAffordance b2_bottom"],
+         [], ["b2_bottom"], "")]
+    assert kb.name(p.planner.root) == "A1"
+    kb = kb_of(extra)
+    p = plan(kb, "ex:Three", root="ex:A1", planner_options=PlannerOptions(traverse_initial=False))
+    assert not p.complete
+    assert all(kb.name(s.subject) != "C1" or s.prop != kb.iri(OA_NS + "consumesAffordance") for s in p.steps)
