@@ -439,3 +439,37 @@ def test_a_detach_item_removes_the_first_asserted_value_in_its_domain(car):
     with st.transaction():
         assert pl._specify_one(back, inv(hw), N("Car"), []) == car_
     assert (car_, hw, i("w9")) not in st
+
+
+def test_integrate_candidates_leave_out_values_held_elsewhere(car):
+    """Instances of the domain in store order, without those another subject holds through an
+    inverse-functional property (or p's specialisation on the subject); a value held by the
+    subject alone is offered to it in its place; a removal frees a held value."""
+    kb, pl, i, N = car(extra="ex:w3 a ex:Wheel .\nex:racer ex:mountsTight ex:w3 .\nex:car ex:mounts ex:w1 .\n")
+
+    def cands(s, p, dom):
+        return [kb.name(x) for x in pl._integrate_candidates(i(s), i(p), dom)]
+    assert cands("car", "mounts", N("Wheel")) == ["w1", "w2", "w9"]
+    assert cands("racer", "mounts", N("Wheel")) == ["w2", "w3", "w9"]
+    assert cands("car", "mounts", N("Wheel")) == ["w1", "w2", "w9"]       # the snapshot, again
+    assert cands("car", "mountsTight", N("Wheel")) == ["w1", "w2", "w9"]  # a sub-property: the same holders
+    assert cands("car", "hasWheel", N("Wheel")) == ["w1", "w2", "w3", "w9"]  # not inverse-functional
+    # a domain that is not a named class: every instance, no snapshot
+    assert cands("car", "mounts", And((N("Wheel"), N("Part")))) == ["w1", "w2", "w3", "w9"]
+    kb.store.remove(i("racer"), i("mountsTight"), i("w3"))
+    assert cands("car", "mounts", N("Wheel")) == ["w1", "w2", "w3", "w9"]
+    kb.store.add(i("racer"), i("mounts"), i("w9"))
+    assert cands("car", "mounts", N("Wheel")) == ["w1", "w2", "w3"]
+
+
+def test_an_item_with_decided_values_takes_the_first_free_one(car):
+    kb, pl, i, N = car(extra="ex:racer ex:mounts ex:w2 .\n")
+    st, car_ = kb.store, i("car")
+    item = Item(1, ItemKind.INTEGRATE, car_, i("mounts"), Individuals((i("w1"), i("w2"), i("w9"))), 1, 0, None)
+    with st.transaction():
+        # w1 is taken by this step, w2 is mounted by the racer: w9
+        assert pl._specify_one(item, i("mounts"), item.domain, [i("w1")]) == i("w9")
+        assert pl._specify_one(item, i("mounts"), Individual(i("w2")), []) is None
+        assert pl._specify_one(item, i("mounts"), Individual(i("w1")), []) == i("w1")
+    assert (car_, i("mounts"), i("w9")) in st and (car_, i("mounts"), i("w1")) in st
+    assert i("w9") in pl.touched and i("w1") in pl.touched
