@@ -198,12 +198,6 @@ def test_focused_properties_are_followed_from_the_root(car):
 
 
 # ------------------------------------------------------------------------------- selection
-def _vec_planner(car, selection, last=None):
-    kb, pl, i, N = car(selection=selection)
-    pl.last_subject = last
-    return kb, pl, i, N
-
-
 def test_the_selection_vector_has_one_value_per_criterion(car):
     kb, pl, i, N = car()
     crit = [Criterion(CriterionKind.INHIBITION, 9), Criterion(CriterionKind.CONTINUITY, 8),
