@@ -430,14 +430,14 @@ def test_the_initial_agenda_covers_what_is_linked_to_a_given_root(kb_of):
     assert all(kb.name(s.subject) != "C1" or s.prop != kb.iri(OA_NS + "consumesAffordance") for s in p.steps)
 
 
-@pytest.mark.xfail(strict=True, reason="planner gap (issue 20 report): b0 is joined by a stray OnBlock Z1 (it "
-                   "consumes b0's top), so the model's joined_alike defers b0 and the connection takes b1's "
-                   "bottom; b1's top is then the only free top, on the same part, and the item is given up. "
-                   "The deferral is no recorded choice, so the search never tries b0's bottom, and b0 on b1 "
-                   "is a valid Two")
 def test_a_stray_connection_on_one_block_leaves_the_other_way_open(kb_of):
+    """b0 is joined by a stray OnBlock Z1 (it consumes b0's top), so the model's joined_alike
+    defers b0 and the first attempt's connection takes b1's bottom; b1's top is then the only free
+    top, on the same part, and that attempt gives up. The deferral is a recorded choice: the next
+    attempt forbids b1's bottom and builds b0 on b1 (issue 20 report)."""
     kb = kb_of(blocks(2) + "ex:Z1 a ex:OnBlock ; oa:consumesAffordance ex:b0_top .\n")
     p = plan(kb, "ex:Two")
     assert p.complete
     consumed = {kb.name(x) for x in p.model.consumed(p.model.connection(p.root))}
     assert consumed == {"b0_bottom", "b1_top"}
+    assert p.timing["attempts"] == 2

@@ -152,6 +152,10 @@ class Planner:
         self.gave_up_item: Item | None = None
         #: individuals never chosen as values (parts that failed repeatedly, and their affordances)
         self.excluded: set[int] = set()
+        #: (value, inverse property) of each integrate step that took a value while the domain hook
+        #: value_defer held others back: a choice a later planning attempt may take the other way
+        #: (it forbids the value, see Reasoner.forbidden), in step order
+        self.deferring_choices: dict[tuple[int, int], None] = {}
         #: domain hook: value_filter(subject, property, candidate) -> bool (e.g. distinct parts)
         self.value_filter: Callable[[int, int, int], bool] | None = None
         #: domain hook: value_preference(subject, property) -> candidates tried first, in order
@@ -599,9 +603,12 @@ class Planner:
         later: list[int] = []
         defer = self.value_defer
         subj = item.subject
+        forbidden = r.forbidden
         for o in _chain(preferred, self._integrate_candidates(subj, p, domain)):
             if o in taken or o in existing or o == subj or o in self.excluded:
                 continue
+            if forbidden and (o, inv(p)) in forbidden:
+                continue  # a failed attempt took this value while others waited: not again
             if self._ifp_taken(subj, p, o):
                 continue
             if defer is not None and defer(item.subject, p, o):
@@ -609,6 +616,8 @@ class Planner:
                 continue
             if self.value_filter is not None and not self.value_filter(item.subject, p, o):
                 continue
+            if later:
+                self.deferring_choices[(o, inv(p))] = None
             return o
         for o in later:
             if self.value_filter is None or self.value_filter(item.subject, p, o):

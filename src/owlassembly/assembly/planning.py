@@ -300,11 +300,13 @@ def _tentatively(kb: KnowledgeBase, fn) -> tuple[Plan | None, list]:
 
 
 def _choices(p: Plan) -> list[tuple[int, int]]:
-    """The choices an attempt made that another attempt may take differently: each step that
-    built a new connection or assemblage around an existing individual (a scene part's
-    affordance) through an inverse property, as (individual, property), in step order."""
+    """The choices an attempt made that another attempt may take differently, as (individual,
+    property) pairs that the next attempt forbids: each step that built a new connection or
+    assemblage around an existing individual (a scene part's affordance) through an inverse
+    property, in step order; before them (so that the search, latest first, tries them last) each
+    value an integrate step took while the model held others back (``joined_alike``)."""
     created = set(p.created)
-    out: dict = {}
+    out: dict = dict.fromkeys(p.planner.deferring_choices) if p.planner is not None else {}
     for st in p.steps:
         if st.outcome is Outcome.STEP and st.kind is ItemKind.DECOMPOSE and st.prop < 0 \
                 and st.subject not in created:
