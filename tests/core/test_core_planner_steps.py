@@ -441,3 +441,31 @@ def test_a_stray_connection_on_one_block_leaves_the_other_way_open(kb_of):
     consumed = {kb.name(x) for x in p.model.consumed(p.model.connection(p.root))}
     assert consumed == {"b0_bottom", "b1_top"}
     assert p.timing["attempts"] == 2
+
+
+def test_planning_continues_after_the_beliefs_change_under_it(kb_of):
+    """Open world (paper §1, the perception–action loop): the agenda ran empty with the Two
+    specified; then a perception takes back one consumed affordance. The next step re-derives
+    the items of the individuals the plan touched from the new beliefs (Planner.refresh), and
+    planning continues until the Two is specified again — with another affordance of the same
+    kind, as the plan's own steps would choose it."""
+    kb = kb_of(blocks(3), base=NO_PLATE)
+    pl, m, root = _run(kb, "ex:Two", reverse=False)
+    assert m.specified(root) and pl.step() is None  # nothing left to do
+    conn = m.connection(root)
+    consumes = kb.iri(OA_NS + "consumesAffordance")
+    lost = next(a for a in m.consumed(conn) if kb.name(a).endswith("_bottom"))
+    with kb.store.transaction():
+        kb.store.remove(conn, consumes, lost)
+    assert not m.specified(root)
+    n = len(pl.steps)
+    st = pl.step()
+    assert st is not None and st.outcome is Outcome.STEP, "refresh found the open restriction"
+    # the connection needs a Block's affordance again (hasAtomicPart exactly 2 Block)
+    assert st.subject == conn and st.kind is ItemKind.INTEGRATE, st.item
+    assert st.item.startswith(f"integrate {kb.name(conn)} −needsAffordance→"), st.item
+    pl.run()
+    assert m.specified(root), [s.item for s in pl.steps[n:]]
+    assert len(m.consumed(conn)) == 2 and len(m.connection_parts(conn)) == 2
+    # refreshing again at the same belief state finds nothing more
+    assert pl.step() is None and not pl.refresh()
