@@ -5,22 +5,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from models_support import CAR, OA, OAG, PLANE
+from models_support import load_product
 
 from owlassembly.kb import KnowledgeBase
-from owlassembly.models import ontology_catalog, ontology_path, product_path
+from owlassembly.models import ontology_catalog, ontology_path
 
 
 @pytest.fixture(scope="session")
 def catalog() -> dict[str, str]:
     return ontology_catalog()
-
-
-def load_product(name: str, *extra: str) -> KnowledgeBase:
-    kb = KnowledgeBase.from_files([product_path(name), *extra], catalog=ontology_catalog())
-    for pfx, ns in (("oa", OA), ("oag", OAG), ("plane", PLANE), ("car", CAR)):
-        kb.prefixes[pfx] = ns
-    return kb
 
 
 @pytest.fixture(scope="session")

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import textwrap
 
-from owlassembly.models import AGENDA_NS, ASSEMBLY_NS
+from owlassembly.kb import KnowledgeBase
+from owlassembly.models import AGENDA_NS, ASSEMBLY_NS, ontology_catalog, product_path
 
 OA = ASSEMBLY_NS
 OAG = AGENDA_NS
@@ -91,3 +92,10 @@ def plan(kb, goal_class: str, max_steps: int = 1000):
     planner.start(goal)
     planner.run(max_steps)
     return planner, goal
+
+
+def load_product(name: str, *extra: str) -> KnowledgeBase:
+    kb = KnowledgeBase.from_files([product_path(name), *extra], catalog=ontology_catalog())
+    for pfx, ns in (("oa", OA), ("oag", OAG), ("plane", PLANE), ("car", CAR)):
+        kb.prefixes[pfx] = ns
+    return kb

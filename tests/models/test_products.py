@@ -7,9 +7,8 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
-from models_support import CAR, OA, PLANE, plan
+from models_support import CAR, OA, PLANE, load_product, plan
 
-from conftest import load_product
 from owlassembly.authoring import compile_model, load_model
 from owlassembly.classexpr import Card, Named, Only, Value
 from owlassembly.models import ASSEMBLY_ONTOLOGY, PRODUCTS, ontology_path, product_path
