@@ -247,7 +247,7 @@ class ActionPlanner:
         connection joins, so designating the N actions of a product costs O(N log N), not a walk of
         the growing group per action (issue 19: what follows planning grew with N²)."""
         if self.m.is_fixed_part(part):
-            return _Group(list(self.linked_parts(part)), dict.fromkeys(self._fixture_links_walk(part)))
+            return self._walk_group(part)  # a fixture's walk is not a group: not kept
         return self._current_groups().of(part)
 
     def _current_groups(self) -> _Groups:
