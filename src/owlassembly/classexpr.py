@@ -7,7 +7,7 @@ Member order is kept as written (it decides agenda order), duplicates are droppe
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 if TYPE_CHECKING:
     from typing_extensions import TypeIs
@@ -29,8 +29,11 @@ def inv(p: int) -> int:
     return ~p
 
 
-@dataclass(frozen=True, slots=True)
-class Named:
+class Named(NamedTuple):
+    """A named class (its term id). A tuple, so that hashing and comparing it — the reasoner does
+    so hundreds of times per planning step — runs in C; hash and repr are the same as a frozen
+    dataclass's would be (``hash((id,))``, ``Named(id=5)``)."""
+
     id: int
 
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from .. import vocab as V
-from ..classexpr import ClassExpr, Named, Only, Some
+from ..classexpr import ClassExpr, Named, Only, Some, Value
 from ..errors import PlanningError
 from .items import ItemKind
 
@@ -131,7 +131,7 @@ def read_strategy(kb: KnowledgeBase, iri: str | int, voc: StrategyVocabulary) ->
                     classes.append(f)
                 elif type(f) is Some or type(f) is Only:
                     prop, dom = f.prop, f.filler
-                elif hasattr(f, "value") and hasattr(f, "prop"):
+                elif type(f) is Value:
                     prop, dom = f.prop, f
         subj = None
         for o in st.objects(pid, subject):

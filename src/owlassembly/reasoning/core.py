@@ -118,11 +118,14 @@ class Reasoner:
     # ------------------------------------------------------------------ asserted data
     def types(self, x: int) -> tuple:
         """Asserted types of x as class expressions (owl:NamedIndividual left out)."""
-        c = self._cache()
+        c = self._c
+        if c.version != self.store.version:
+            c = self._cache()
         t = c.types.get(x)
         if t is None:
             # x's own rdf:type triples decide: kept while x's node version is unchanged
-            nv = self._node_stamp(x)
+            st_ = self.store
+            nv = (st_.node_version.get(x, 0), st_.epoch)
             hit = self._stable_types.get(x)
             if hit is not None and hit[0] == nv:
                 t = c.types[x] = hit[1]
@@ -161,7 +164,9 @@ class Reasoner:
     def values(self, s: int, p: int) -> tuple[int, ...]:
         """owl_has: values of p on s through sub-properties, inverses (named and anonymous),
         property chains, symmetry, transitivity and class-level hasValue restrictions."""
-        c = self._cache()
+        c = self._c
+        if c.version != self.store.version:
+            c = self._cache()
         key = (s, p)
         r = c.values.get(key)
         if r is not None:
@@ -169,7 +174,8 @@ class Reasoner:
         local = self._local_prop(p)
         if local:
             # depends on s's own triples only: valid for as long as s's node version is unchanged
-            nv = self._node_stamp(s)
+            st_ = self.store
+            nv = (st_.node_version.get(s, 0), st_.epoch)
             hit = self._stable_values.get(key)
             if hit is not None and hit[0] == nv:
                 c.values[key] = hit[1]
@@ -237,14 +243,17 @@ class Reasoner:
         and rdfs:range typing of incoming triples."""
         if cls == self.THING:
             return not self.terms.is_literal(x)
-        c = self._cache()
+        c = self._c
+        if c.version != self.store.version:
+            c = self._cache()
         key = (x, cls)
         r = c.instance.get(key)
         if r is None:
             stable = type(cls) is Named and not self._has_definitions(cls)
             if stable:
                 # a named class without definitions: x's types and incoming triples decide
-                nv = self._node_stamp(x)
+                st_ = self.store
+                nv = (st_.node_version.get(x, 0), st_.epoch)
                 hit = self._stable_instance.get(key)
                 if hit is not None and hit[0] == nv:
                     c.instance[key] = hit[1]
@@ -467,10 +476,30 @@ class Reasoner:
             ks = [k for k in self.range_on_class(cls.filler, inv(cls.prop)) if k != self.THING]
             if ks:
                 on = ks[0]
-        keep = [leaf for leaf in leaves if self.card_on_class(on, p, Named(leaf))[0] > 0]
+        # card(on, p, leaf)'s min is _card_direct's (the sibling rule only lowers the max): the
+        # fillers with a positive min, found in one pass over on's cardinality restrictions
+        required = self._min_fillers(on, p)
+        keep = [leaf for leaf in leaves if Named(leaf) in required]
         if not keep or len(keep) == len(leaves):
             return rng
         return or_of(*(Named(k) for k in keep))
+
+    def _min_fillers(self, cls, p: int) -> frozenset:
+        """The fillers D with card(cls, p, D) ≥ 1: a Card restriction on a sub-property of p with
+        a positive min (TBox only; cached)."""
+        key = ("min", cls, p)
+        r = self._card_cache.get(key)
+        if r is None:
+            tb = self.tbox
+            ignore = self.options.qualified_minmax == "ignore"
+            out = set()
+            for m in (cls.members if type(cls) is And else (cls,)):
+                for d, rs in tb.cards_by_filler(m).items():
+                    if d not in out and any(x.min > 0 and tb.is_subproperty(x.prop, p) and
+                                            not (x.qualified_minmax and ignore) for x in rs):
+                        out.add(d)
+            r = self._card_cache[key] = frozenset(out)
+        return r
 
     def range_on_subject(self, s: int, p: int) -> tuple:
         """ρ(P, s) for an individual (reference §2.1, 'on an individual')."""
@@ -604,7 +633,9 @@ class Reasoner:
     def specializable(self, s, d, outer: bool = True) -> bool:
         """s ≫ d: s (an individual id or a class expression) can be specialized to d."""
         if type(s) is int:
-            c = self._cache()
+            c = self._c
+            if c.version != self.store.version:
+                c = self._cache()
             key = (s, d, outer)
             r = c.spec.get(key)
             if r is None:
