@@ -480,6 +480,7 @@ class TBox:
                         return True
         return False
 
+    @_cached
     def chain(self, p: int) -> tuple[int, ...] | None:
         """The property chain of p (for an inverse, the reversed chain with inverted elements)."""
         if p >= 0:

@@ -97,6 +97,7 @@ class Reasoner:
         self._stable_specific: dict = {}  # types tuple -> most specific of them (TBox only)
         self._local: dict = {}
         self._defs: dict = {}
+        self._expanded: dict = {}  # property -> its chain as non-chain steps (expand_chain)
         #: domain hook ``no_new_value(s, p) -> bool``: s is an individual that can take no further
         #: value of p, whatever the cardinalities say (an affordance a connection already consumes
         #: cannot be needed by another connection). Set by :class:`~owlassembly.assembly.AssemblyModel`.
@@ -1040,15 +1041,21 @@ class Reasoner:
     def _at_loc(self, e) -> tuple:
         return (e, self._loc, self._inner)
 
-    def expand_chain(self, p: int) -> list[int]:
-        """A chain property as a flat list of non-chain steps (inverse chains reversed and inverted)."""
-        c = self.tbox.chain(p)
-        if not c:
-            return [p]
-        out: list[int] = []
-        for step in c:
-            out.extend(self.expand_chain(step))
-        return out
+    def expand_chain(self, p: int) -> tuple[int, ...]:
+        """A chain property as a flat sequence of non-chain steps (inverse chains reversed and
+        inverted). TBox only: cached."""
+        r = self._expanded.get(p)
+        if r is None:
+            c = self.tbox.chain(p)
+            if not c:
+                r = (p,)
+            else:
+                out: list[int] = []
+                for step in c:
+                    out.extend(self.expand_chain(step))
+                r = tuple(out)
+            self._expanded[p] = r
+        return r
 
     def unwrap_chain(self, r):
         """Rewrite a restriction on a chain property into nested existentials (reference §2.4)."""
