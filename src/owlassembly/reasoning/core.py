@@ -97,6 +97,7 @@ class Reasoner:
         self._stable_specific: dict = {}  # types tuple -> most specific of them (TBox only)
         self._local: dict = {}
         self._defs: dict = {}
+        self._caps_cache: dict = {}  # (class, property) -> its universal caps (_caps)
         self._expanded: dict = {}  # property -> its chain as non-chain steps (expand_chain)
         #: domain hook ``no_new_value(s, p) -> bool``: s is an individual that can take no further
         #: value of p, whatever the cardinalities say (an affordance a connection already consumes
@@ -611,19 +612,32 @@ class Reasoner:
             return r
         c.spec[key] = False
         r = False
-        tb = self.tbox
         for ty in self.types(s):
-            for res in tb.restrictions(ty):
-                if type(res) is not Only or not tb.is_subproperty(p, res.prop):
-                    continue
-                f = res.filler
-                members = f.members if type(f) is Or else (f,)
-                if all(type(m) is Named for m in members) and all(self._at_max(s, res.prop, m) for m in members):
+            for q, members in self._caps(ty, p):
+                if all(self._at_max(s, q, m) for m in members):
                     r = True
                     break
             if r:
                 break
         c.spec[key] = r
+        return r
+
+    def _caps(self, ty, p: int) -> tuple:
+        """The universal restrictions of class ty on p or a super-property whose filler is a
+        named class or a union of named classes, as (property, members) (TBox only; cached)."""
+        key = (ty, p)
+        r = self._caps_cache.get(key)
+        if r is None:
+            tb = self.tbox
+            out = []
+            for res in tb.restrictions(ty):
+                if type(res) is not Only or not tb.is_subproperty(p, res.prop):
+                    continue
+                f = res.filler
+                members = f.members if type(f) is Or else (f,)
+                if all(type(m) is Named for m in members):
+                    out.append((res.prop, members))
+            r = self._caps_cache[key] = tuple(out)
         return r
 
     def _at_max(self, s: int, p: int, m) -> bool:
