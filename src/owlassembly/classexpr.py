@@ -73,48 +73,66 @@ class OneOf:
     __hash__ = _cached_hash
 
 
-@dataclass(frozen=True, slots=True)
-class Some:
+# The restrictions are tuples too (hashed and compared in C, thousands of times per planning
+# step); the last field is a tag that tells the kinds apart (a Some and an Only on the same
+# property and filler are different tuples). Their fillers are small or cache their own hash.
+def _restriction_repr(self: Some | Only | Value | Card) -> str:
+    return f"{type(self).__name__}(" + ", ".join(f"{f}={getattr(self, f)!r}" for f in self._fields[:-1]) + ")"
+
+
+class Some(NamedTuple):
     prop: int
     filler: ClassExpr
-    _h: int | None = field(default=None, init=False, repr=False, compare=False)
-    __hash__ = _cached_hash
+    tag: int = 1
+
+    def __repr__(self) -> str:
+        return _restriction_repr(self)
 
 
-@dataclass(frozen=True, slots=True)
-class Only:
+class Only(NamedTuple):
     prop: int
     filler: ClassExpr
-    _h: int | None = field(default=None, init=False, repr=False, compare=False)
-    __hash__ = _cached_hash
+    tag: int = 2
+
+    def __repr__(self) -> str:
+        return _restriction_repr(self)
 
 
-@dataclass(frozen=True, slots=True)
-class Value:
+class Value(NamedTuple):
     prop: int
     value: int
-    _h: int | None = field(default=None, init=False, repr=False, compare=False)
-    __hash__ = _cached_hash
+    tag: int = 3
+
+    def __repr__(self) -> str:
+        return _restriction_repr(self)
 
 
-@dataclass(frozen=True, slots=True)
-class Card:
-    """min/max/exact cardinality. ``max is None`` means unbounded.
-
-    ``qualified_minmax`` marks owl:min/maxQualifiedCardinality, which the reference reasoner ignores.
-    """
-
+class _Card(NamedTuple):
     prop: int
     min: int
     max: int | None
     filler: ClassExpr
     qualified_minmax: bool = False
-    _h: int | None = field(default=None, init=False, repr=False, compare=False)
-    __hash__ = _cached_hash
+    tag: int = 4
 
-    def __post_init__(self) -> None:
-        if self.min < 0 or (self.max is not None and self.max < 0):
+
+class Card(_Card):
+    """min/max/exact cardinality. ``max is None`` means unbounded.
+
+    ``qualified_minmax`` marks owl:min/maxQualifiedCardinality, which the reference reasoner ignores.
+    """
+
+    __slots__ = ()
+    __repr__ = _restriction_repr
+
+    def __new__(cls, prop: int, min: int, max: int | None, filler: ClassExpr,
+                qualified_minmax: bool = False) -> Card:
+        if min < 0 or (max is not None and max < 0):
             raise ValueError("cardinalities are non-negative")
+        return super().__new__(cls, prop, min, max, filler, qualified_minmax)
+
+    def __getnewargs__(self) -> tuple:  # pickling: the fields without the tag
+        return tuple(self[:5])
 
 
 Restriction = Some | Only | Value | Card

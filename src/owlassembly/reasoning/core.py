@@ -853,7 +853,7 @@ class Reasoner:
         while type(f) is Some:
             if self._told_chain(f.prop):
                 return None
-            steps.extend(self.expand_chain(f.prop))
+            steps.extend(self._expand_chain(f.prop))
             f = f.filler
         if type(f) is Named and len(steps) > 1:
             return self._chain_some(s, steps, f)
@@ -1055,9 +1055,13 @@ class Reasoner:
     def _at_loc(self, e) -> tuple:
         return (e, self._loc, self._inner)
 
-    def expand_chain(self, p: int) -> tuple[int, ...]:
-        """A chain property as a flat sequence of non-chain steps (inverse chains reversed and
-        inverted). TBox only: cached."""
+    def expand_chain(self, p: int) -> list[int]:
+        """A chain property as a flat list of non-chain steps (inverse chains reversed and
+        inverted)."""
+        return list(self._expand_chain(p))
+
+    def _expand_chain(self, p: int) -> tuple[int, ...]:
+        """:meth:`expand_chain`, computed once per TBox."""
         r = self._expanded.get(p)
         if r is None:
             c = self.tbox.chain(p)
@@ -1066,14 +1070,14 @@ class Reasoner:
             else:
                 out: list[int] = []
                 for step in c:
-                    out.extend(self.expand_chain(step))
+                    out.extend(self._expand_chain(step))
                 r = tuple(out)
             self._expanded[p] = r
         return r
 
     def unwrap_chain(self, r):
         """Rewrite a restriction on a chain property into nested existentials (reference §2.4)."""
-        steps = self.expand_chain(r.prop)
+        steps = self._expand_chain(r.prop)
         t = type(r)
         if t is Card and r.min >= 2 and not r.qualified_minmax:
             # "at least n distinct values" can only be produced where the chain branches: put the
