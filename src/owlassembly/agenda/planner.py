@@ -124,6 +124,8 @@ class Planner:
         self.strategy = strategy
         self.options = options or PlannerOptions()
         self.agenda = Agenda()
+        #: a custom selection criterion (values not known to be numbers): orders wrap the vector
+        self._custom = any(c.kind is CriterionKind.CUSTOM for c in strategy.selection)
         #: keys of the items on the agenda, with multiplicity (``_present`` in O(1))
         self._keys: Counter = Counter()
         #: subjects of decompose items on the agenda (Reasoner.reserved)
@@ -333,7 +335,10 @@ class Planner:
         the agenda is kept in (vector descending, insertion sequence) order (:class:`Agenda`)."""
         self._seq += 1
         self._track(item, 1)
-        self.agenda.push(item, (Desc(self.vector(item)), self._seq))
+        v = self.vector(item)
+        # best first: a vector of the built-in criteria (integers) negated compares in C; a
+        # custom criterion's values may be any ordered kind, so those vectors are wrapped
+        self.agenda.push(item, (Desc(v) if self._custom else tuple([-x for x in v]), self._seq))
 
     def _present(self, key) -> bool:
         return self._keys.get(key, 0) > 0
