@@ -87,3 +87,45 @@ def test_restored_when_planning_fails(thresholds):
     with pytest.raises(RuntimeError):
         failing()
     assert gc.get_threshold() == (700, 10, 10)
+
+
+def test_what_exists_is_frozen_while_planning_and_what_the_plan_made_is_old_after(thresholds):
+    gc.set_threshold(700, 10, 10)
+    assert gc.get_freeze_count() == 0
+    kb, target, strategy = to_knowledge_base(G.wide(20))
+    seen = []
+
+    @gcpolicy.fewer_collections
+    def inner():
+        seen.append(gc.get_freeze_count())
+        return plan(kb, target, strategy=strategy)
+
+    p = inner()
+    assert p.complete
+    assert seen[0] > 1000  # the knowledge base among them
+    # nothing stays frozen, and the plan's objects were moved on, not left young: the young
+    # generation holds only what was allocated since
+    assert gc.get_freeze_count() == 0
+    assert gc.get_count()[0] < 700
+    assert gc.get_threshold() == (700, 10, 10)
+
+
+def test_an_application_that_froze_objects_keeps_them_frozen(thresholds):
+    gc.set_threshold(700, 10, 10)
+    gc.freeze()
+    try:
+        frozen = gc.get_freeze_count()
+        seen = []
+
+        @gcpolicy.fewer_collections
+        def inner():
+            seen.append(gc.get_freeze_count())
+            return [object() for _ in range(10)]
+
+        inner()
+        # still frozen (not unfrozen at the end), and nothing more frozen (young objects moved)
+        # — the count only drifts as frozen objects are freed
+        assert frozen > 1000 and abs(seen[0] - frozen) < 100 and abs(gc.get_freeze_count() - frozen) < 100
+        assert gc.get_threshold() == (700, 10, 10)
+    finally:
+        gc.unfreeze()
