@@ -165,6 +165,12 @@ class Planner:
         self.integrate_first = False
         #: domain hook: value_defer(subject, property, candidate) -> try the candidate last
         self.value_defer: Callable[[int, int, int], bool] | None = None
+        #: domain hook: dead_end(item) -> the popped item is a way no plan completes (a
+        #: sub-assemblage that cannot be built around the part it chose); the planner forbids the
+        #: way for this attempt (Reasoner.forbid) and derives the item's requirement again
+        self.dead_end: Callable[[Item], bool] | None = None
+        #: (subject, property) of the ways dead_end ruled out, in step order
+        self.dead_ends: list[tuple[int, int]] = []
         self._new_counter = 0
         self._refreshed_at = -1
         #: (kind, subject, property, domain) of every item performed: a refresh does not make the
@@ -462,7 +468,7 @@ class Planner:
             item = self.agenda.pop()
             self._track(item, -1)
             item = self._evolve(item, inhibition=item.inhibition + 1)
-            if self.valid(item):
+            if self.valid(item) and not self._dead(item):
                 if self.integrate_first:
                     item = self._freshest_alternative(item)
                 return item
@@ -475,6 +481,16 @@ class Planner:
                     pairs = [(e, loc if loc != src else item.local, inner) for e, loc, inner in pairs]
                 self.add_local(pairs, cause, item.depth, focus_check=False)
         return None
+
+    def _dead(self, item: Item) -> bool:
+        """A decompose item through an inverse property that the domain proves a dead end
+        (dead_end): the way is forbidden from now on, and the item is not performed."""
+        if self.dead_end is None or item.kind is not ItemKind.DECOMPOSE or item.prop >= 0 \
+                or not self.dead_end(item):
+            return False
+        self.r.forbid(item.subject, item.prop)
+        self.dead_ends.append((item.subject, item.prop))
+        return True
 
     def _freshest_alternative(self, item: Item) -> Item:
         """Later planning attempts: a decompose item derived from a nested requirement that

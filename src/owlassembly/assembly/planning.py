@@ -19,6 +19,7 @@ from ..gcpolicy import fewer_collections
 from ..reasoning import Options, Reasoner
 from ..reasoning.notation import expr_json, expr_str
 from ..vocab import XSD_BOOLEAN
+from .hosting import SubassemblyHosting
 from .model import AssemblyModel
 
 if TYPE_CHECKING:
@@ -182,6 +183,7 @@ def plan(kb: KnowledgeBase, target: str, *, root: str | None = None, strategy: S
     r = Reasoner(kb, reasoner_options)
     popts = planner_options or PlannerOptions()
     model = AssemblyModel(kb, r)
+    hosting = SubassemblyHosting(model)
     target_cls = Named(target_id)
     if root is None and popts.reuse_existing:
         for x in r.instances_of(target_cls):
@@ -210,6 +212,7 @@ def plan(kb: KnowledgeBase, target: str, *, root: str | None = None, strategy: S
         planner.value_filter = model.distinct_part_filter
         planner.value_preference = model.preferred_affordances
         planner.value_defer = model.joined_alike
+        planner.dead_end = hosting.dead_end
         planner.integrate_first = reverse
         rid = root_id
         if rid is None:

@@ -569,6 +569,12 @@ class Reasoner:
             return True
         return self._saturated(s, p)
 
+    def forbid(self, s: int, p: int) -> None:
+        """Forbid one more way in this attempt (a dead end found before it is taken, see
+        Planner.dead_end); what was derived while it was open is derived again."""
+        self.forbidden = self.forbidden | {(s, p)}
+        self._c = _Caches(self.store.version)
+
     def _saturated(self, s: int, p: int) -> bool:
         """Every value of p on s must be in ``C1 ⊔ … ⊔ Cn`` (a universal restriction on p or a
         super-property), and s already has the maximum number of values in each Ci: any new
