@@ -271,7 +271,11 @@ class SubassemblyHosting:
         for j in (j for j, k in enumerate(roles) if self._matches(token, k)):
             others = [self._fresh_parts(k) for i, k in enumerate(roles) if i != j]
             if any(not alts for alts in others):
-                continue  # a role no scene part affords: this connection cannot be made
+                # no scene part affords a role: a part is missing, which the agenda reports by
+                # name when it looks for one; the look ahead proves dead ends from the product's
+                # structure only
+                yield _OPEN, ()
+                return
             yield others, required
 
     def _via_top(self, x: int, token: tuple, rest: Tokens, already: list[int]) -> bool:
