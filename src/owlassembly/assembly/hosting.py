@@ -55,6 +55,7 @@ class SubassemblyHosting:
         self._via_memo: dict = {}
         self._host_memo: dict = {}
         self._options: dict = {}
+        self._role_memo: dict = {}
         self._fresh: dict = {}
         self._match: dict = {}
         self._scene: list[Tokens] | None = None
@@ -177,18 +178,20 @@ class SubassemblyHosting:
             if not ((t is Card and res.min >= 1) or t is Some):
                 continue
             f = res.filler
-            for mem in (f.members if type(f) is And else (f,)):
-                tm = type(mem)
-                if tm is Named:
+            for mem in (f.members if isinstance(f, And) else (f,)):
+                if isinstance(mem, Named):
                     conn_classes.append(mem.id)
-                elif tm is Or:
+                elif isinstance(mem, Or):
                     return _OPEN
-                elif (tm is Some or (tm is Card and mem.min >= 1)) and tb.is_subproperty(mem.prop, m.links) \
-                        and mem.prop >= 0:
-                    required.append(mem.filler.id if type(mem.filler) is Named else _OPEN)
+                elif isinstance(mem, (Some, Card)) and (not isinstance(mem, Card) or mem.min >= 1) \
+                        and mem.prop >= 0 and tb.is_subproperty(mem.prop, m.links):
+                    required.append(mem.filler.id if isinstance(mem.filler, Named) else _OPEN)
         if not single:
             return _OPEN  # an assemblage with several connections: not this look ahead's shape
-        roles = self._roles(conn_classes)
+        key = tuple(dict.fromkeys(conn_classes))
+        if key not in self._role_memo:
+            self._role_memo[key] = self._roles(list(key))
+        roles = self._role_memo[key]
         if roles is _OPEN:
             return _OPEN
         out = (roles, tuple(required))
