@@ -59,6 +59,10 @@ class SubassemblyHosting:
         self._fresh: dict = {}
         self._match: dict = {}
         self._scene: list[Tokens] | None = None
+        self._call_memo: dict = {}
+        self._prior_memo: dict = {}
+        #: the assemblages there before the plan (created before its root)
+        self._prior = tuple(model.assemblages())
         #: how many items the test found dead (for tests and the benchmark's record)
         self.dead = 0
 
@@ -82,8 +86,10 @@ class SubassemblyHosting:
         for aff in self.r.values(part, m.hasAffordance):
             if aff != a and not self._consumed_for_good(aff):
                 rest.append(self._token(aff))
-        already = self._sub_assemblages_of(part)
-        if self._via_top(x, self._token(a), tuple(sorted(rest)), already):
+        inside = tuple(sorted(set(self._sub_assemblages_of(part))))
+        # what goes on through the part depends on the belief state: memoised for this call only
+        self._call_memo = {}
+        if self._via(x, self._token(a), tuple(sorted(rest)), inside):
             return False
         self.dead += 1
         return True
@@ -281,53 +287,58 @@ class SubassemblyHosting:
                 return
             yield others, required
 
-    def _via_top(self, x: int, token: tuple, rest: Tokens, already: list[int]) -> bool:
-        """The item's own placement: the part is real (``already``: the assemblages it is a
-        direct part of, one of which may be a required sub-assemblage)."""
-        for others, required in self._placements(x, token):
-            if others is _OPEN:
-                return True
-            if all(y is _OPEN or any(self.r.specializable(b, Named(y)) for b in already)
-                   or self._linked(y, rest, others) for y in required):
-                return True
-        return False
-
-    def _via(self, x: int, token: tuple, rest: Tokens) -> bool:
+    def _via(self, x: int, token: tuple, rest: Tokens, inside: tuple = ()) -> bool:
         """Can a new x be built whose connection takes an affordance of type ``token`` of a part
-        whose other free affordances are ``rest``?"""
-        key = (x, token, rest)
-        r = self._via_memo.get(key)
+        whose other free affordances are ``rest``? ``inside``: the assemblages that part already
+        is a direct part of (the item's own part, and every level that goes on through it; a
+        fresh part is in none)."""
+        memo = self._call_memo if inside else self._via_memo
+        key = (x, token, rest, inside)
+        r = memo.get(key)
         if r is not None:
             return r
-        self._via_memo[key] = True  # a cycle of requirements: optimistic
+        memo[key] = True  # a cycle of requirements: optimistic
         r = False
         for others, required in self._placements(x, token):
-            if others is _OPEN or all(y is _OPEN or self._linked(y, rest, others) for y in required):
+            if others is _OPEN or all(y is _OPEN or self._linked(y, rest, others, inside) for y in required):
                 r = True
                 break
-        self._via_memo[key] = r
+        memo[key] = r
         return r
 
-    def _linked(self, y: int, rest: Tokens, others: list) -> bool:
-        """Can the connection link a new y: through the part's other free affordances, or through
-        one of the parts it still takes?"""
-        if self._hosts(y, rest):
+    def _linked(self, y: int, rest: Tokens, others: list, inside: tuple) -> bool:
+        """Can the connection link a y: one that was there before the plan, or a new one through
+        the part's other free affordances, or through one of the parts it still takes?"""
+        if self._before(y) or self._hosts(y, rest, inside):
             return True
-        return any(self._hosts(y, alt) for alts in others for alt in alts)
+        return any(self._hosts(y, alt, ()) for alts in others for alt in alts)
 
-    def _hosts(self, y: int, tokens: Tokens) -> bool:
-        """Can a part with free affordances ``tokens`` be a direct part of a new y?"""
-        key = (y, tokens)
-        r = self._host_memo.get(key)
+    def _before(self, y: int) -> bool:
+        """Was an assemblage there before the plan that is (or may become) a y? Its own parts
+        are what they are (established, or left by a fault); the look ahead takes it as given."""
+        r = self._prior_memo.get(y)
+        if r is None:
+            yc = Named(y)
+            r = self._prior_memo[y] = any(self.r.specializable(b, yc) for b in self._prior)
+        return r
+
+    def _hosts(self, y: int, tokens: Tokens, inside: tuple) -> bool:
+        """Can a part with free affordances ``tokens`` be a direct part of a y: a new one, or one
+        of the assemblages it already is in (``inside``)?"""
+        if inside and any(self.r.specializable(b, Named(y)) for b in inside):
+            return True
+        memo = self._call_memo if inside else self._host_memo
+        key = (y, tokens, inside)
+        r = memo.get(key)
         if r is not None:
             return r
-        self._host_memo[key] = True  # a cycle: optimistic
+        memo[key] = True  # a cycle: optimistic
         r = False
         for i, tok in enumerate(tokens):
             if i and tok == tokens[i - 1]:
                 continue
-            if self._via(y, tok, tokens[:i] + tokens[i + 1:]):
+            if self._via(y, tok, tokens[:i] + tokens[i + 1:], inside):
                 r = True
                 break
-        self._host_memo[key] = r
+        memo[key] = r
         return r
