@@ -155,6 +155,24 @@ def test_a_missing_part_is_not_a_structural_dead_end():
     assert h.dead_end(_item(kb, "Block_1_BlockTopF_1", "M0Stack3"))
 
 
+def test_an_assemblage_there_before_the_plan_counts_as_built():
+    """Replanning (the executive after a fault) starts from assemblages already built: one the
+    chain requires is taken as given, whatever its parts (optimistic: the look ahead then proves
+    less, never more)."""
+    kb, _t, _s = _deep(4)
+    ns = "http://example.org/generated/Deep4#"
+    m0 = AssemblyModel(kb, Reasoner(kb))
+    with kb.store.transaction():
+        a, c = kb.terms.iri(ns + "M0Stack1_9"), kb.terms.iri(ns + "BlockOnBase_9")
+        kb.store.add(a, kb.RDF_TYPE, kb.iri(ns + "M0Stack1"))
+        kb.store.add(c, kb.RDF_TYPE, kb.iri(ns + "BlockOnBase"))
+        kb.store.add(a, m0.uses, c)
+        kb.store.add(c, m0.consumes, kb.iri(ns + "Block_4_BlockBottomM_1"))
+        kb.store.add(c, m0.consumes, kb.iri(ns + "Base_1_BaseM0ChainSocketF_1"))
+    h = _stack_with_top_connection(kb)
+    assert h._prior and not h.dead_end(_item(kb, "Block_1_BlockTopF_1", "M0Stack3"))
+
+
 def test_a_told_links_assemblage_turns_the_look_ahead_off():
     kb, _t, _s = _deep(4)
     h = _stack_with_top_connection(kb)
