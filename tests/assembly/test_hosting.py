@@ -67,6 +67,25 @@ def test_a_stack_of_identical_blocks_plans_in_one_attempt(n):
     assert validate_final(p.kb, data).valid
 
 
+def test_the_way_ruled_out_is_open_again_once_its_requirement_is_met(monkeypatch):
+    """The top block's free top is a dead end for the sub-assemblage the target's connection
+    links, not for anything else: once that requirement is met (the sub-assemblage built below),
+    the way is allowed again."""
+    allowed = []
+    allow = Reasoner.allow
+
+    def recording(self, s, p):
+        allowed.append((self.kb.name(s), self.kb.name(~p)))
+        allow(self, s, p)
+
+    monkeypatch.setattr(Reasoner, "allow", recording)
+    kb, target, strategy = _deep(6)
+    p = plan(kb, target, strategy=strategy)
+    assert p.complete and p.timing["attempts"] == 1
+    assert allowed == [("Block_1_BlockTopF_1", "needsAffordance")]
+    assert not p.planner._dead_open
+
+
 def test_without_the_look_ahead_the_stack_needs_a_second_attempt(without_look_ahead):
     """What the look ahead saves: the first attempt walks up the stack and fails at its end."""
     without_look_ahead()

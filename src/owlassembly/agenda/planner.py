@@ -171,6 +171,9 @@ class Planner:
         self.dead_end: Callable[[Item], bool] | None = None
         #: (subject, property) of the ways dead_end ruled out, in step order
         self.dead_ends: list[tuple[int, int]] = []
+        #: the ways ruled out whose requirement is still unmet, with that requirement: a way is
+        #: a dead end for the requirement that chose it, and open again once it is met
+        self._dead_open: list[tuple[tuple[int, int], tuple]] = []
         self._new_counter = 0
         self._refreshed_at = -1
         #: (kind, subject, property, domain) of every item performed: a refresh does not make the
@@ -464,6 +467,8 @@ class Planner:
         return r.specializable(a, b)
 
     def pop(self) -> Item | None:
+        if self._dead_open:
+            self._reopen_met()
         while self.agenda:
             item = self.agenda.pop()
             self._track(item, -1)
@@ -488,9 +493,25 @@ class Planner:
         if self.dead_end is None or item.kind is not ItemKind.DECOMPOSE or item.prop >= 0 \
                 or not self.dead_end(item):
             return False
-        self.r.forbid(item.subject, item.prop)
-        self.dead_ends.append((item.subject, item.prop))
+        way = (item.subject, item.prop)
+        before = way in self.r.forbidden
+        self.r.forbid(*way)
+        self.dead_ends.append(way)
+        need = item.local if item.local is not None else item.cause
+        if isinstance(need, tuple) and not before:
+            self._dead_open.append((way, need))
         return True
+
+    def _reopen_met(self) -> None:
+        """Open the ways ruled out for requirements that are met now (Reasoner.allow)."""
+        r = self.r
+        still = []
+        for way, need in self._dead_open:
+            if r.is_instance(*need):
+                r.allow(*way)
+            else:
+                still.append((way, need))
+        self._dead_open = still
 
     def _freshest_alternative(self, item: Item) -> Item:
         """Later planning attempts: a decompose item derived from a nested requirement that

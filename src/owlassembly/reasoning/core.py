@@ -575,6 +575,12 @@ class Reasoner:
         self.forbidden = self.forbidden | {(s, p)}
         self._c = _Caches(self.store.version)
 
+    def allow(self, s: int, p: int) -> None:
+        """Take back :meth:`forbid` (the requirement the way was a dead end for is met)."""
+        if (s, p) in self.forbidden:
+            self.forbidden = self.forbidden - {(s, p)}
+            self._c = _Caches(self.store.version)
+
     def _saturated(self, s: int, p: int) -> bool:
         """Every value of p on s must be in ``C1 ⊔ … ⊔ Cn`` (a universal restriction on p or a
         super-property), and s already has the maximum number of values in each Ci: any new
