@@ -17,11 +17,13 @@ require) and the affordance types of the parts in the scene, optimistically: a p
 connection still has to take is any scene part that affords the role, with all its other
 affordances free; several required sub-assemblages may share parts; what the look ahead cannot
 read (a union of connection classes, a connection that may need affordances beyond those it
-consumes, a ``linksAssemblage`` told in the data) counts as possible. So when it finds no way, no
-plan has one: the choice is a dead end, and the planner forbids it for this attempt
-(Planner.dead_end, Reasoner.forbid) — what the search (``assembly.planning``) would otherwise
-learn only after the attempt failed, N steps later. Results are memoised per (class, affordance
-types), so a chain of N sub-assemblages costs O(N) for the whole plan.
+consumes, a ``linksAssemblage`` told in the data, a part type no scene part has) counts as
+possible, and so do the assemblages there before the plan and those the chosen part already is
+in. So when it finds no way, no plan has one: the choice is a dead end for that requirement, and
+the planner forbids it until the requirement is met (Planner.dead_end, Reasoner.forbid and allow)
+— what the search (``assembly.planning``) would otherwise learn only after the attempt failed, N
+steps later. What goes on through fresh parts is memoised per (class, affordance types) for the
+whole plan, so a chain of N sub-assemblages costs O(N).
 """
 
 from __future__ import annotations
