@@ -167,6 +167,15 @@ class Planner:
         self.integrate_first = False
         #: domain hook: value_defer(subject, property, candidate) -> try the candidate last
         self.value_defer: Callable[[int, int, int], bool] | None = None
+        #: domain hook: dead_end(item) -> the popped item is a way no plan completes (a
+        #: sub-assemblage that cannot be built around the part it chose); the planner forbids the
+        #: way for this attempt (Reasoner.forbid) and derives the item's requirement again
+        self.dead_end: Callable[[Item], bool] | None = None
+        #: (subject, property) of the ways dead_end ruled out, in step order
+        self.dead_ends: list[tuple[int, int]] = []
+        #: the ways ruled out whose requirement is still unmet, with that requirement: a way is
+        #: a dead end for the requirement that chose it, and open again once it is met
+        self._dead_open: list[tuple[tuple[int, int], tuple]] = []
         self._new_counter = 0
         self._refreshed_at = -1
         #: (kind, subject, property, domain) of every item performed: a refresh does not make the
@@ -463,11 +472,13 @@ class Planner:
         return r.specializable(a, b)
 
     def pop(self) -> Item | None:
+        if self._dead_open:
+            self._reopen_met()
         while self.agenda:
             item = self.agenda.pop()
             self._track(item, -1)
             item = self._evolve(item, inhibition=item.inhibition + 1)
-            if self.valid(item):
+            if self.valid(item) and not self._dead(item):
                 if self.integrate_first:
                     item = self._freshest_alternative(item)
                 return item
@@ -480,6 +491,32 @@ class Planner:
                     pairs = [(e, loc if loc != src else item.local, inner) for e, loc, inner in pairs]
                 self.add_local(pairs, cause, item.depth, focus_check=False)
         return None
+
+    def _dead(self, item: Item) -> bool:
+        """A decompose item through an inverse property that the domain proves a dead end
+        (dead_end): the way is forbidden from now on, and the item is not performed."""
+        if self.dead_end is None or item.kind is not ItemKind.DECOMPOSE or item.prop >= 0 \
+                or not self.dead_end(item):
+            return False
+        way = (item.subject, item.prop)
+        before = way in self.r.forbidden
+        self.r.forbid(*way)
+        self.dead_ends.append(way)
+        need = item.local if item.local is not None else item.cause
+        if isinstance(need, tuple) and not before:
+            self._dead_open.append((way, need))
+        return True
+
+    def _reopen_met(self) -> None:
+        """Open the ways ruled out for requirements that are met now (Reasoner.allow)."""
+        r = self.r
+        still = []
+        for way, need in self._dead_open:
+            if r.is_instance(*need):
+                r.allow(*way)
+            else:
+                still.append((way, need))
+        self._dead_open = still
 
     def _freshest_alternative(self, item: Item) -> Item:
         """Later planning attempts: a decompose item derived from a nested requirement that
