@@ -69,11 +69,11 @@ def test_an_application_setting_is_not_lowered_or_switched_on(thresholds):
     def inner():
         seen.append(gc.get_threshold())
 
-    gc.set_threshold(1_000_000, 5, 500)
+    gc.set_threshold(20_000_000, 5, 500)
     inner()
     gc.set_threshold(0, 10, 10)  # automatic collection switched off
     inner()
-    assert seen == [(1_000_000, 50, 500), (0, 10, 10)]
+    assert seen == [(20_000_000, 50, 500), (0, 10, 10)]
     assert gc.get_threshold() == (0, 10, 10)
 
 

@@ -12,8 +12,9 @@ stays alive, so they find little (a 1,000-part product: 383,000 objects walked i
 tenth of what it allocates; the reference counts free everything else), so while the first plan
 of the process runs, :func:`fewer_collections`
 
-- raises the thresholds (a young collection every 1,000,000 net allocations: none for a
-  1,000-part product, one or two for 5,000 parts);
+- raises the thresholds (a young collection every 10,000,000 net allocations: none for a
+  5,000-part product, which allocates about 2,000,000 objects that stay alive; a stack of 5,000
+  blocks spent 1.1 s of 13 s in two young collections at 1,000,000);
 - freezes what exists already (``gc.freeze``: the knowledge base, just loaded and still young, is
   not walked by the collections the plan triggers);
 - when the last plan running in the process ends, moves what the plan allocated to the oldest
@@ -35,9 +36,9 @@ from typing import TypeVar
 
 T = TypeVar("T")
 
-#: thresholds while planning: a young collection every 1,000,000 net allocations (instead of
+#: thresholds while planning: a young collection every 10,000,000 net allocations (instead of
 #: 700), the older generations after 50 and 100 of those
-PLANNING_THRESHOLDS = (1_000_000, 50, 100)
+PLANNING_THRESHOLDS = (10_000_000, 50, 100)
 
 _lock = threading.Lock()
 _active = 0

@@ -61,6 +61,7 @@ class SubassemblyHosting:
         self._fresh: dict = {}
         self._match: dict = {}
         self._scene: list[Tokens] | None = None
+        self._index: tuple | None = None  # see _scene_index
         self._call_memo: dict = {}
         self._prior_memo: dict = {}
         #: the assemblages there before the plan (created before its root)
@@ -261,12 +262,56 @@ class SubassemblyHosting:
         hit = self._fresh.get(role)
         if hit is None:
             out: dict = {}
-            for ms in self._scene_parts():
+            scene = self._scene_parts()
+            for k in self._candidates(role):
+                ms = scene[k]
                 for i, tok in enumerate(ms):
                     if self._matches(tok, role):
                         out.setdefault(ms[:i] + ms[i + 1:], None)
             hit = self._fresh[role] = list(out)
         return hit
+
+    def _candidates(self, role: int) -> list[int]:
+        """The positions (in scene order) of the part multisets that may afford ``role``: one of
+        their affordance types t is role, a sub- or super-class of it, or shares a named
+        sub-class with it — what class-level specialisability of two named classes needs
+        (:meth:`_matches` decides). A product with N module kinds has N roles and N multisets:
+        testing every pair was N² (a 1,000-part product: 15 s and 1 GB)."""
+        by_sub, by_super, by_type, anything = self._scene_index()
+        tb = self.tb
+        pos: set[int] = set(anything)
+        if role == tb.THING_ID:
+            return list(range(len(self._scene_parts())))
+        for c in tb.named_subclasses(role):     # a common named sub-class (role itself among them)
+            pos.update(by_sub.get(c, ()))
+        pos.update(by_super.get(role, ()))       # t ⊑ role
+        for x in tb.super_set(Named(role)):      # role ⊑ t
+            if type(x) is Named:
+                pos.update(by_type.get(x.id, ()))
+        return sorted(pos)
+
+    def _scene_index(self) -> tuple:
+        """For :meth:`_candidates`: class id -> positions of the multisets with an affordance type
+        t that has it as a named sub-class / as a super-class / as t itself; and the positions
+        with an owl:Thing affordance (it specialises to anything)."""
+        if self._index is None:
+            tb = self.tb
+            by_sub: dict[int, set[int]] = {}
+            by_super: dict[int, set[int]] = {}
+            by_type: dict[int, set[int]] = {}
+            anything: set[int] = set()
+            for k, ms in enumerate(self._scene_parts()):
+                for t in {t for tok in ms for t in tok}:
+                    if t == tb.THING_ID:
+                        anything.add(k)
+                    by_type.setdefault(t, set()).add(k)
+                    for c in tb.named_subclasses(t):
+                        by_sub.setdefault(c, set()).add(k)
+                    for x in tb.super_set(Named(t)):
+                        if type(x) is Named:
+                            by_super.setdefault(x.id, set()).add(k)
+            self._index = (by_sub, by_super, by_type, anything)
+        return self._index
 
     # ------------------------------------------------------------------ the look ahead
     def _placements(self, x: int, token: tuple):
