@@ -11,9 +11,10 @@ run, a survivor killed here is killed by the current tests; one that survives he
 Usage (from the repository root, after a mutmut run):
 
     PYTHONPATH=mutants/src .venv/bin/python tools/mutation_recheck.py \\
-        --file owlassembly/agenda/planner.py [--function NAME ...] [--json OUT] -- TESTS...
+        --file owlassembly/agenda/planner.py [--function NAME ...] [--mutant NAME ...] [--json OUT] -- TESTS...
 
-Without ``--function`` every survivor of the file is re-checked. ``--json`` writes
+Without ``--function`` every survivor of the file is re-checked; ``--mutant`` names the mutants
+to check instead (a survivor of an older run, or one not checked yet). ``--json`` writes
 ``{mutant: "killed" | "survived" | "rc=N"}`` for the docs' figures.
 """
 
@@ -55,6 +56,9 @@ def main(argv=None) -> int:
     ap.add_argument("--mutants", default="mutants", help="mutmut's working directory (default: mutants)")
     ap.add_argument("--file", required=True, help="the mutated file, e.g. owlassembly/agenda/planner.py")
     ap.add_argument("--function", action="append", default=[], help="only this function's survivors")
+    ap.add_argument("--mutant", action="append", default=[],
+                    help="check this mutant by name (any verdict, checked or not); repeatable, "
+                         "instead of the survivors")
     ap.add_argument("--json", help="write the verdicts to this file")
     ap.add_argument("--timeout", type=float, default=60.0,
                     help="seconds (wall clock) before a mutant counts as killed by a timeout, as in mutmut")
@@ -63,7 +67,7 @@ def main(argv=None) -> int:
     import pytest
     from mutmut.mutation.trampoline import set_mutant_under_test
 
-    names = survivors(Path(args.mutants) / "src" / (args.file + ".meta"), set(args.function))
+    names = args.mutant or survivors(Path(args.mutants) / "src" / (args.file + ".meta"), set(args.function))
     verdicts: dict[str, str] = {}
 
     def alarm(_sig, _frame):
@@ -85,7 +89,7 @@ def main(argv=None) -> int:
         print(f"{verdicts[name]:9} {name}", flush=True)
     set_mutant_under_test("")
     killed = sum(v in ("killed", "timeout") for v in verdicts.values())
-    print(f"{killed} of {len(verdicts)} survivors killed by {' '.join(tests)}")
+    print(f"{killed} of {len(verdicts)} mutants killed by {' '.join(tests)}")
     if args.json:
         Path(args.json).write_text(json.dumps(verdicts, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
     return 0
