@@ -285,6 +285,23 @@ def test_a_value_with_no_room_for_another_subject_is_not_shared(nested):
     assert [kb.name(x) for x in pl.created] == ["C_1", "C_2", "C_3"]
 
 
+def test_a_value_is_shared_only_as_far_as_it_has_room(nested):
+    """C takes at most two q⁻ values: C_1 goes to b1 and b2, and C_2 to b3 and b4 (issue 20: the
+    decision was shared with every subject of the cause, four q⁻ values for C_1)."""
+    room = "ex:C rdfs:subClassOf [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:q ] ; " \
+           "owl:maxCardinality \"2\"^^xsd:nonNegativeInteger ] .\n"
+    kb, pl, i = nested(SHARE + room, SHARE_FACTS + "ex:x ex:p ex:b4 .\n", decomposable=("q",))
+    _run(pl, i("x"))
+    assert _steps(kb, pl) == [
+        ("decompose b1 −q→ C", "STEP", ["C_1 type C", "b1 q C_1"]),
+        ("decompose b2 −q→ C_1", "STEP", ["b2 q C_1"]),
+        ("decompose b3 −q→ C", "STEP", ["C_2 type C", "b3 q C_2"]),
+        ("decompose b4 −q→ C_2", "STEP", ["b4 q C_2"]),
+    ]
+    q = i("q")
+    assert all(len(kb.store.subjects(q, c)) <= 2 for c in pl.created)
+
+
 def test_a_value_that_takes_nothing_more_is_not_shared(nested):
     """The domain says the created value takes no further q⁻ value (Reasoner.no_new_value)."""
     kb, pl, i = nested(SHARE, SHARE_FACTS, decomposable=("q",))
