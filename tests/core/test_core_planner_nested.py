@@ -525,3 +525,37 @@ def test_a_refresh_does_not_make_a_decision_again(nested):
         kb.store.remove(i("x"), i("q"), i("c"))
     assert not pl.refresh() and pl.step() is None
     assert [s.item for s in pl.steps] == ["integrate x −q→ C"]
+
+
+SIBLINGS = "ex:hasWheel a owl:ObjectProperty . ex:hasFront a owl:ObjectProperty ; rdfs:subPropertyOf ex:hasWheel .\n" \
+    "ex:R rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:hasFront ; " \
+    "owl:qualifiedCardinality \"1\"^^xsd:nonNegativeInteger ; owl:onClass ex:C ] .\n" \
+    "ex:R rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:hasWheel ; " \
+    "owl:cardinality \"3\"^^xsd:nonNegativeInteger ] .\n"
+
+
+@pytest.mark.xfail(strict=True, reason="planner gap (issue 20 report): the hasWheel ×3 item and its sibling "
+                   "hasFront ×1 are specified through the most specific property of the two (infer_domain), so "
+                   "all three wheels become front wheels although R ⊑ hasFront exactly 1 C")
+def test_siblings_do_not_overfill_a_sub_property(nested):
+    """R ⊑ hasFront exactly 1 C ⊓ hasWheel exactly 3, hasFront ⊑ hasWheel: one front wheel and
+    three wheels in all."""
+    kb, pl, i = nested(SIBLINGS, "ex:car a ex:R .\n" + "".join(f"ex:w{k} a ex:C .\n" for k in range(4)))
+    _run(pl, i("car"))
+    front = list(kb.store.objects(i("car"), i("hasFront")))
+    assert len(front) == 1 and len(pl.r.values(i("car"), i("hasWheel"))) == 3, _steps(kb, pl)
+
+
+def test_a_refresh_adds_the_items_a_new_belief_asks_for_one_level_down(nested):
+    """After the plan, x is told an A2 (A2 ⊑ r some C): the refresh derives x's new item, at depth
+    1 (items of a refresh are one level below the root's), and the plan goes on."""
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('q', 'ex:C')} .\nex:A2 rdfs:subClassOf {some('r', 'ex:C')} .\n",
+                       "ex:x a ex:A .\nex:c a ex:C .\n")
+    _run(pl, i("x"))
+    with kb.store.transaction():
+        kb.store.add(i("x"), kb.RDF_TYPE, i("A2"))
+    assert pl.refresh()
+    assert [(it.describe(kb), it.depth) for it in pl.agenda] == [("integrate x −r→ C", 1)]
+    assert not pl.refresh()  # once per belief state
+    st = pl.step()
+    assert st is not None and st.item == "integrate x −r→ C" and st.asserted == ((i("x"), i("r"), i("c")),)
