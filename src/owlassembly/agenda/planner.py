@@ -923,9 +923,10 @@ class Planner:
                             break
                     if all(r.specializable(s_, Value(it.prop, o)) for o in selection):
                         # each subject decided takes room of its own: o must still have room for
-                        # this one after those decided before it (o ⊑ p⁻ max n)
+                        # this one after those decided before it (o ⊑ p⁻ max n, of the subject's
+                        # types or of anything)
                         if not all(lit(o) or all(r.decomposable(o, p_inv, t, len(decided) + 1)
-                                                 for t in ts or (r.THING,)) for o in selection):
+                                                 for t in (*ts, r.THING)) for o in selection):
                             break
                         decided.append(it)
         decision = Individual(selection[0]) if len(selection) == 1 else Individuals(tuple(selection))
