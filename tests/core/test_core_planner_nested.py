@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import pytest
 
-from owlassembly.agenda import ItemKind, Pattern, register_specification_method
+from owlassembly.agenda import Criterion, CriterionKind, ItemKind, Pattern, register_specification_method
 from owlassembly.agenda.items import Item
 from owlassembly.agenda.planner import Outcome, Planner
 from owlassembly.agenda.specification import SPECIFICATION_METHODS
@@ -502,7 +502,7 @@ def test_a_decided_value_is_not_given_to_the_specification_methods(nested):
     asked = []
 
     def ask(planner, item, p, dom, taken):
-        asked.append(planner.kb.name(item.subject))
+        asked.append((planner.kb.name(item.subject), planner.kb.name(p)))
     register_specification_method("test-ask", ask)
     try:
         kb, pl, i = nested(SHARE, SHARE_FACTS, decomposable=("q",))
@@ -512,7 +512,7 @@ def test_a_decided_value_is_not_given_to_the_specification_methods(nested):
     finally:
         SPECIFICATION_METHODS.pop("test-ask", None)
     assert [s.item for s in pl.steps] == ["decompose b1 −q→ C", "decompose b2 −q→ C_1", "decompose b3 −q→ C_1"]
-    assert asked == ["b1"]
+    assert asked == [("b1", "q")]  # with the item's (inferred) property
 
 
 def test_a_refresh_does_not_make_a_decision_again(nested):
@@ -559,3 +559,50 @@ def test_a_refresh_adds_the_items_a_new_belief_asks_for_one_level_down(nested):
     assert not pl.refresh()  # once per belief state
     st = pl.step()
     assert st is not None and st.item == "integrate x −r→ C" and st.asserted == ((i("x"), i("r"), i("c")),)
+
+
+def test_an_item_no_longer_needed_is_dropped_when_popped(nested):
+    """x got its q value since the item was added: popped, the item is not valid, its cause's
+    restriction needs nothing instead, and nothing is left to do."""
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('q', 'ex:C')} .\n", "ex:x a ex:A .\nex:c a ex:C .\n")
+    pl.start(i("x"))
+    (it,) = list(pl.agenda)
+    assert it.local is None
+    with kb.store.transaction():
+        kb.store.add(i("x"), i("q"), i("c"))
+    assert pl.pop() is None and not pl.agenda
+
+
+def test_a_subject_is_never_its_own_value(nested):
+    """A ⊑ q some A: x, the first A in store order, needs an A as its q value: y, not x itself."""
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('q', 'ex:A')} .\n", "ex:x a ex:A .\nex:y a ex:A .\n")
+    pl.start(i("x"))
+    st = pl.step()
+    assert st is not None and st.item == "integrate x −q→ A" and st.asserted == ((i("x"), i("q"), i("y")),)
+
+
+def test_a_pattern_criterion_reads_the_subject_classes(nested):
+    """A selection pattern on items about a B1: b1's item goes first though it was added last."""
+    kb, pl, i = nested(ALT, "ex:x a ex:A ; ex:p ex:b2, ex:b1 . ex:b1 a ex:B1 . ex:b2 a ex:B2 .\n")
+    b1_first = Criterion(CriterionKind.PATTERN, 10, pattern=Pattern("q of a B1", prop=i("q"),
+                                                                      subject_classes=(Named(i("B1")),)))
+    pl.strategy = Strategy("b1 first", (), (), (b1_first,))
+    pl.start(i("x"))
+    assert _items(kb, pl) == ["integrate b1 −q→ C", "integrate b2 −q→ D"]
+    assert [pl.vector(it) for it in pl.agenda] == [(1,), (0,)]
+
+
+def test_an_item_filed_for_sharing_follows_its_subjects_new_types(nested):
+    """A ⊑ p some (D ⊓ q some C), C ⊑ q⁻ max 1, x's values Fs (D ⊑ F): b1's new C takes no other subject, so nothing is
+    shared and b2's, b3's items stay filed by their subjects' types; classifying b2 a D moves its
+    item to the D bucket (the indexes are checked at every step)."""
+    room = "ex:C rdfs:subClassOf [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:q ] ; " \
+           "owl:maxCardinality \"1\"^^xsd:nonNegativeInteger ] .\n"
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('p', both('ex:D', some('q', 'ex:C')))} .\n"
+                       "ex:D rdfs:subClassOf ex:F .\n" + room,
+                       SHARE_FACTS + "ex:b1 a ex:F . ex:b2 a ex:F . ex:b3 a ex:F .\n", decomposable=("q",))
+    _run(pl, i("x"))
+    assert [s.item for s in pl.steps] == [
+        "classify b1 D", "decompose b1 −q→ C", "classify b2 D", "decompose b2 −q→ C", "classify b3 D",
+        "decompose b3 −q→ C"]
+    assert [kb.name(x) for x in pl.created] == ["C_1", "C_2", "C_3"]
