@@ -12,7 +12,7 @@ import pytest
 from owlassembly.agenda import Criterion, CriterionKind, ItemKind, Pattern, register_specification_method
 from owlassembly.agenda.items import Item
 from owlassembly.agenda.planner import Outcome, Planner
-from owlassembly.agenda.specification import SPECIFICATION_METHODS
+from owlassembly.agenda.specification import SPECIFICATION_METHODS, Defer, Restrict
 from owlassembly.agenda.strategy import Strategy
 from owlassembly.classexpr import Named, inv
 from owlassembly.reasoning.explain import Individual, Individuals
@@ -606,3 +606,111 @@ def test_an_item_filed_for_sharing_follows_its_subjects_new_types(nested):
         "classify b1 D", "decompose b1 −q→ C", "classify b2 D", "decompose b2 −q→ C", "classify b3 D",
         "decompose b3 −q→ C"]
     assert [kb.name(x) for x in pl.created] == ["C_1", "C_2", "C_3"]
+
+
+# ------------------------------------------------------------------ third pass, the sample's survivors
+def test_run_returns_the_steps(nested):
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('q', 'ex:C')} .\n", "ex:x a ex:A .\n")
+    pl.start(i("x"))
+    steps = pl.run()
+    assert steps is pl.steps and [s.outcome for s in steps] == [Outcome.NO_VALUE, Outcome.NO_VALUE]
+    assert pl.gave_up is not None
+
+
+def test_add_local_counts_the_items_it_added(nested):
+    kb, pl, i = nested(THREE, "ex:x a ex:A .\n")
+    x = i("x")
+    pairs = [pair for res in pl.r.unsatisfied_restrictions(x) for pair in pl.r.up_to_routes(x, res)]
+    assert pl.add_local(pairs, (x, "cause"), 0) == 3
+    assert pl.add_local(pairs, (x, "cause"), 0) == 0
+
+
+def test_a_value_a_failed_attempt_took_is_not_taken_again(car):
+    """Reasoner.forbidden (a later planning attempt): w2 must not be the car's wheel this time;
+    the next candidate is."""
+    kb, pl, i, N = car()
+    item = Item(1, ItemKind.INTEGRATE, i("car"), i("hasWheel"), N("Wheel"), 1, 0, (i("car"), "cause"))
+    assert kb.name(pl.choose_integrate(item, i("hasWheel"), N("Wheel"), [])) == "w2"
+    pl.r.forbidden = frozenset({(i("w2"), inv(i("hasWheel")))})
+    assert kb.name(pl.choose_integrate(item, i("hasWheel"), N("Wheel"), [])) == "w9"
+
+
+def test_an_item_no_longer_valid_is_replaced_by_what_its_cause_needs_now(nested):
+    """x's p value b1 is replaced by b2: b1's item is not valid any more, and b2's is derived from
+    the cause's restriction when b1's is popped."""
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('p', some('q', 'ex:C'))} .\n", "ex:x a ex:A ; ex:p ex:b1 .\nex:b2 a owl:NamedIndividual .\n")
+    pl.start(i("x"))
+    assert _items(kb, pl) == ["integrate b1 −q→ C"]
+    with kb.store.transaction():
+        kb.store.remove(i("x"), i("p"), i("b1"))
+        kb.store.add(i("x"), i("p"), i("b2"))
+    got = pl.pop()
+    assert got is not None and got.describe(kb) == "integrate b2 −q→ C"
+
+
+def test_re_derived_items_are_not_focus_checked(nested):
+    """The focus is on q items about a B1; when b1 (a B1) is replaced by b2 (no B1), b1's item
+    is not valid and b2's takes its place although b2's is out of the focus: it continues a
+    requirement already on its way."""
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('p', some('q', 'ex:C'))} .\n",
+                       "ex:x a ex:A ; ex:p ex:b1 . ex:b1 a ex:B1 .\nex:b2 a owl:NamedIndividual .\n")
+    pl.strategy = Strategy("b1s", (), (Pattern("q of a B1", prop=i("q"), subject_classes=(Named(i("B1")),)),), ())
+    pl.start(i("x"))
+    assert _items(kb, pl) == ["integrate b1 −q→ C"]
+    with kb.store.transaction():
+        kb.store.remove(i("x"), i("p"), i("b1"))
+        kb.store.add(i("x"), i("p"), i("b2"))
+    got = pl.pop()
+    assert got is not None and got.describe(kb) == "integrate b2 −q→ C"
+
+
+def test_siblings_are_found_past_items_of_other_kinds(nested):
+    """x needs a q value in C, an r value (a decompose item) and a zq value in D (zq ⊑ q, D ⊑ C):
+    the q item's sibling is the zq item, behind the decompose item, so the one step chooses a D
+    and tells it through zq, which meets both."""
+    kb, pl, i = nested("ex:zq a owl:ObjectProperty ; rdfs:subPropertyOf ex:q .\nex:D rdfs:subClassOf ex:C .\n"
+                       f"ex:A rdfs:subClassOf {some('zq', 'ex:D')}, {some('r', 'ex:C')}, {some('q', 'ex:C')} .\n",
+                       "ex:x a ex:A .\nex:c a ex:C .\nex:d a ex:D .\n", decomposable=("r",))
+    pl.start(i("x"))
+    assert _items(kb, pl) == ["integrate x −q→ C", "decompose x −r→ C", "integrate x −zq→ D"]
+    _run(pl, i("x"))
+    got = [(s.item, sorted(" ".join(kb.name(x) for x in t) for t in s.asserted)) for s in pl.steps
+           if s.kind is ItemKind.INTEGRATE]
+    assert got == [("integrate x −q→ C", ["x zq d"])]
+
+
+def test_a_restricting_method_changes_the_domain_a_value_is_chosen_from(nested):
+    """A specification method restricts x's q item from C to D: the value is a D."""
+    def to_d(planner, item, p, dom, taken):
+        return Restrict(Named(planner.kb.iri("ex:D")))
+    register_specification_method("test-to-d", to_d)
+    try:
+        kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('q', 'ex:C')} .\n",
+                           "ex:x a ex:A .\nex:c a ex:C .\nex:d a ex:D .\n")
+        pl.strategy = Strategy("t", (), (), (), perform=((Pattern("q", prop=i("q")), "test-to-d"),))
+        pl._methods = [(pat, SPECIFICATION_METHODS[name]) for pat, name in pl.strategy.perform]
+        pl.start(i("x"))
+        st = pl.step()
+    finally:
+        SPECIFICATION_METHODS.pop("test-to-d", None)
+    assert st is not None and st.outcome is Outcome.STEP and st.asserted == ((i("x"), i("q"), i("d")),)
+
+
+def test_a_deferred_item_keeps_the_domain_inferred_for_it(nested):
+    """q's range is D (⊑ C): the item "x −q→ C" is inferred to need a D; deferred by a method,
+    it goes back on the agenda with that domain."""
+    def later(planner, item, p, dom, taken):
+        return Defer("later")
+    register_specification_method("test-later", later)
+    try:
+        kb, pl, i = nested(f"ex:q rdfs:range ex:D .\nex:D rdfs:subClassOf ex:C .\nex:A rdfs:subClassOf {some('q', 'ex:C')} .\n",
+                           "ex:x a ex:A .\n")
+        pl.strategy = Strategy("t", (), (), (), perform=((Pattern("q", prop=i("q")), "test-later"),))
+        pl._methods = [(pat, SPECIFICATION_METHODS[name]) for pat, name in pl.strategy.perform]
+        pl.start(i("x"))
+        st = pl.step()
+    finally:
+        SPECIFICATION_METHODS.pop("test-later", None)
+    assert st is not None and st.outcome is Outcome.DEFERRED and st.domain == Named(i("D"))
+    (it,) = list(pl.agenda)
+    assert it.describe(kb) == "integrate x −q→ D" and it.inhibition == 1
