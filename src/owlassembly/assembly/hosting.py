@@ -85,6 +85,17 @@ class SubassemblyHosting:
         part = m.part_of_affordance(a)
         if part is None:
             return False
+        opt = self._connection_option(x)
+        if opt is _OPEN:
+            return False
+        if not opt[1]:
+            # X requires no sub-assemblage: whether the affordance can take one of the
+            # connection's roles is all _via asks, whatever the part's other affordances and
+            # assemblages (a panel's N holes are not walked for each of its N screws)
+            if self._via(x, self._token(a), (), ()):
+                return False
+            self.dead += 1
+            return True
         rest = []
         for aff in self.r.values(part, m.hasAffordance):
             if aff != a and not self._consumed_for_good(aff):
