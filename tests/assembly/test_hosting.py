@@ -311,3 +311,52 @@ def test_the_knowrob_plane_is_step_identical(knowrob_dir, target, steps, monkeyp
     p = plan(kb, target)
     assert p.complete and len(p.steps) == steps and p.timing["attempts"] == 1
     _same_with_and_without(load, monkeypatch)
+
+
+def test_a_hub_part_is_not_walked_for_a_sub_assemblage_that_requires_nothing(monkeypatch):
+    # a panel with N holes, one screw assemblage per hole, none of them requiring another: the
+    # look ahead decides each item from the hole alone (walking the panel's N holes for each of
+    # its N screws made planning N²)
+    calls = {"walk": 0, "asked": 0}
+    walk, ask = H.SubassemblyHosting._consumed_for_good, H.SubassemblyHosting.dead_end
+
+    def counted_walk(self, aff):
+        calls["walk"] += 1
+        return walk(self, aff)
+
+    def counted_ask(self, item):
+        calls["asked"] += 1
+        return ask(self, item)
+
+    monkeypatch.setattr(H.SubassemblyHosting, "_consumed_for_good", counted_walk)
+    monkeypatch.setattr(H.SubassemblyHosting, "dead_end", counted_ask)
+    kb, target, strategy = G.to_knowledge_base(G.wide(40))
+    p = plan(kb, target, strategy=strategy)
+    assert p.complete and p.timing["attempts"] == 1
+    assert calls["asked"] >= 39 and calls["walk"] == 0
+
+
+def test_the_fresh_parts_of_a_role_are_the_full_scans(monkeypatch):
+    # the index of the scene's affordance types only narrows where _matches is asked
+    seen = []
+    fresh = H.SubassemblyHosting._fresh_parts
+
+    def checked(self, role):
+        got = fresh(self, role)
+        full: dict = {}
+        for ms in self._scene_parts():
+            for i, tok in enumerate(ms):
+                if self._matches(tok, role):
+                    full.setdefault(ms[:i] + ms[i + 1:], None)
+        seen.append(role)
+        assert got == list(full)
+        return got
+
+    monkeypatch.setattr(H.SubassemblyHosting, "_fresh_parts", checked)
+    for seed in (3, 8):
+        g = G.random_product(random.Random(seed), max_parts=40, min_parts=25)
+        kb, target, strategy = G.to_knowledge_base(g.spec)
+        plan(kb, target, strategy=strategy)
+    kb, target, strategy = G.to_knowledge_base(G.deep(8))
+    plan(kb, target, strategy=strategy)
+    assert seen
