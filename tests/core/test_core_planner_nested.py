@@ -635,17 +635,22 @@ def test_a_value_a_failed_attempt_took_is_not_taken_again(car):
     assert kb.name(pl.choose_integrate(item, i("hasWheel"), N("Wheel"), [])) == "w9"
 
 
+def _pop_after_b1_is_replaced(kb, pl, i, expected: str) -> None:
+    """x's p value b1 becomes b2; the next pop is ``expected``."""
+    with kb.store.transaction():
+        kb.store.remove(i("x"), i("p"), i("b1"))
+        kb.store.add(i("x"), i("p"), i("b2"))
+    got = pl.pop()
+    assert got is not None and got.describe(kb) == expected
+
+
 def test_an_item_no_longer_valid_is_replaced_by_what_its_cause_needs_now(nested):
     """x's p value b1 is replaced by b2: b1's item is not valid any more, and b2's is derived from
     the cause's restriction when b1's is popped."""
     kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('p', some('q', 'ex:C'))} .\n", "ex:x a ex:A ; ex:p ex:b1 .\nex:b2 a owl:NamedIndividual .\n")
     pl.start(i("x"))
     assert _items(kb, pl) == ["integrate b1 −q→ C"]
-    with kb.store.transaction():
-        kb.store.remove(i("x"), i("p"), i("b1"))
-        kb.store.add(i("x"), i("p"), i("b2"))
-    got = pl.pop()
-    assert got is not None and got.describe(kb) == "integrate b2 −q→ C"
+    _pop_after_b1_is_replaced(kb, pl, i, "integrate b2 −q→ C")
 
 
 def test_re_derived_items_are_not_focus_checked(nested):
@@ -657,11 +662,7 @@ def test_re_derived_items_are_not_focus_checked(nested):
     pl.strategy = Strategy("b1s", (), (Pattern("q of a B1", prop=i("q"), subject_classes=(Named(i("B1")),)),), ())
     pl.start(i("x"))
     assert _items(kb, pl) == ["integrate b1 −q→ C"]
-    with kb.store.transaction():
-        kb.store.remove(i("x"), i("p"), i("b1"))
-        kb.store.add(i("x"), i("p"), i("b2"))
-    got = pl.pop()
-    assert got is not None and got.describe(kb) == "integrate b2 −q→ C"
+    _pop_after_b1_is_replaced(kb, pl, i, "integrate b2 −q→ C")
 
 
 def test_siblings_are_found_past_items_of_other_kinds(nested):
