@@ -18,12 +18,11 @@ from owlassembly.agenda.planner import Planner
 from owlassembly.assembly.actions import designators_json
 from owlassembly.assembly.model import AssemblyModel
 from owlassembly.assembly.planning import PlanStatus, find_strategy, plan
-from owlassembly.classexpr import Named
 from owlassembly.models.sources import load_source
 from owlassembly.reasoning.core import Reasoner
 from owlassembly.validator import validate_final
 
-from .test_core_planner_steps import _prop, check_indexes
+from .test_core_planner_steps import _prop, run_checked
 
 PRODUCTS = Path(__file__).resolve().parents[1] / "products"
 
@@ -72,13 +71,7 @@ def _stepwise(kb, target: str, strategy) -> tuple[Planner, AssemblyModel, int]:
     pl.value_filter = m.distinct_part_filter
     pl.value_preference = m.preferred_affordances
     pl.value_defer = m.joined_alike
-    with kb.store.transaction():
-        root = pl.create_value([Named(kb.iri(target))])
-    pl.start(root)
-    check_indexes(pl)
-    while pl.step() is not None:
-        check_indexes(pl)
-    return pl, m, root
+    return pl, m, run_checked(kb, pl, target)
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))

@@ -352,14 +352,21 @@ def check_indexes(pl: Planner) -> None:
                     assert types == pl.r.types(it.subject)
 
 
-def _stepwise(kb, target: str, reverse: bool) -> Planner:
-    pl, _m = _planner(kb, reverse)
+def run_checked(kb, pl: Planner, target: str) -> int:
+    """Create the root of ``target``, run the planner to the end and check its indexes against
+    its agenda after every step; the root."""
     with kb.store.transaction():
         root = pl.create_value([Named(kb.iri(target))])
     pl.start(root)
     check_indexes(pl)
     while pl.step() is not None:
         check_indexes(pl)
+    return root
+
+
+def _stepwise(kb, target: str, reverse: bool) -> Planner:
+    pl, _m = _planner(kb, reverse)
+    run_checked(kb, pl, target)
     return pl
 
 

@@ -77,6 +77,7 @@ class Reasoner:
         self._c = _Caches()
         self._range_cache: dict = {}
         self._card_cache: dict = {}
+        self._min_cache: dict = {}  # (class, property) -> fillers with a positive minimum
         self._cls_spec_cache: dict = {}
         self._range_guard: set = set()
         self._literal_id = kb.terms.iri(_RDFS_LITERAL)
@@ -489,8 +490,8 @@ class Reasoner:
     def _min_fillers(self, cls, p: int) -> frozenset:
         """The fillers D with card(cls, p, D) ≥ 1: a Card restriction on a sub-property of p with
         a positive min (TBox only; cached)."""
-        key = ("min", cls, p)
-        r = self._card_cache.get(key)
+        key = (cls, p)
+        r = self._min_cache.get(key)
         if r is None:
             tb = self.tbox
             ignore = self.options.qualified_minmax == "ignore"
@@ -500,7 +501,7 @@ class Reasoner:
                     if d not in out and any(x.min > 0 and tb.is_subproperty(x.prop, p) and
                                             not (x.qualified_minmax and ignore) for x in rs):
                         out.add(d)
-            r = self._card_cache[key] = frozenset(out)
+            r = self._min_cache[key] = frozenset(out)
         return r
 
     def range_on_subject(self, s: int, p: int) -> tuple:
