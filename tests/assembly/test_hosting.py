@@ -8,6 +8,8 @@ from __future__ import annotations
 import hashlib
 import json
 import random
+import sys
+import threading
 from pathlib import Path
 
 import pytest
@@ -360,3 +362,33 @@ def test_the_fresh_parts_of_a_role_are_the_full_scans(monkeypatch):
     kb, target, strategy = G.to_knowledge_base(G.deep(8))
     plan(kb, target, strategy=strategy)
     assert seen
+
+
+def test_the_look_ahead_leaves_no_generator_suspended_inside_its_recursion():
+    # the look ahead recurses once per level of a chain of sub-assemblages; CPython 3.11 closes a
+    # generator left suspended (any()/all() that stop early, a for loop left by break) by raising
+    # GeneratorExit in it, which walks the whole stack: N levels deep, N² for the chain (0.7 s of
+    # one step at N = 5,000). No GeneratorExit is raised while two levels are on the stack.
+    raised: list[str] = []
+
+    def trace(frame, event, arg):
+        if event == "exception" and arg[0] is GeneratorExit:
+            f, levels = frame, 0
+            while f is not None:
+                levels += f.f_code.co_name == "_via"
+                f = f.f_back
+            if levels >= 2:
+                raised.append(f"{frame.f_code.co_filename}:{frame.f_lineno}")
+        return trace
+
+    kb, target, strategy = G.to_knowledge_base(G.deep(12))
+    old = sys.gettrace()
+    sys.settrace(trace)
+    threading.settrace(trace)  # the planner runs in a worker thread (deepstack)
+    try:
+        p = plan(kb, target, strategy=strategy)
+    finally:
+        sys.settrace(old)
+        threading.settrace(None)  # type: ignore[arg-type]
+    assert p.complete and p.timing["attempts"] == 1
+    assert raised == []

@@ -8,10 +8,13 @@ from __future__ import annotations
 import pytest
 
 from owlassembly.agenda import Criterion, CriterionKind, ItemKind, Pattern
+from owlassembly.agenda import planner as planner_module
 from owlassembly.agenda.items import Item
-from owlassembly.agenda.planner import Outcome, Planner, _Buckets, _cause_key, _reserves, fresh_individual
+from owlassembly.agenda.planner import Outcome, Planner, _Buckets, _cause_key, _reserves, _unheld, fresh_individual
 from owlassembly.agenda.strategy import Strategy
+from owlassembly.assembly.planning import plan
 from owlassembly.classexpr import And, Named, Or, Some, Value, inv
+from owlassembly.models import generate as G
 from owlassembly.reasoning.explain import Classify, Detach, Individual, Individuals, Specify
 
 TBOX = """\
@@ -455,6 +458,44 @@ def test_integrate_candidates_leave_out_values_held_elsewhere(car):
     kb.store.add(i("racer"), i("mounts"), i("w9"))
     assert cands("car", "mounts", N("Wheel")) == ["w1", "w2", "w3"]
 
+
+
+def test_held_candidates_are_jumped_over():
+    jump = list(range(7))  # six candidates and the end
+    assert list(_unheld(jump)) == [(i, 0) for i in range(6)]
+    for i in (0, 1, 2, 4):
+        jump[i] = i + 1
+    assert [i for i, _ in _unheld(jump)] == [3, 5]
+    # the run 0..2 is compressed as it is crossed: each points to the first free one
+    assert jump[0] == jump[1] == jump[2] == 3 and jump[4] == 5
+    jump[3] = 4
+    jump[5] = 6
+    assert list(_unheld(jump)) == []
+    assert jump[0] == 6  # the end
+    # a walk under way sees candidates held after it started
+    jump = list(range(5))  # four candidates and the end
+    walk = _unheld(jump)
+    assert next(walk) == (0, 0)
+    jump[1] = 2
+    assert [i for i, _ in walk] == [2, 3]
+
+
+def test_a_stack_of_blocks_walks_each_held_candidate_once(monkeypatch):
+    # the consumed affordances of a stack of N blocks come before the free one in store order:
+    # each integrate step used to walk all of them again (N²); now a held run is jumped over
+    offered = {"n": 0}
+
+    def counted(jump):
+        for x in _unheld(jump):
+            offered["n"] += 1
+            yield x
+
+    monkeypatch.setattr(planner_module, "_unheld", counted)
+    n = 120
+    kb, target, strategy = G.to_knowledge_base(G.deep(n))
+    p = plan(kb, target, strategy=strategy)
+    assert p.complete
+    assert 0 < offered["n"] <= 4 * n  # N² / 2 = 7,200 before
 
 def test_an_item_with_decided_values_takes_the_first_free_one(car):
     kb, pl, i, N = car(extra="ex:racer ex:mounts ex:w2 .\n")

@@ -115,6 +115,27 @@ class Step:
     note: str = ""
 
 
+def _unheld(jump: list):
+    """The indexes of a candidate list that are not held, in order, as ``(index, 0)``.
+    ``jump[i] == i`` while candidate i may be free; a held one points past itself (``i + 1``),
+    and runs of held ones are compressed as they are crossed (a disjoint-set's next-free
+    pointers): a walk skips k held candidates in about one step each the first time and none
+    after, so a stack of N blocks whose consumed affordances sit before the free one costs N,
+    not N² (issue 19)."""
+    n = len(jump) - 1
+    k = 0
+    while True:
+        r = k
+        while jump[r] != r:
+            r = jump[r]
+        while jump[k] != r:
+            jump[k], k = r, jump[k]
+        if r >= n:
+            return
+        yield r, 0
+        k = r + 1
+
+
 class Planner:
     def __init__(self, kb: KnowledgeBase, strategy: Strategy, reasoner: Reasoner | None = None,
                  options: PlannerOptions | None = None) -> None:
@@ -688,16 +709,15 @@ class Planner:
         entry = self._cands.get(key)
         if entry is None or entry[0] != token:
             cands = list(r.iter_instances(domain))
-            entry = self._cands[key] = [token, cands, range(len(cands)), set(), {}]
-        _token, cands, order, held, sole = entry
-        if len(held) > 64 and 2 * len(held) > len(order):
-            # a new list (a walk under way keeps the old one); held indexes stay held
-            order = entry[2] = [i for i in order if i not in held]
+            # [token, instances, held indexes, sole holders' indexes, skip pointers (_unheld)]
+            entry = self._cands[key] = [token, cands, set(), {}, list(range(len(cands) + 1))]
+        _token, cands, held, sole, jump = entry
         mine = sole.get(s)
         # a walk costs what it tests, not the instances the domain has: the caller stops at the
-        # first candidate that fits. (index, 0): in store order; (index, 1): held by s alone
-        walk = (heapq.merge(((i, 0) for i in order), ((i, 1) for i in sorted(mine))) if mine
-                else ((i, 0) for i in order))
+        # first candidate that fits, and runs of held candidates are jumped over, not walked.
+        # (index, 0): in store order; (index, 1): held by s alone
+        ahead = _unheld(jump)
+        walk = heapq.merge(ahead, ((i, 1) for i in sorted(mine))) if mine else ahead
         for i, alone in walk:
             if alone:
                 yield cands[i]
@@ -712,6 +732,7 @@ class Planner:
                     # held through p (or its specialisation) by a subject: never a candidate
                     # again while the token holds, but to a sole holder (see above)
                     held.add(i)
+                    jump[i] = i + 1
                     if len(holders) == 1:
                         sole.setdefault(next(iter(holders)), []).append(i)
                     if s not in holders or len(holders) > 1:

@@ -170,7 +170,8 @@ class SubassemblyHosting:
         r = self._match.get(key)
         if r is None:
             rc = Named(role)
-            r = self._match[key] = any(self.r.specializable(Named(t), rc) for t in token)
+            spec = self.r.specializable
+            r = self._match[key] = any([spec(Named(t), rc) for t in token])  # a list: see _placements
         return r
 
     def _connection_option(self, x: int):
@@ -325,25 +326,32 @@ class SubassemblyHosting:
         return self._index
 
     # ------------------------------------------------------------------ the look ahead
-    def _placements(self, x: int, token: tuple):
+    def _placements(self, x: int, token: tuple) -> list:
         """Ways a new connection of a new x can take an affordance of type ``token``: for each,
         the other roles' fresh parts (a list of alternatives per role) or _OPEN for "anything",
-        and the sub-assemblages to link."""
+        and the sub-assemblages to link. A list, not a generator: the look ahead recurses once
+        per level of a chain of sub-assemblages, and CPython (3.11) closes a generator left
+        suspended by raising GeneratorExit in it, which walks every frame of the recursion (a
+        stack of N blocks: N² — 0.7 s at N = 5,000)."""
         opt = self._connection_option(x)
         if opt is _OPEN:
-            yield _OPEN, ()
-            return
+            return [(_OPEN, ())]
         roles, required = opt
+        out: list = []
         # the connection needs nothing beyond its slots (_roles): the affordance fills one
-        for j in (j for j, k in enumerate(roles) if self._matches(token, k)):
+        for j, role in enumerate(roles):
+            if not self._matches(token, role):
+                continue
             others = [self._fresh_parts(k) for i, k in enumerate(roles) if i != j]
-            if any(not alts for alts in others):
-                # no scene part affords a role: a part is missing, which the agenda reports by
-                # name when it looks for one; the look ahead proves dead ends from the product's
-                # structure only
-                yield _OPEN, ()
-                return
-            yield others, required
+            for alts in others:
+                if not alts:
+                    # no scene part affords a role: a part is missing, which the agenda reports
+                    # by name when it looks for one; the look ahead proves dead ends from the
+                    # product's structure only
+                    out.append((_OPEN, ()))
+                    return out
+            out.append((others, required))
+        return out
 
     def _via(self, x: int, token: tuple, rest: Tokens, inside: tuple = ()) -> bool:
         """Can a new x be built whose connection takes an affordance of type ``token`` of a part
@@ -357,10 +365,18 @@ class SubassemblyHosting:
             return r
         memo[key] = True  # a cycle of requirements: optimistic
         r = False
+        # loops, not any()/all() over generators: see _placements
         for others, required in self._placements(x, token):
-            if others is _OPEN or all(y is _OPEN or self._linked(y, rest, others, inside) for y in required):
-                r = True
-                break
+            if others is not _OPEN:
+                for y in required:
+                    if y is not _OPEN and not self._linked(y, rest, others, inside):
+                        break
+                else:
+                    r = True
+                    break
+                continue
+            r = True
+            break
         memo[key] = r
         return r
 
@@ -369,7 +385,11 @@ class SubassemblyHosting:
         the part's other free affordances, or through one of the parts it still takes?"""
         if self._before(y) or self._hosts(y, rest, inside):
             return True
-        return any(self._hosts(y, alt, ()) for alts in others for alt in alts)
+        for alts in others:
+            for alt in alts:
+                if self._hosts(y, alt, ()):
+                    return True
+        return False
 
     def _before(self, y: int) -> bool:
         """Was an assemblage there before the plan that is (or may become) a y? Its own parts
@@ -377,14 +397,18 @@ class SubassemblyHosting:
         r = self._prior_memo.get(y)
         if r is None:
             yc = Named(y)
-            r = self._prior_memo[y] = any(self.r.specializable(b, yc) for b in self._prior)
+            spec = self.r.specializable
+            r = self._prior_memo[y] = any([spec(b, yc) for b in self._prior])  # a list: see _placements
         return r
 
     def _hosts(self, y: int, tokens: Tokens, inside: tuple) -> bool:
         """Can a part with free affordances ``tokens`` be a direct part of a y: a new one, or one
         of the assemblages it already is in (``inside``)?"""
-        if inside and any(self.r.specializable(b, Named(y)) for b in inside):
-            return True
+        if inside:
+            yc = Named(y)
+            for b in inside:  # a loop: see _placements
+                if self.r.specializable(b, yc):
+                    return True
         memo = self._call_memo if inside else self._host_memo
         key = (y, tokens, inside)
         r = memo.get(key)
