@@ -5,12 +5,14 @@ inference. Each test takes milliseconds. Part of the fast test set of ``make mut
 
 from __future__ import annotations
 
+from collections import Counter
+
 import pytest
 
+from owlassembly import nextfree
 from owlassembly.agenda import Criterion, CriterionKind, ItemKind, Pattern
-from owlassembly.agenda import planner as planner_module
 from owlassembly.agenda.items import Item
-from owlassembly.agenda.planner import Outcome, Planner, _Buckets, _cause_key, _reserves, _unheld, fresh_individual
+from owlassembly.agenda.planner import Outcome, Planner, _Buckets, _cause_key, _reserves, fresh_individual
 from owlassembly.agenda.strategy import Strategy
 from owlassembly.assembly.planning import plan
 from owlassembly.classexpr import And, Named, Or, Some, Value, inv
@@ -460,37 +462,18 @@ def test_integrate_candidates_leave_out_values_held_elsewhere(car):
 
 
 
-def test_held_candidates_are_jumped_over():
-    jump = list(range(7))  # six candidates and the end
-    assert list(_unheld(jump)) == [(i, 0) for i in range(6)]
-    for i in (0, 1, 2, 4):
-        jump[i] = i + 1
-    assert [i for i, _ in _unheld(jump)] == [3, 5]
-    # the run 0..2 is compressed as it is crossed: each points to the first free one
-    assert jump[0] == jump[1] == jump[2] == 3 and jump[4] == 5
-    jump[3] = 4
-    jump[5] = 6
-    assert list(_unheld(jump)) == []
-    assert jump[0] == 6  # the end
-    # a walk under way sees candidates held after it started
-    jump = list(range(5))  # four candidates and the end
-    walk = _unheld(jump)
-    assert next(walk) == (0, 0)
-    jump[1] = 2
-    assert [i for i, _ in walk] == [2, 3]
-
-
 def test_a_stack_of_blocks_walks_each_held_candidate_once(monkeypatch):
     # the consumed affordances of a stack of N blocks come before the free one in store order:
     # each integrate step used to walk all of them again (N²); now a held run is jumped over
     offered = {"n": 0}
+    unmarked = nextfree.unmarked
 
     def counted(jump):
-        for x in _unheld(jump):
+        for x in unmarked(jump):
             offered["n"] += 1
             yield x
 
-    monkeypatch.setattr(planner_module, "_unheld", counted)
+    monkeypatch.setattr(nextfree, "unmarked", counted)
     n = 120
     kb, target, strategy = G.to_knowledge_base(G.deep(n))
     p = plan(kb, target, strategy=strategy)
@@ -508,3 +491,29 @@ def test_an_item_with_decided_values_takes_the_first_free_one(car):
         assert pl._specify_one(item, i("mounts"), Individual(i("w1")), []) == i("w1")
     assert (car_, i("mounts"), i("w9")) in st and (car_, i("mounts"), i("w1")) in st
     assert i("w9") in pl.touched and i("w1") in pl.touched
+
+
+def test_the_reserved_holes_of_a_panel_are_jumped_over(monkeypatch):
+    # a panel with N holes and N screw assemblages, each of its own class: every item prefers a
+    # hole no other item is about to build around (Reasoner._first_unreserved); the holes other
+    # items reserved are passed once, not once per item (7,613 lookups at N = 120 before)
+    looked = {"n": 0}
+
+    class Counting(Counter):
+        def get(self, key, default=None):
+            looked["n"] += 1
+            return super().get(key, default)
+
+    init = Planner.__init__
+
+    def counting_init(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        self._reserved = Counting()
+        self.r.reserved = self._reserved
+
+    monkeypatch.setattr(Planner, "__init__", counting_init)
+    n = 120
+    kb, target, strategy = G.to_knowledge_base(G.wide(n))
+    p = plan(kb, target, strategy=strategy)
+    assert p.complete
+    assert 0 < looked["n"] <= 8 * n

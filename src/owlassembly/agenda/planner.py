@@ -15,6 +15,7 @@ from enum import Enum
 from itertools import chain as _chain
 from typing import TYPE_CHECKING
 
+from .. import nextfree
 from ..classexpr import And, Card, Named, OneOf, Or, Some, Value, inv, is_restriction
 from ..reasoning.core import Reasoner
 from ..reasoning.explain import Classify, Individual, Individuals, Specify
@@ -113,27 +114,6 @@ class Step:
     retracted: tuple
     selection: tuple = ()
     note: str = ""
-
-
-def _unheld(jump: list):
-    """The indexes of a candidate list that are not held, in order, as ``(index, 0)``.
-    ``jump[i] == i`` while candidate i may be free; a held one points past itself (``i + 1``),
-    and runs of held ones are compressed as they are crossed (a disjoint-set's next-free
-    pointers): a walk skips k held candidates in about one step each the first time and none
-    after, so a stack of N blocks whose consumed affordances sit before the free one costs N,
-    not N² (issue 19)."""
-    n = len(jump) - 1
-    k = 0
-    while True:
-        r = k
-        while jump[r] != r:
-            r = jump[r]
-        while jump[k] != r:
-            jump[k], k = r, jump[k]
-        if r >= n:
-            return
-        yield r, 0
-        k = r + 1
 
 
 class Planner:
@@ -344,6 +324,8 @@ class Planner:
         self._keys[item.key()] += n
         if _reserves(item):
             self._reserved[item.subject] += n
+            if n < 0:
+                self.r.reserved_epoch += 1
         gkey = (_cause_key(item.cause), item.prop)
         group = self._by_cause.setdefault(gkey, {})
         same = self._by_subject.setdefault(item.subject, {})
@@ -379,6 +361,7 @@ class Planner:
         items = list(self.agenda)
         self._keys = Counter(it.key() for it in items)
         self._reserved.clear()
+        self.r.reserved_epoch += 1
         self._reserved.update(it.subject for it in items if _reserves(it))
         self._by_cause = {}
         self._by_subject = {}
@@ -709,14 +692,14 @@ class Planner:
         entry = self._cands.get(key)
         if entry is None or entry[0] != token:
             cands = list(r.iter_instances(domain))
-            # [token, instances, held indexes, sole holders' indexes, skip pointers (_unheld)]
-            entry = self._cands[key] = [token, cands, set(), {}, list(range(len(cands) + 1))]
+            # [token, instances, held indexes, sole holders' indexes, next-free pointers over the held]
+            entry = self._cands[key] = [token, cands, set(), {}, nextfree.pointers(len(cands))]
         _token, cands, held, sole, jump = entry
         mine = sole.get(s)
         # a walk costs what it tests, not the instances the domain has: the caller stops at the
         # first candidate that fits, and runs of held candidates are jumped over, not walked.
         # (index, 0): in store order; (index, 1): held by s alone
-        ahead = _unheld(jump)
+        ahead = ((i, 0) for i in nextfree.unmarked(jump))
         walk = heapq.merge(ahead, ((i, 1) for i in sorted(mine))) if mine else ahead
         for i, alone in walk:
             if alone:
@@ -732,7 +715,7 @@ class Planner:
                     # held through p (or its specialisation) by a subject: never a candidate
                     # again while the token holds, but to a sole holder (see above)
                     held.add(i)
-                    jump[i] = i + 1
+                    nextfree.mark(jump, i)
                     if len(holders) == 1:
                         sole.setdefault(next(iter(holders)), []).append(i)
                     if s not in holders or len(holders) > 1:

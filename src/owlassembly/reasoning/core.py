@@ -10,6 +10,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from .. import nextfree
 from ..classexpr import And, Card, ClassExpr, Named, Not, OneOf, Only, Or, Some, Value, inv, is_restriction, or_of
 from ..terms import Literal
 from ..vocab import OWL, RDFS
@@ -93,6 +94,10 @@ class Reasoner:
         #: individuals that agenda items are already about to build something around (set by the
         #: planner); a nested alternative prefers others
         self.reserved: dict | None = None
+        #: bumped by the planner whenever a reservation is released (Planner._track, _retain):
+        #: until then reservations only grow, which the first-free hint of _up relies on
+        self.reserved_epoch = 0
+        self._reserved_marks: dict = {}  # (individual, property, order) -> see _first_unreserved
         self._stable_instance: dict = {}
         self._stable_types: dict = {}
         self._stable_specific: dict = {}  # types tuple -> most specific of them (TBox only)
@@ -1014,8 +1019,7 @@ class Reasoner:
                 if res:
                     # prefer a value no other agenda item is already built around (N screws
                     # to place get N different holes, not all the first free one)
-                    first = next((o for o in seq if not res.get(o) and
-                                  self.specializable(o, d.filler, outer=False)), None)
+                    first = self._first_unreserved(s, d, vals, seq, res)
                 if first is None:
                     first = next((o for o in seq if self.specializable(o, d.filler, outer=False)), None)
                 os_ = [] if first is None else [first]
@@ -1064,6 +1068,34 @@ class Reasoner:
                         self._up(o, d.filler, out, depth + 1)
             return
         # complements and enumerations: nothing (reference, paper-era)
+
+    def _first_unreserved(self, s: int, d: Some, vals: tuple, seq, res: dict):
+        """The first value in ``seq`` that no agenda item has reserved and that can be
+        specialised to d's filler, or None. The reserved values met are marked per (s, property)
+        (:mod:`owlassembly.nextfree`): while no reservation is released they stay reserved
+        (reservations only grow), and later scans jump over them, whatever the filler and the
+        belief state — the marks say "reserved", nothing about the filler. Kept for as long as
+        the same values (s's own triples unchanged: the same tuple) are scanned. N items, each
+        placing its own kind of screw in a panel of N holes, cost N tests, not N²."""
+        key = (s, d.prop, self.reverse_alternatives)
+        marks = self._reserved_marks
+        epoch = self.reserved_epoch
+        hint = marks.get(key)
+        if hint is None or hint[0] is not res or hint[1] != epoch or hint[2] is not vals:
+            hint = marks[key] = (res, epoch, vals, nextfree.pointers(len(seq)))
+        jump = hint[3]
+        f = d.filler
+        spec = self.specializable
+        n = len(seq)
+        i = nextfree.first_unmarked(jump, 0)
+        while i < n:
+            o = seq[i]
+            if res.get(o):
+                nextfree.mark(jump, i)
+            elif spec(o, f, outer=False):
+                return o
+            i = nextfree.first_unmarked(jump, i + 1)
+        return None
 
     def _at_loc(self, e) -> tuple:
         return (e, self._loc, self._inner)
