@@ -356,6 +356,11 @@ class TBox:
         return self._named_subs.get(cid, [cid])
 
     @_cached
+    def named_subclass_set(self, cid: int) -> frozenset[int]:
+        """:meth:`named_subclasses` as a set, for membership tests."""
+        return frozenset(self.named_subclasses(cid))
+
+    @_cached
     def leaves(self, cid: int) -> tuple[int, ...]:
         """Terminal named sub-classes of a named class (the class itself when it has none)."""
         subs = self.named_subclasses(cid)

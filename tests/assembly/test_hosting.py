@@ -19,6 +19,7 @@ from owlassembly.assembly import hosting as H
 from owlassembly.assembly.actions import designators_json
 from owlassembly.assembly.model import AssemblyModel
 from owlassembly.assembly.planning import plan
+from owlassembly.bench.growth import make_spec
 from owlassembly.classexpr import Named, Some, inv
 from owlassembly.kb import KnowledgeBase
 from owlassembly.models import generate as G
@@ -392,3 +393,26 @@ def test_the_look_ahead_leaves_no_generator_suspended_inside_its_recursion():
         threading.settrace(None)  # type: ignore[arg-type]
     assert p.complete and p.timing["attempts"] == 1
     assert raised == []
+
+
+def test_a_hub_parts_affordances_that_take_no_role_are_not_walked(monkeypatch):
+    # a part with many free affordances hosts a required sub-assemblage only through one that
+    # takes a role of its connection: the others are left out before _via builds its key of the
+    # part's other affordances (mixed N = 1,000: 40,099 _via calls before, 5,205 after; N = 100: 12,386 and 971)
+    calls = {"via": 0, "asked": 0}
+    via, ask = H.SubassemblyHosting._via, H.SubassemblyHosting.dead_end
+
+    def counted_via(self, *args):
+        calls["via"] += 1
+        return via(self, *args)
+
+    def counted_ask(self, item):
+        calls["asked"] += 1
+        return ask(self, item)
+
+    monkeypatch.setattr(H.SubassemblyHosting, "_via", counted_via)
+    monkeypatch.setattr(H.SubassemblyHosting, "dead_end", counted_ask)
+    kb, target, strategy = G.to_knowledge_base(make_spec("mixed", 100))
+    p = plan(kb, target, strategy=strategy)
+    assert p.complete and p.timing["attempts"] == 1
+    assert calls["asked"] > 150 and calls["via"] <= 8 * calls["asked"]  # 12,386 for 196 before

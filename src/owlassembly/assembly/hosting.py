@@ -416,9 +416,19 @@ class SubassemblyHosting:
             return r
         memo[key] = True  # a cycle: optimistic
         r = False
+        opt = self._connection_option(y)
+        roles = () if opt is _OPEN else opt[0]
         for i, tok in enumerate(tokens):
             if i and tok == tokens[i - 1]:
                 continue
+            if roles:
+                # an affordance that takes none of y's roles has no placement (_via: False);
+                # left out before _via builds and hashes its key of the part's other affordances
+                for k in roles:
+                    if self._matches(tok, k):
+                        break
+                else:
+                    continue
             if self._via(y, tok, tokens[:i] + tokens[i + 1:], inside):
                 r = True
                 break

@@ -803,7 +803,7 @@ class Reasoner:
         if type(a) is not Named:
             return False
         tb = self.tbox
-        subs_b = set(tb.named_subclasses(b.id))
+        subs_b = tb.named_subclass_set(b.id)
         return any(x in subs_b for x in tb.named_subclasses(a.id))
 
     def _spec_restriction_pair(self, s, d) -> bool:
