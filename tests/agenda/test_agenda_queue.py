@@ -3,6 +3,7 @@ removal, an item pushed again takes its new place (paper §5.3)."""
 
 from __future__ import annotations
 
+import dataclasses
 import random
 
 import pytest
@@ -62,6 +63,20 @@ def test_items_are_immutable_and_a_new_version_takes_the_old_place():
     with pytest.raises(ValueError, match="positive cardinality"):
         x.evolve(card=0)
 
+
+
+def test_evolve_is_replace_for_every_field():
+    # Item.evolve spells out the fields (the planner evolves an item on every pop): a field added
+    # to Item and forgotten there would be dropped silently
+    x = Item(7, ItemKind.DECOMPOSE, 3, -4, None, 2, 1, (3, None), inhibition=1, local=(3, None), inner=(5, None))
+    values = {"serial": 8, "kind": ItemKind.DETACH, "subject": 9, "prop": 10, "domain": "D", "card": 3,
+              "depth": 2, "cause": (1, None), "inhibition": 4, "local": (2, None), "inner": (6, None)}
+    assert set(values) == {f.name for f in dataclasses.fields(Item)}
+    assert repr(x.evolve()) == repr(dataclasses.replace(x))
+    for name, value in values.items():
+        assert repr(x.evolve(**{name: value})) == repr(dataclasses.replace(x, **{name: value})), name
+    with pytest.raises(TypeError, match="no field 'bogus'"):
+        x.evolve(bogus=1)
 
 def test_same_order_as_a_sorted_list_on_random_operations():
     rng = random.Random(7)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import heapq
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields
 from enum import Enum
 from typing import TYPE_CHECKING
 
@@ -51,8 +51,15 @@ class Item:
     inner: tuple[int, ClassExpr] | None = None
 
     def evolve(self, **changes) -> Item:
-        """A new version of this item (same serial) with ``changes``."""
-        return replace(self, **changes)
+        """A new version of this item (same serial) with ``changes`` (what ``dataclasses.replace``
+        does, without its per-call introspection: the planner evolves an item on every pop)."""
+        if not changes.keys() <= _ITEM_FIELD_SET:
+            raise TypeError(f"Item has no field {sorted(changes.keys() - _ITEM_FIELD_SET)[0]!r}")
+        g = changes.get
+        return Item(g("serial", self.serial), g("kind", self.kind), g("subject", self.subject),
+                    g("prop", self.prop), g("domain", self.domain), g("card", self.card),
+                    g("depth", self.depth), g("cause", self.cause), g("inhibition", self.inhibition),
+                    g("local", self.local), g("inner", self.inner))
 
     def __post_init__(self) -> None:
         if self.card < 1:
@@ -70,6 +77,9 @@ class Item:
         dom = expr_str(kb, self.domain)
         card = f" ×{self.card}" if self.card > 1 else ""
         return f"{self.kind.value} {kb.name(self.subject)} −{prop_str(kb, self.prop)}→ {dom}{card}"
+
+
+_ITEM_FIELD_SET = frozenset(f.name for f in fields(Item))
 
 
 def is_individual_domain(d: object) -> TypeIs[Individual | Individuals]:
