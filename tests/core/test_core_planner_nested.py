@@ -534,9 +534,6 @@ SIBLINGS = "ex:hasWheel a owl:ObjectProperty . ex:hasFront a owl:ObjectProperty 
     "owl:cardinality \"3\"^^xsd:nonNegativeInteger ] .\n"
 
 
-@pytest.mark.xfail(strict=True, reason="planner gap (issue 20 report): the hasWheel ×3 item and its sibling "
-                   "hasFront ×1 are specified through the most specific property of the two (infer_domain), so "
-                   "all three wheels become front wheels although R ⊑ hasFront exactly 1 C")
 def test_siblings_do_not_overfill_a_sub_property(nested):
     """R ⊑ hasFront exactly 1 C ⊓ hasWheel exactly 3, hasFront ⊑ hasWheel: one front wheel and
     three wheels in all."""
@@ -544,6 +541,18 @@ def test_siblings_do_not_overfill_a_sub_property(nested):
     _run(pl, i("car"))
     front = list(kb.store.objects(i("car"), i("hasFront")))
     assert len(front) == 1 and len(pl.r.values(i("car"), i("hasWheel"))) == 3, _steps(kb, pl)
+
+
+def test_a_value_through_a_full_sub_property_is_a_value_of_the_property_only(nested):
+    """R ⊑ hasFront exactly 1 C ⊓ hasWheel exactly 3, car has its front wheel already: a hasWheel
+    value that is a C is asserted as hasWheel (hasFront would take a second front wheel); without
+    one it is a hasFront value (assert_triple's specialisation)."""
+    kb, pl, i = nested(SIBLINGS, "ex:car a ex:R .\n" + "".join(f"ex:w{k} a ex:C .\n" for k in range(3)))
+    assert pl.specialise_property(i("car"), i("hasWheel"), i("w1")) == i("hasFront")
+    with kb.store.transaction():
+        kb.store.add(i("car"), i("hasFront"), i("w0"))
+    assert pl.specialise_property(i("car"), i("hasWheel"), i("w1")) == i("hasWheel")
+    assert pl.specialise_property(i("car"), i("hasWheel"), i("w0")) == i("hasFront")  # its own value
 
 
 def test_a_refresh_adds_the_items_a_new_belief_asks_for_one_level_down(nested):

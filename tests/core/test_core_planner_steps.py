@@ -408,7 +408,9 @@ def test_the_initial_agenda_covers_what_is_linked_to_a_given_root(kb_of):
     """Planning from an existing Three whose connection C1 has b1's bottom already (reference
     defect #1 fixed, PlannerOptions.traverse_initial): C1 is linked to the root, so its own
     restrictions are on the first agenda, one level deeper, and it gets its top. Without the
-    traversal nothing asks for C1's top, and the plan is incomplete."""
+    traversal no consumesAffordance item of C1 asks for its top: only A1's needsAffordance item
+    does, and C1, whose Bottom is full, takes a Top through it (until issue 20's sibling fix the
+    value was specialised to a second consumed Bottom, and the plan was incomplete)."""
     from owlassembly.agenda.planner import PlannerOptions
 
     from .test_core_model import _on
@@ -433,7 +435,9 @@ def test_the_initial_agenda_covers_what_is_linked_to_a_given_root(kb_of):
     assert kb.name(p.planner.root) == "A1"
     kb = kb_of(extra)
     p = plan(kb, "ex:Three", root="ex:A1", planner_options=PlannerOptions(traverse_initial=False))
-    assert not p.complete
+    assert p.complete
+    c1, consumes = kb.iri("ex:C1"), kb.iri(OA_NS + "consumesAffordance")
+    assert sorted(kb.name(o) for o in kb.store.objects(c1, consumes)) == ["b1_bottom", "b2_top"]
     assert all(kb.name(s.subject) != "C1" or s.prop != kb.iri(OA_NS + "consumesAffordance") for s in p.steps)
 
 

@@ -592,6 +592,9 @@ class Planner:
                     ok = res.value == obj
                 elif tr is Some or (tr is Card and res.min > 0):
                     ok = r.is_instance(obj, res.filler)
+                    if ok and tr is Card and res.max is not None:
+                        # not past the sub-property's maximum: a value more is a value of prop only
+                        ok = sum(1 for v in r.values(subj, q) if v != obj and r.is_instance(v, res.filler)) < res.max
                 else:
                     ok = False
                 if ok:
@@ -805,9 +808,12 @@ class Planner:
                             Outcome.DEFERRED, (), (), note=f"deferred: {d.reason}")
         selection: list[int] = []
         before = st.version
+        # through the siblings' most specific property no more values than its sibling asks for;
+        # the rest through the item's own property
+        n_inf = item.card if p_inf == item.prop else max(s.card for s in sibs if s.prop == p_inf)
         with st.transaction() as changes:
-            for _ in range(item.card):
-                o = self._specify_one(item, p_inf, dom, selection)
+            for k in range(item.card):
+                o = self._specify_one(item, p_inf if k < n_inf else item.prop, dom, selection)
                 if o is None:
                     break
                 selection.append(o)
