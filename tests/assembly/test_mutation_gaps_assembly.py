@@ -168,3 +168,16 @@ def test_specified_is_false_when_a_sub_assemblage_is_underspecified(depth):
     # below the victim nothing changed
     for a in chain[chain.index(victim) + 1:]:
         assert m.specified(a), kb.name(a)
+
+
+def test_a_grasp_carries_the_specification_its_affordance_is_grasped_at(small_kb):
+    """``graspAt``: the grasp chosen for a part names the specification its grasping affordance
+    gives; an affordance without one gives none."""
+    spec = ("ex:Alpha_grasp oa:graspAt ex:TopGrip .\nex:TopGrip a oa:GraspSpecification, owl:NamedIndividual .\n")
+    kb = small_kb(HEAD + _part("Alpha") + _part("Zed") + spec, catalog=ontology_catalog())
+    ap = ActionPlanner(AssemblyModel(kb))
+    c = kb.iri("ex:C")
+    g = ap.best_grasp(kb.iri("ex:Alpha"), c)
+    assert g is not None and kb.name(g.affordance) == "Alpha_grasp" and kb.name(g.specification) == "TopGrip"
+    g = ap.best_grasp(kb.iri("ex:Zed"), c)
+    assert g is not None and kb.name(g.affordance) == "Zed_grasp" and g.specification is None

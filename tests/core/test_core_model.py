@@ -139,6 +139,18 @@ def test_child_classes_come_from_some_and_exactly_restrictions(stack):
     assert m.subassemblages(n("A2")) == [n("A1")]
 
 
+@pytest.mark.parametrize("restriction", ["owl:someValuesFrom {f}", 'owl:minQualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass {f}'])
+def test_only_the_usesconnection_restriction_asks_for_sub_assemblages(stack, restriction):
+    """A Some or a cardinality on another property (here ``linksAssemblage`` itself, on a
+    ``hasAtomicPart`` filler) whose filler links a Two asks for no sub-assemblage: A1 shares b1
+    with A2, a Side, but is no sub-assemblage of it."""
+    filler = "[ a owl:Restriction ; owl:onProperty oa:linksAssemblage ; owl:someValuesFrom ex:Two ]"
+    side = ("ex:Side a owl:Class ; rdfs:subClassOf oa:Assemblage, [ a owl:Restriction ; owl:onProperty "
+            f"oa:hasAtomicPart ; {restriction.format(f=filler)} ] .\n")
+    kb, m, n = stack(base=STACK.replace("ex:A2 a ex:Three", "ex:A2 a ex:Side") + side)
+    assert m._child_classes(n("A2")) == [] and m.subassemblages(n("A2")) == []
+
+
 # -------------------------------------------------------------------------------- established
 def test_established_assemblages_and_connections(stack):
     kb, m, n = stack('ex:A1 oa:assemblageEstablished true .\nex:A2 oa:assemblageEstablished false .\n'
@@ -444,3 +456,78 @@ ex:C2 a oa:AssemblyConnection, owl:NamedIndividual ; oa:needsAffordance ex:b1_bo
     assert a2 in m.r.values(m.connection(a3), m.links)
     assert a2 in m.subassemblages(a3) and a2 in m.closure(a3)
     assert m.underspecified(a2) and not m.specified(a3)
+
+
+# ------------------------------------------------------------------ walks over shared and cyclic requirements
+HUBS = TBOX + ("ex:Hub a owl:Class ; rdfs:subClassOf oa:Assemblage, [ a owl:Restriction ; "
+               "owl:onProperty oa:usesConnection ; owl:someValuesFrom [ a owl:Restriction ; "
+               "owl:onProperty oa:linksAssemblage ; owl:someValuesFrom ex:Hub ] ] .\n")
+
+
+def _hubs(links: dict[int, list[int]], n: int, broken: tuple[int, ...] = ()) -> str:
+    """Hubs H1 … Hn, Hk on connection Kk joining blocks b(2k) and b(2k+1) (a block of its own each);
+    Kk links the hubs ``links[k]`` (told, in that order); a broken hub's connection lacks its bottom."""
+    out = HUBS + "".join(_block(k) for k in range(2, 2 * n + 2))
+    for k in range(1, n + 1):
+        consumed = [f"ex:b{2 * k}_top"] + ([] if k in broken else [f"ex:b{2 * k + 1}_bottom"])
+        out += (f"ex:H{k} a ex:Hub, owl:NamedIndividual ; oa:usesConnection ex:K{k} .\n"
+                f"ex:K{k} a ex:OnBlock, owl:NamedIndividual ; oa:consumesAffordance {', '.join(consumed)} .\n")
+        for j in links.get(k, []):
+            out += f"ex:K{k} oa:linksAssemblage ex:H{j} .\n"
+    return out
+
+
+def test_a_walk_reaching_an_assemblage_twice_goes_on_after_it(stack):
+    """H1 requires H2, H3 and H4, H2 requires H3 too, H3 requires H5: H3 is reached twice, and
+    what lies after it in the walk (H4, and H5 below H3) still belongs to H1's parts and closure."""
+    kb, m, n = stack(base=_hubs({1: [2, 3, 4], 2: [3], 3: [5]}, 5))
+    assert _names(kb, m.subassemblages(n("H1"))) == ["H2", "H3", "H4"]
+    assert sorted(_names(kb, m.closure(n("H1")))) == ["H1", "H2", "H3", "H4", "H5"]
+    assert sorted(_names(kb, m.all_parts(n("H1")))) == sorted(f"b{k}" for k in range(2, 12))
+    assert all(m.specified(n(f"H{k}")) for k in range(1, 6))
+
+
+def test_an_assemblage_settled_earlier_in_the_walk_keeps_its_answer_for_the_others(stack):
+    """H1 requires H2 and H3, both require H4, whose requirement H5 is underspecified: the walk from
+    H1 settles H4 below H2 first, and H3, reached later, is not specified either (asked after the
+    walk, from the answers it kept)."""
+    kb, m, n = stack(base=_hubs({1: [2, 3], 2: [4], 3: [4], 4: [5]}, 5, broken=(5,)))
+    assert not m.specified(n("H1"))
+    assert [m.specified(n(f"H{k}")) for k in range(2, 6)] == [False, False, False, False]
+    # the same questions in another order, in a fresh belief state
+    kb, m, n = stack(base=_hubs({1: [2, 3], 2: [4], 3: [4], 4: [5]}, 5, broken=(5,)))
+    assert [m.specified(n(f"H{k}")) for k in (3, 2, 1)] == [False, False, False]
+
+
+@pytest.mark.parametrize("start", [1, 2, 3])
+def test_assemblages_that_require_each_other_share_one_answer(stack, start):
+    """H1 → H2 → H3 → H1, a cycle, with H1's connection lacking its bottom: asked from any of
+    them first, none is specified (the cycle is settled as one); without the broken hub, all are."""
+    kb, m, n = stack(base=_hubs({1: [2], 2: [3], 3: [1]}, 3, broken=(1,)))
+    assert not m.specified(n(f"H{start}"))
+    assert [m.specified(n(f"H{k}")) for k in (1, 2, 3)] == [False, False, False]
+    kb, m, n = stack(base=_hubs({1: [2], 2: [3], 3: [1]}, 3))
+    assert m.specified(n(f"H{start}")) and all(m.specified(n(f"H{k}")) for k in (1, 2, 3))
+
+
+def test_a_cycle_below_the_first_assemblage_is_settled_as_one(stack):
+    """H1 → H2 → H3 → H2: the cycle H2, H3 hangs below H1, and H2 is broken: H3, which requires H2,
+    is not specified either (asked after the walk from H1, from the answers it kept)."""
+    kb, m, n = stack(base=_hubs({1: [2], 2: [3], 3: [2]}, 3, broken=(2,)))
+    assert not m.specified(n("H1"))
+    assert [m.specified(n(f"H{k}")) for k in (2, 3)] == [False, False]
+
+
+def test_a_part_counts_against_the_two_part_restriction_of_its_own_type_only(stack):
+    """``hasAtomicPart exactly 2 Block`` and ``exactly 2 Plate`` (and a usesConnection restriction)
+    on one class: the plate again in C9 is refused by the Plate restriction, read after the others;
+    b3 again by the Block one."""
+    pair = ("ex:Pair a owl:Class ; rdfs:subClassOf oa:Assemblage, "
+            f"{_exactly('oa:usesConnection', 1, 'ex:OnBlock')}, {_exactly('oa:hasAtomicPart', 2, 'ex:Block')}, "
+            f"{_exactly('oa:hasAtomicPart', 2, 'ex:Plate')} .\n"
+            "ex:plate oa:hasAffordance ex:plate_b .\nex:plate_b a ex:Bottom, owl:NamedIndividual .\n")
+    needs = "needsAffordance"
+    kb, m, n = stack(pair + "ex:A9 a ex:Pair ; oa:usesConnection ex:C9 .\nex:C9 a ex:OnBlock ; oa:consumesAffordance ex:plate_slot .\n")
+    assert not m.distinct_part_filter(n("C9"), _oa(kb, needs), n("plate_b"))
+    kb, m, n = stack(pair + "ex:A9 a ex:Pair ; oa:usesConnection ex:C9 .\nex:C9 a ex:OnBlock ; oa:consumesAffordance ex:b3_top .\n")
+    assert not m.distinct_part_filter(n("C9"), _oa(kb, needs), n("b3_bottom"))
