@@ -543,6 +543,19 @@ def test_siblings_do_not_overfill_a_sub_property(nested):
     assert len(front) == 1 and len(pl.r.values(i("car"), i("hasWheel"))) == 3, _steps(kb, pl)
 
 
+def test_a_sibling_asking_for_more_values_keeps_the_rest(nested):
+    """The same car with hasWheel's range C, and a strategy that takes the hasFront item first: it
+    takes one wheel, which the hasWheel ×3 sibling counts; the sibling stays with two more to
+    integrate, as hasWheel values (hasFront is full)."""
+    kb, pl, i = nested(SIBLINGS + "ex:hasWheel rdfs:range ex:C .\n",
+                       "ex:car a ex:R .\n" + "".join(f"ex:w{k} a ex:C .\n" for k in range(4)))
+    front_first = Criterion(CriterionKind.PATTERN, 10, pattern=Pattern("front first", prop=i("hasFront")))
+    pl.strategy = Strategy("front first", (), (), (front_first,))
+    _run(pl, i("car"))
+    assert _steps(kb, pl) == [("integrate car −hasFront→ C", "STEP", ["car hasFront w0"]),
+                              ("integrate car −hasWheel→ Thing ×2", "STEP", ["car hasWheel w1", "car hasWheel w2"])]
+
+
 def test_a_value_through_a_full_sub_property_is_a_value_of_the_property_only(nested):
     """R ⊑ hasFront exactly 1 C ⊓ hasWheel exactly 3, car has its front wheel already: a hasWheel
     value that is a C is asserted as hasWheel (hasFront would take a second front wheel); without

@@ -373,6 +373,39 @@ def test_an_integrate_item_whose_domain_stays_a_restriction_is_restricted_not_sp
     assert not pl.failing and pl.gave_up is None
 
 
+def test_a_restricted_item_takes_the_restriction_computed_from_its_siblings(car):
+    """car −paint→ Thing with a sibling −paint→ (paint value w1) on the agenda: the computed domain
+    is the sibling's restriction, not atomic, so the item goes back with it as its domain."""
+    kb, pl, i, N = car()
+    car_, paint = i("car"), i("paint")
+    value = Value(paint, i("w1"))
+    cause = (car_, Some(paint, kb.tbox.THING))
+    pl.insert(Item(6, ItemKind.INTEGRATE, car_, paint, value, 1, 2, cause))
+    item = Item(5, ItemKind.INTEGRATE, car_, paint, kb.tbox.THING, 1, 2, cause)
+    step = pl.perform(item)
+    assert step.outcome is Outcome.RESTRICTED and step.asserted == ()
+    back = pl.agenda.current(5)
+    assert back is not None and back.domain == value and pl._present(back.key())
+
+
+def test_siblings_are_found_past_items_of_another_kind(car):
+    """On car's agenda, in order: a classify item, the item itself and a hasFrontWheel item: the
+    siblings of a hasWheel item are itself and the hasFrontWheel item, whatever lies between."""
+    kb, pl, i, N = car()
+    car_ = i("car")
+    cause = (car_, Some(i("hasPart"), N("Part")))
+    classify = Item(1, ItemKind.CLASSIFY, car_, kb.RDF_TYPE, N("Racer"), 1, 0, cause)
+    wheel = Item(2, ItemKind.INTEGRATE, car_, i("hasWheel"), N("Wheel"), 1, 0, cause)
+    front = Item(3, ItemKind.INTEGRATE, car_, i("hasFrontWheel"), N("Wheel"), 1, 0, cause)
+    paint = Item(4, ItemKind.INTEGRATE, car_, i("paint"), N("Colour"), 1, 0, cause)
+    for it in (classify, wheel, paint, front):
+        pl.insert(it)
+    assert [it.serial for it in pl.agenda] == [1, 2, 4, 3]
+    assert [it.serial for it in pl.siblings(wheel)] == [2, 3]
+    popped = Item(5, ItemKind.INTEGRATE, car_, i("hasPart"), N("Part"), 1, 0, cause)
+    assert [it.serial for it in pl.siblings(popped)] == [5, 2, 3]
+
+
 def test_choosing_a_value_to_integrate(car):
     kb, pl, i, N = car(extra="ex:w3 a ex:Wheel .\nex:racer ex:mountsTight ex:w3 .\n")
     car_, w1, w2, w3, w9 = i("car"), i("w1"), i("w2"), i("w3"), i("w9")
