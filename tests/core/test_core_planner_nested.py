@@ -322,6 +322,33 @@ def test_a_subject_that_cannot_take_the_value_decides_alone(nested):
     assert not any(it.startswith("decompose b2 −q→ C_1") for it in items)
 
 
+def test_a_value_without_room_for_subjects_of_one_type_is_shared_with_the_others(nested):
+    """C ⊑ q⁻ exactly 0 F: a C takes no F as its q⁻ value. b2 is an F and decides alone; b3, of no
+    type, shares b1's C_1, whichever of them is looked at first."""
+    no_f = "ex:C rdfs:subClassOf [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:q ] ; " \
+           "owl:qualifiedCardinality \"0\"^^xsd:nonNegativeInteger ; owl:onClass ex:F ] .\n"
+    for typed in ("b2", "b3"):
+        kb, pl, i = nested(SHARE + no_f, SHARE_FACTS + f"ex:{typed} a ex:F .\n", decomposable=("q",))
+        _run(pl, i("x"))
+        other = "b3" if typed == "b2" else "b2"
+        items = [s.item for s in pl.steps]
+        assert items[0] == "decompose b1 −q→ C" and f"decompose {other} −q→ C_1" in items, items
+        assert f"decompose {typed} −q→ C" in items and kb.name(pl.created[0]) == "C_1" and len(pl.created) == 2
+
+
+def test_a_value_is_shared_only_as_far_as_it_has_room_for_subjects_of_their_type(nested):
+    """C ⊑ q⁻ exactly 2 F, x's values four Fs: C_1 takes b1 and b2, C_2 b3 and b4 (the room of the
+    subjects' own types, counted over the subjects decided)."""
+    two_f = "ex:C rdfs:subClassOf [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:q ] ; " \
+            "owl:qualifiedCardinality \"2\"^^xsd:nonNegativeInteger ; owl:onClass ex:F ] .\n"
+    kb, pl, i = nested(SHARE + two_f, SHARE_FACTS + "ex:x ex:p ex:b4 .\n"
+                       + "".join(f"ex:b{k} a ex:F .\n" for k in range(1, 5)), decomposable=("q",))
+    _run(pl, i("x"))
+    q = i("q")
+    assert [sorted(kb.name(b) for b in kb.store.subjects(q, c)) for c in pl.created] == [["b1", "b2"], ["b3", "b4"]], \
+        _steps(kb, pl)
+
+
 def test_only_items_of_one_cardinality_share(nested):
     """x's values need two q values in C each; b1 has one already, so its item asks for one and
     b2's for two: b1's decision is not b2's."""

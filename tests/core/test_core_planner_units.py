@@ -500,3 +500,24 @@ def test_an_item_with_decided_values_takes_the_first_free_one(car):
         assert pl._specify_one(item, i("mounts"), Individual(i("w1")), []) == i("w1")
     assert (car_, i("mounts"), i("w9")) in st and (car_, i("mounts"), i("w1")) in st
     assert i("w9") in pl.touched and i("w1") in pl.touched
+
+
+# ------------------------------------------------------------------------------ bounds
+def test_planning_and_the_traversal_of_linked_individuals_are_bounded(car):
+    """Time and memory bounded on any input: run() stops after 10,000 steps by default, and the
+    individuals linked to a root are collected up to 10,000 (here a hasPart chain of 10,050)."""
+    kb, pl, i, N = car()
+    dummy = object()
+
+    def step():
+        pl.steps.append(dummy)
+        return dummy
+    pl.step = step
+    assert len(pl.run()) == 10000
+    kb, pl, i, N = car()
+    chain = [i("car")] + [kb.terms.iri(f"http://example.org/t#link{k}") for k in range(10050)]
+    with kb.store.transaction():
+        for a, b in zip(chain, chain[1:]):
+            kb.store.add(a, i("hasPart"), b)
+    linked = pl._linked(i("car"))
+    assert len(linked) == 10001 and linked[:2] == chain[:2] and set(linked) <= set(chain) | {i("w1")}
