@@ -14,7 +14,7 @@ from owlassembly.agenda.items import Item
 from owlassembly.agenda.planner import Outcome, Planner
 from owlassembly.agenda.specification import SPECIFICATION_METHODS, Defer, Restrict
 from owlassembly.agenda.strategy import Strategy
-from owlassembly.classexpr import Named, inv
+from owlassembly.classexpr import Named, Some, inv
 from owlassembly.reasoning.explain import Individual, Individuals
 
 from .test_core_planner_steps import check_indexes
@@ -581,6 +581,44 @@ def test_a_sibling_asking_for_more_values_keeps_the_rest(nested):
     _run(pl, i("car"))
     assert _steps(kb, pl) == [("integrate car −hasFront→ C", "STEP", ["car hasFront w0"]),
                               ("integrate car −hasWheel→ Thing ×2", "STEP", ["car hasWheel w1", "car hasWheel w2"])]
+
+
+def test_a_sibling_with_a_decided_value_leaves_with_the_step_that_takes_it(nested):
+    """A ⊑ p some (q value c) ⊓ p some (q some D), x's value b: b's two q items are siblings; the
+    D item taken first (a custom criterion) takes c, the value its sibling is decided to, which leaves the
+    agenda with the step (not popped later as done)."""
+    val = "[ a owl:Restriction ; owl:onProperty ex:q ; owl:hasValue ex:c ]"
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('p', val)}, {some('p', some('q', 'ex:D'))} .\n",
+                       "ex:x a ex:A ; ex:p ex:b .\nex:d a ex:D .\nex:c a ex:D .\n")
+    d_first = Criterion(CriterionKind.CUSTOM, 10, name="classes first", func=lambda pl_, it: int(type(it.domain) is Named))
+    pl.strategy = Strategy("D first", (), (), (d_first,))
+    pl.start(i("x"))
+    assert _items(kb, pl) == ["integrate b −q→ D", "integrate b −q→ c"]
+    st = pl.step()
+    assert st is not None and st.asserted == ((i("b"), i("q"), i("c")),)
+    assert _items(kb, pl) == [] and pl.step() is None and len(pl.steps) == 1
+
+
+def test_selected_values_not_yet_in_a_siblings_domain_are_refined_towards_it(nested):
+    """A ⊑ p some (q exactly 2 D) ⊓ p some (q exactly 2 (q2 some F)), x's value b: b's two q items are
+    siblings; the D item takes d1 and d2, d1 has its q2 F already, d2 has not: the sibling derives
+    d2's item, which answers for the sibling's requirement (b needs q values that have a q2 F) by
+    way of d2, and the plan goes on to give d2 its F."""
+    ex2 = lambda f: (f'[ a owl:Restriction ; owl:onProperty ex:q ; owl:qualifiedCardinality "2"^^xsd:nonNegativeInteger ; '
+                     f'owl:onClass {f} ]')
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('p', ex2('ex:D'))}, {some('p', ex2(some('q2', 'ex:F')))} .\n",
+                       "ex:x a ex:A ; ex:p ex:b .\nex:d1 a ex:D ; ex:q2 ex:f .\nex:f a ex:F .\nex:d2 a ex:D .\n")
+    pl.start(i("x"))
+    sib = list(pl.agenda)[1]
+    st = pl.step()
+    assert st is not None and st.selection == (i("d1"), i("d2"))
+    (it,) = list(pl.agenda)
+    has_f = Some(i("q2"), Named(i("F")))
+    assert it.describe(kb) == "integrate d2 −q2→ F" and it.cause == sib.cause and it.depth == sib.depth
+    assert it.local == (i("b"), Some(i("q"), has_f)) and it.inner == (i("d2"), has_f)
+    _run(pl, i("x"))
+    assert [s.item for s in pl.steps] == ["integrate b −q→ D ×2", "integrate d2 −q2→ F"]
+    assert pl.r.is_instance(i("d2"), has_f) and pl.steps[1].asserted == ((i("d2"), i("q2"), i("f")),)
 
 
 def test_a_value_through_a_full_sub_property_is_a_value_of_the_property_only(nested):

@@ -5,6 +5,8 @@ inference. Each test takes milliseconds. Part of the fast test set of ``make mut
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 
 from owlassembly.agenda import Criterion, CriterionKind, ItemKind, Pattern
@@ -517,7 +519,7 @@ def test_planning_and_the_traversal_of_linked_individuals_are_bounded(car):
     kb, pl, i, N = car()
     chain = [i("car")] + [kb.terms.iri(f"http://example.org/t#link{k}") for k in range(10050)]
     with kb.store.transaction():
-        for a, b in zip(chain, chain[1:]):
+        for a, b in itertools.pairwise(chain):
             kb.store.add(a, i("hasPart"), b)
     linked = pl._linked(i("car"))
     assert len(linked) == 10001 and linked[:2] == chain[:2] and set(linked) <= set(chain) | {i("w1")}
