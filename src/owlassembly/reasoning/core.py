@@ -224,10 +224,6 @@ class Reasoner:
             self._stable_values[key] = (nv, r)
         return r
 
-    def _node_stamp(self, x: int) -> tuple[int, int]:
-        """What a result that depends on x's own triples only stays valid for (Store.node_version)."""
-        return (self.store.node_version.get(x, 0), self.store.epoch)
-
     def _local_prop(self, p: int) -> bool:
         """Are the values of p on s read from s's own triples only (no chain, no transitivity)?"""
         r = self._local.get(p)
