@@ -702,3 +702,110 @@ def test_expanding_chains_of_chains_and_inverses(rk):
                      "ex:ff a owl:ObjectProperty ; owl:propertyChainAxiom ( ex:f ex:f2 ) .\n")
     assert r.unwrap_chain(Card(i("ff"), 2, None, N("B"))) == Some(i("f"), Card(i("f2"), 2, None, N("B")))
     assert r.unwrap_chain(Card(i("ff"), 1, None, N("B"))) == Some(i("f"), Card(i("f2"), 1, None, N("B")))
+
+
+# ------------------------------------------------------------------ fourth pass (issue 20)
+def test_values_follow_a_change_of_the_subjects_own_triples(rk):
+    """a1's p values, asked, then a triple more and one less; u1, whose triples never changed
+    since loading, asked before and after its first p value."""
+    kb, r, i, _N = rk()
+    a1, u1, p = i("a1"), i("u1"), i("p")
+    assert r.values(a1, p) == (i("b1"), i("c1"))
+    with kb.store.transaction():
+        kb.store.add(a1, p, i("d1"))
+    assert sorted(r.values(a1, p)) == sorted((i("b1"), i("c1"), i("d1")))
+    with kb.store.transaction():
+        kb.store.remove(a1, p, i("b1"))
+    assert sorted(r.values(a1, p)) == sorted((i("c1"), i("d1")))
+    assert r.values(u1, p) == ()
+    with kb.store.transaction():
+        kb.store.add(u1, p, i("b1"))
+    assert r.values(u1, p) == (i("b1"),) and r.values(i("b1"), inv(p)) == (u1,)
+
+
+def test_a_forbidden_way_takes_no_value_until_it_is_allowed_again(rk):
+    """forbid(s, p): s takes no new p value in this attempt (what was derived before is derived
+    again); allow(s, p) takes it back."""
+    kb, r, i, N = rk("ex:n1 a ex:NeedsB .\n")
+    n1, p = i("n1"), i("p")
+    need = Some(p, N("B"))
+    assert r.up_to(n1, need) == [Specify(n1, p, N("B"), 1)] and r.decomposable(n1, p, N("B"), 1)
+    r.forbid(n1, p)
+    assert r.takes_no_value(n1, p) and not r.decomposable(n1, p, N("B"), 1)
+    assert r.forbidden == {(n1, p)} and not r.takes_no_value(n1, i("r"))
+    r.forbid(n1, i("r"))
+    r.allow(n1, p)
+    assert r.forbidden == {(n1, i("r"))}
+    assert not r.takes_no_value(n1, p) and r.decomposable(n1, p, N("B"), 1)
+    assert r.up_to(n1, need) == [Specify(n1, p, N("B"), 1)]
+    r.allow(n1, p)  # not forbidden: nothing changes
+    assert r.forbidden == {(n1, i("r"))}
+
+
+def test_the_sibling_rule_reads_the_named_parents_past_anonymous_ones(rk):
+    """K ⊑ p exactly 2 P ⊓ p exactly 1 Q, X ⊑ P and Q ⊑ P, X with an anonymous super-class read
+    before P: at most 2 − 1 = 1 p value of K is an X (the sibling rule, reference §2.1)."""
+    kb, r, i, N = rk("ex:X a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:r ; owl:someValuesFrom ex:A ] .\n"
+                     "ex:X rdfs:subClassOf ex:P .\nex:P a owl:Class .\nex:Q a owl:Class ; rdfs:subClassOf ex:P .\n"
+                     "ex:K a owl:Class ; rdfs:subClassOf "
+                     "[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality \"2\"^^xsd:nonNegativeInteger ; owl:onClass ex:P ], "
+                     "[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality \"1\"^^xsd:nonNegativeInteger ; owl:onClass ex:Q ] .\n")
+    assert kb.tbox.is_subclass(N("X"), N("P"))
+    assert r.card_on_class(N("K"), i("p"), N("X")) == (0, 1)
+    assert r.card_on_class(N("K"), i("p"), N("Q")) == (1, 1)
+
+
+def test_a_chain_existential_through_class_level_values_is_searched_forwards(rk):
+    """m5 −r→ m6a, m6b, m6c, m6a an HVS (HVS ⊑ s value v), v the only X: m5 : rs some X (rs = r∘s)
+    through m6a's class-level value, which a backward search from v (its told s⁻ values: none)
+    would not see."""
+    kb, r, i, N = rk("ex:HVS a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:s ; owl:hasValue ex:v ] .\n"
+                     "ex:X a owl:Class .\nex:v a ex:X .\nex:m5 ex:r ex:m6a, ex:m6b, ex:m6c .\nex:m6a a ex:HVS .\n")
+    assert r.values(i("m5"), i("rs")) == (i("v"),)
+    assert r.is_instance(i("m5"), Some(i("rs"), N("X")))
+    assert r.is_instance(i("m5"), Some(i("r"), Some(i("s"), N("X"))))
+    assert not r.is_instance(i("m6b"), Some(i("s"), N("X")))
+
+
+def test_a_chain_existential_to_a_defined_class_is_met_by_a_defined_instance(rk):
+    """m0 −r→ m1 −s→ m2 (and m0 −r→ m1b, m1c) and m2 −p→ b1 (a B): m2 is an E (E ≡ p some B) by
+    its definition only, so m0 : rs some E."""
+    kb, r, i, N = rk("ex:m2 ex:p ex:b1 .\nex:m0 ex:r ex:m1b, ex:m1c .\nex:m7 ex:r ex:m8 .\nex:m8 ex:s ex:m9 .\n")
+    assert r.is_instance(i("m2"), N("E")) and not list(kb.store.subjects(kb.RDF_TYPE, i("E")))
+    assert r.is_instance(i("m0"), Some(i("rs"), N("E")))
+    assert r.is_instance(i("m0"), Some(i("r"), Some(i("s"), N("E"))))
+    assert not r.is_instance(i("m7"), Some(i("rs"), N("E")))
+
+
+LEAVES = """\
+ex:has a owl:ObjectProperty ; rdfs:range ex:Part .
+ex:other a owl:ObjectProperty .
+ex:mounted a owl:ObjectProperty .
+ex:Part a owl:Class .
+ex:Wheel a owl:Class ; rdfs:subClassOf ex:Part .
+ex:Seat a owl:Class ; rdfs:subClassOf ex:Part .
+ex:Kart a owl:Class ; rdfs:subClassOf
+    [ a owl:Restriction ; owl:onProperty ex:has ; owl:qualifiedCardinality "4"^^xsd:nonNegativeInteger ; owl:onClass ex:Wheel ],
+    [ a owl:Restriction ; owl:onProperty ex:other ; owl:qualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:Seat ] .
+ex:Loose a owl:Class ; rdfs:subClassOf
+    [ a owl:Restriction ; owl:onProperty ex:has ; owl:minQualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:Wheel ] .
+ex:Engine a owl:Class ; rdfs:subClassOf
+    [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:mounted ] ; owl:allValuesFrom ex:Kart ] .
+"""
+
+
+def test_the_range_refinement_reads_positive_minima_of_the_property_only(rk):
+    """ρ(has, Kart) = Wheel: Seat, the other leaf of Part, has a minimum on another property only
+    (reference §2.1 step 2). A minQualifiedCardinality is no minimum under the reference's
+    reading (Options.qualified_minmax='ignore') and one under 'enforce'."""
+    kb, r, i, N = rk(base=LEAVES)
+    assert r.range_on_class(N("Kart"), i("has")) == (N("Wheel"),)
+    assert r.range_on_class(N("Loose"), i("has")) == (N("Part"),)
+    assert Reasoner(kb, Options(qualified_minmax="enforce")).range_on_class(N("Loose"), i("has")) == (N("Wheel"),)
+
+
+def test_the_range_refinement_of_a_restriction_class_reads_its_fillers_subjects(rk):
+    """ρ(has, mounted some Engine): what an Engine is mounted on is a Kart (Engine ⊑ mounted⁻ only
+    Kart), so the range is refined on Kart: Wheel."""
+    kb, r, i, N = rk(base=LEAVES)
+    assert r.range_on_class(Some(i("mounted"), N("Engine")), i("has")) == (N("Wheel"),)
