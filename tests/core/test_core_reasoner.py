@@ -809,3 +809,55 @@ def test_the_range_refinement_of_a_restriction_class_reads_its_fillers_subjects(
     Kart), so the range is refined on Kart: Wheel."""
     kb, r, i, N = rk(base=LEAVES)
     assert r.range_on_class(Some(i("mounted"), N("Engine")), i("has")) == (N("Wheel"),)
+
+
+def test_a_value_of_a_more_specific_type_is_no_way_for_an_existential_under_the_inner_rule(rk):
+    """The reference's inner rule (reference §2.3, §2.4): x7's only p value c1 is a B through its
+    type C only, so it is not a way to x7 : p some B — up-to asks for a new value even though x7
+    is an instance; a value of the exact type is one (b1, no frontier). Nested in another
+    requirement (inner), x7 with no room for a second p value cannot be specialised to it."""
+    kb, r, i, N = rk("ex:x7 ex:p ex:c1 .\nex:x6 ex:p ex:b1 .\nex:Full a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; "
+                     "owl:onProperty ex:p ; owl:qualifiedCardinality \"1\"^^xsd:nonNegativeInteger ; owl:onClass ex:B ] .\nex:x5 a ex:Full ; ex:p ex:c1 .\n")
+    x7, p, B = i("x7"), i("p"), N("B")
+    assert r.is_instance(x7, Some(p, B)) and r.up_to(x7, Some(p, B)) == [Specify(x7, p, B, 1)]
+    assert r.up_to(i("x6"), Some(p, B)) == []
+    assert r.specializable(i("x5"), Some(p, B)) and not r.specializable(i("x5"), Some(p, B), outer=False)
+    assert r.specializable(x7, Some(p, B), outer=False)  # room for a new B
+
+
+def test_a_satisfied_value_restriction_inside_a_conjunction_asks_for_nothing(rk):
+    """a1 has p b1 already: up-to of (p value b1 ⊓ q some D) is the q part only."""
+    kb, r, i, N = rk()
+    a1 = i("a1")
+    assert r.up_to(a1, And((Value(i("p"), i("b1")), Some(i("q"), N("D"))))) == [Specify(a1, i("q"), N("D"), 1)]
+    assert r.up_to(a1, And((Value(i("p"), i("d1")), Some(i("q"), N("D"))))) == [
+        Specify(a1, i("p"), Individual(i("d1")), 1), Specify(a1, i("q"), N("D"), 1)]
+
+
+def test_an_ignored_qualified_minimum_leaves_the_other_cardinalities_of_its_filler(rk):
+    """K1 and K2 ⊑ p min 1 B (minQualifiedCardinality: ignored by default) and p exactly 2 B, in
+    either order: card(K, p, B) = (2, 2)."""
+    mq = '[ a owl:Restriction ; owl:onProperty ex:p ; owl:minQualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:B ]'
+    ex2 = '[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality "2"^^xsd:nonNegativeInteger ; owl:onClass ex:B ]'
+    kb, r, i, N = rk(f"ex:K1 a owl:Class ; rdfs:subClassOf {mq}, {ex2} .\nex:K2 a owl:Class ; rdfs:subClassOf {ex2}, {mq} .\n")
+    assert r.card_on_class(N("K1"), i("p"), N("B")) == (2, 2) == r.card_on_class(N("K2"), i("p"), N("B"))
+
+
+def test_requirements_are_followed_down_to_the_nesting_bound(rk):
+    """x0 −p→ x1 −p→ … −p→ x40, and x0 asked for p some (p some … (p some C)), 41 levels: the
+    frontier is x40's, at depth 40, the deepest _up explores (reference §2.4's recursion, bounded:
+    one level more is not explored)."""
+    from owlassembly.reasoning.core import _MAX_DEPTH
+
+    assert _MAX_DEPTH == 40
+    chain = "".join(f"ex:x{k} ex:r ex:x{k + 1} .\n" for k in range(41))
+    kb, r, i, N = rk(chain)
+    rr = i("r")
+
+    def nest(n):
+        d = N("C")
+        for _ in range(n):
+            d = Some(rr, d)
+        return d
+    assert r.up_to(i("x0"), nest(41)) == [Specify(i("x40"), rr, N("C"), 1)]
+    assert r.up_to(i("x0"), nest(42)) == []
