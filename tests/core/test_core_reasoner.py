@@ -861,3 +861,25 @@ def test_requirements_are_followed_down_to_the_nesting_bound(rk):
         return d
     assert r.up_to(i("x0"), nest(41)) == [Specify(i("x40"), rr, N("C"), 1)]
     assert r.up_to(i("x0"), nest(42)) == []
+
+
+def test_inner_specializability_of_universals_values_and_cardinalities(rk):
+    """Nested in another requirement (outer=False, the reference's inner rule): x7, whose p value
+    c1 is a B through C only, cannot be specialised to p only B (c1 ≫ B is false inside); a1,
+    which has p b1, can be to p value b1; a class whose instances take no p B (K0 ⊑ p exactly
+    0 B) cannot be to p exactly 1 B."""
+    kb, r, i, N = rk("ex:x7 ex:p ex:c1 .\nex:K0 a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:p ; "
+                     "owl:qualifiedCardinality \"0\"^^xsd:nonNegativeInteger ; owl:onClass ex:B ] .\n")
+    p, B = i("p"), N("B")
+    assert r.specializable(i("x7"), Only(p, B)) and not r.specializable(i("x7"), Only(p, B), outer=False)
+    assert r.specializable(i("x7"), Only(p, N("C")), outer=False)
+    assert r.specializable(i("a1"), Value(p, i("b1")), outer=False)
+    assert not r.specializable(N("K0"), Card(p, 1, 1, B)) and r.specializable(N("A"), Card(p, 1, 1, B))
+
+
+def test_the_instances_of_an_expression_without_a_named_class_are_the_typed_individuals_once(rk):
+    """instances_of(p some B): the typed individuals with a p value in B, each once however many
+    types it has (x6, untyped, is not listed: the store lists typed individuals only)."""
+    kb, r, i, N = rk("ex:x6 ex:p ex:b1 .\nex:a9 a ex:A, ex:D ; ex:p ex:b1 .\n")
+    assert r.is_instance(i("x6"), Some(i("p"), N("B")))
+    assert r.instances_of(Some(i("p"), N("B"))) == [i("a1"), i("a9")]
