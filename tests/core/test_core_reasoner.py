@@ -883,3 +883,21 @@ def test_the_instances_of_an_expression_without_a_named_class_are_the_typed_indi
     kb, r, i, N = rk("ex:x6 ex:p ex:b1 .\nex:a9 a ex:A, ex:D ; ex:p ex:b1 .\n")
     assert r.is_instance(i("x6"), Some(i("p"), N("B")))
     assert r.instances_of(Some(i("p"), N("B"))) == [i("a1"), i("a9")]
+
+
+def test_values_through_other_individuals_follow_a_change_of_those_individuals(rk):
+    """Values read beyond s's own triples (transitive, inverse-transitive, chain) are not kept by
+    s's node version: t1's trans values after t3 −trans→ t4, t3's trans⁻ values after t0 −trans→
+    t1, m0's rs values after m1 −s→ m2b (none of which touches the subject's own triples)."""
+    kb, r, i, _N = rk("ex:t4 a ex:A .\nex:t0 a ex:A .\nex:m2b a ex:A .\n")
+    trans, rs = i("trans"), i("rs")
+    assert r.values(i("t1"), trans) == (i("t2"), i("t3"))
+    assert r.values(i("t3"), inv(trans)) == (i("t2"), i("t1"))
+    assert r.values(i("m0"), rs) == (i("m2"),)
+    with kb.store.transaction():
+        kb.store.add(i("t3"), trans, i("t4"))
+        kb.store.add(i("t0"), trans, i("t1"))
+        kb.store.add(i("m1"), i("s"), i("m2b"))
+    assert set(r.values(i("t1"), trans)) == {i("t2"), i("t3"), i("t4")}
+    assert set(r.values(i("t3"), inv(trans))) == {i("t2"), i("t1"), i("t0")}
+    assert set(r.values(i("m0"), rs)) == {i("m2"), i("m2b")}
