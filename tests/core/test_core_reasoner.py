@@ -901,3 +901,16 @@ def test_values_through_other_individuals_follow_a_change_of_those_individuals(r
     assert set(r.values(i("t1"), trans)) == {i("t2"), i("t3"), i("t4")}
     assert set(r.values(i("t3"), inv(trans))) == {i("t2"), i("t1"), i("t0")}
     assert set(r.values(i("m0"), rs)) == {i("m2"), i("m2b")}
+
+
+def test_a_property_chain_through_itself_ends(rk):
+    """anc holds par and anc∘par (a chain that names itself): anc's values are computed once per belief
+    state, the chain guarded against its own recursion, and follow a new par triple."""
+    kb, r, i, _N = rk("ex:par a owl:ObjectProperty ; rdfs:subPropertyOf ex:anc .\n"
+                      "ex:anc a owl:ObjectProperty ; owl:propertyChainAxiom ( ex:anc ex:par ) .\n"
+                      "ex:k0 ex:par ex:k1 . ex:k1 ex:par ex:k2 . ex:k3 a ex:A .\n")
+    k0, anc = i("k0"), i("anc")
+    assert i("k1") in r.values(k0, anc)
+    with kb.store.transaction():
+        kb.store.add(k0, i("par"), i("k3"))
+    assert {i("k1"), i("k3")} <= set(r.values(k0, anc))
