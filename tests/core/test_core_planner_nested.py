@@ -621,6 +621,36 @@ def test_selected_values_not_yet_in_a_siblings_domain_are_refined_towards_it(nes
     assert pl.r.is_instance(i("d2"), has_f) and pl.steps[1].asserted == ((i("d2"), i("q2"), i("f")),)
 
 
+def test_a_value_goes_through_the_sub_property_a_sibling_from_elsewhere_asks_for(nested):
+    """x ⊑ hasWheel exactly 1 (its own class A), and y ⊑ p some (hasFront some C) with y −p→ x: x's
+    two items are siblings, the hasWheel item taken first (a custom criterion); its value goes
+    through hasFront, which no restriction on x's own types names, so one wheel meets both."""
+    one = "ex:A rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:hasWheel ; " \
+          "owl:cardinality \"1\"^^xsd:nonNegativeInteger ] .\n"
+    kb, pl, i = nested(SIBLINGS.split("ex:R rdfs:subClassOf")[0] + one
+                       + f"ex:Y rdfs:subClassOf {some('p', some('hasFront', 'ex:C'))} .\n",
+                       "ex:y a ex:Y ; ex:p ex:x .\nex:x a ex:A .\n" + "".join(f"ex:w{k} a ex:C .\n" for k in range(2)),
+                       decomposable=("p",))
+    wheel, front = i("hasWheel"), i("hasFront")
+    pl.strategy = Strategy("wheels first", (i("p"),), (), (Criterion(CriterionKind.CUSTOM, 10, name="wheels first",
+                                                                       func=lambda pl_, it: int(it.prop == wheel)),))
+    _run(pl, i("y"))
+    assert list(kb.store.objects(i("x"), front)) == [i("w0")] and pl.r.values(i("x"), wheel) == (i("w0"),), _steps(kb, pl)
+
+
+def test_a_full_sub_property_of_two_is_counted_once_per_value(nested):
+    """R2 ⊑ hasFront exactly 2 C ⊓ hasWheel exactly 3, the car with one front wheel: a second C
+    wheel still goes through hasFront, a third not."""
+    two = SIBLINGS.replace("ex:R rdfs:subClassOf", "ex:R2 rdfs:subClassOf").replace(
+        'owl:qualifiedCardinality \"1\"', 'owl:qualifiedCardinality \"2\"')
+    assert 'owl:qualifiedCardinality \"2\"' in two
+    kb, pl, i = nested(two, "ex:car a ex:R2 ; ex:hasFront ex:w0 .\n" + "".join(f"ex:w{k} a ex:C .\n" for k in range(3)))
+    assert pl.specialise_property(i("car"), i("hasWheel"), i("w1")) == i("hasFront")
+    with kb.store.transaction():
+        kb.store.add(i("car"), i("hasFront"), i("w1"))
+    assert pl.specialise_property(i("car"), i("hasWheel"), i("w2")) == i("hasWheel")
+
+
 def test_a_value_through_a_full_sub_property_is_a_value_of_the_property_only(nested):
     """R ⊑ hasFront exactly 1 C ⊓ hasWheel exactly 3, car has its front wheel already: a hasWheel
     value that is a C is asserted as hasWheel (hasFront would take a second front wheel); without
