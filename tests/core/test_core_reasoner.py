@@ -891,15 +891,18 @@ def test_values_through_other_individuals_follow_a_change_of_those_individuals(r
     t1, m0's rs values after m1 −s→ m2b (none of which touches the subject's own triples)."""
     kb, r, i, _N = rk("ex:t4 a ex:A .\nex:t0 a ex:A .\nex:m2b a ex:A .\n")
     trans, rs = i("trans"), i("rs")
+
+    def add(s, p, o):
+        with kb.store.transaction():
+            kb.store.add(i(s), p, i(o))
     assert r.values(i("t1"), trans) == (i("t2"), i("t3"))
-    assert r.values(i("t3"), inv(trans)) == (i("t2"), i("t1"))
-    assert r.values(i("m0"), rs) == (i("m2"),)
-    with kb.store.transaction():
-        kb.store.add(i("t3"), trans, i("t4"))
-        kb.store.add(i("t0"), trans, i("t1"))
-        kb.store.add(i("m1"), i("s"), i("m2b"))
+    add("t3", trans, "t4")
     assert set(r.values(i("t1"), trans)) == {i("t2"), i("t3"), i("t4")}
+    assert set(r.values(i("t3"), inv(trans))) == {i("t2"), i("t1")}
+    add("t0", trans, "t1")
     assert set(r.values(i("t3"), inv(trans))) == {i("t2"), i("t1"), i("t0")}
+    assert r.values(i("m0"), rs) == (i("m2"),)
+    add("m1", i("s"), "m2b")
     assert set(r.values(i("m0"), rs)) == {i("m2"), i("m2b")}
 
 
