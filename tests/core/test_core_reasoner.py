@@ -743,10 +743,11 @@ def test_a_forbidden_way_takes_no_value_until_it_is_allowed_again(rk):
 
 
 def test_the_sibling_rule_reads_the_named_parents_past_anonymous_ones(rk):
-    """K ⊑ p exactly 2 P ⊓ p exactly 1 Q, X ⊑ P and Q ⊑ P, X with an anonymous super-class read
-    before P: at most 2 − 1 = 1 p value of K is an X (the sibling rule, reference §2.1)."""
-    kb, r, i, N = rk("ex:X a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:r ; owl:someValuesFrom ex:A ] .\n"
-                     "ex:X rdfs:subClassOf ex:P .\nex:P a owl:Class .\nex:Q a owl:Class ; rdfs:subClassOf ex:P .\n"
+    """K ⊑ p exactly 2 P ⊓ p exactly 1 Q, Q ⊑ P; X ≡ P, and X ⊑ (r some A): X's parents are its
+    anonymous super-class (told first: the load puts IRIs before blank nodes, then the
+    equivalences) and P. At most 2 − 1 = 1 p value of K is an X (the sibling rule, reference §2.1)."""
+    kb, r, i, N = rk("ex:X a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:r ; owl:someValuesFrom ex:A ] ;\n"
+                     "    owl:equivalentClass ex:P .\nex:P a owl:Class .\nex:Q a owl:Class ; rdfs:subClassOf ex:P .\n"
                      "ex:K a owl:Class ; rdfs:subClassOf "
                      "[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality \"2\"^^xsd:nonNegativeInteger ; owl:onClass ex:P ], "
                      "[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality \"1\"^^xsd:nonNegativeInteger ; owl:onClass ex:Q ] .\n")
@@ -768,13 +769,17 @@ def test_a_chain_existential_through_class_level_values_is_searched_forwards(rk)
 
 
 def test_a_chain_existential_to_a_defined_class_is_met_by_a_defined_instance(rk):
-    """m0 −r→ m1 −s→ m2 (and m0 −r→ m1b, m1c) and m2 −p→ b1 (a B): m2 is an E (E ≡ p some B) by
-    its definition only, so m0 : rs some E."""
-    kb, r, i, N = rk("ex:m2 ex:p ex:b1 .\nex:m0 ex:r ex:m1b, ex:m1c .\nex:m7 ex:r ex:m8 .\nex:m8 ex:s ex:m9 .\n")
-    assert r.is_instance(i("m2"), N("E")) and not list(kb.store.subjects(kb.RDF_TYPE, i("E")))
-    assert r.is_instance(i("m0"), Some(i("rs"), N("E")))
-    assert r.is_instance(i("m0"), Some(i("r"), Some(i("s"), N("E"))))
-    assert not r.is_instance(i("m7"), Some(i("rs"), N("E")))
+    """g0 −u→ g1, g1b, g1c and g1 −w→ g2, g2 −p→ b1 (a B): g2 is an E (E ≡ p some B) by its
+    definition only, so g0 : uw some E (uw = u∘w, properties without class-level values) — the
+    filler's told instances (none) are not all its instances."""
+    kb, r, i, N = rk("ex:u a owl:ObjectProperty .\nex:w a owl:ObjectProperty .\n"
+                     "ex:uw a owl:ObjectProperty ; owl:propertyChainAxiom ( ex:u ex:w ) .\n"
+                     "ex:g0 ex:u ex:g1, ex:g1b, ex:g1c .\nex:g1 ex:w ex:g2 .\nex:g2 ex:p ex:b1 .\n"
+                     "ex:g7 ex:u ex:g8 .\nex:g8 ex:w ex:g9 .\n")
+    assert r.is_instance(i("g2"), N("E")) and not list(kb.store.subjects(kb.RDF_TYPE, i("E")))
+    assert r.is_instance(i("g0"), Some(i("uw"), N("E")))
+    assert r.is_instance(i("g0"), Some(i("u"), Some(i("w"), N("E"))))
+    assert not r.is_instance(i("g7"), Some(i("uw"), N("E")))
 
 
 LEAVES = """\
