@@ -742,16 +742,16 @@ def test_a_forbidden_way_takes_no_value_until_it_is_allowed_again(rk):
     assert r.forbidden == {(n1, i("r"))}
 
 
-def test_the_sibling_rule_reads_the_named_parents_past_anonymous_ones(rk):
-    """K ⊑ p exactly 2 P ⊓ p exactly 1 Q, Q ⊑ P; X ≡ P, and X ⊑ (r some A): X's parents are its
-    anonymous super-class (told first: the load puts IRIs before blank nodes, then the
-    equivalences) and P. At most 2 − 1 = 1 p value of K is an X (the sibling rule, reference §2.1)."""
-    kb, r, i, N = rk("ex:X a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:r ; owl:someValuesFrom ex:A ] ;\n"
-                     "    owl:equivalentClass ex:P .\nex:P a owl:Class .\nex:Q a owl:Class ; rdfs:subClassOf ex:P .\n"
+def test_the_sibling_rule_reads_every_parent_with_a_maximum(rk):
+    """K ⊑ p exactly 2 Zp ⊓ p exactly 1 Q, Q ⊑ Zp; X ⊑ Other (on which K has no maximum), X ⊑ Zp and X ⊑ (r some A): at most 2 − 1 = 1 p value of K is an X (the sibling rule,
+    reference §2.1, through the parent that has a maximum)."""
+    kb, r, i, N = rk("ex:X a owl:Class ; rdfs:subClassOf ex:Other, ex:Zp, "
+                     "[ a owl:Restriction ; owl:onProperty ex:r ; owl:someValuesFrom ex:A ] .\n"
+                     "ex:Other a owl:Class .\nex:Zp a owl:Class .\nex:Q a owl:Class ; rdfs:subClassOf ex:Zp .\n"
                      "ex:K a owl:Class ; rdfs:subClassOf "
-                     "[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality \"2\"^^xsd:nonNegativeInteger ; owl:onClass ex:P ], "
+                     "[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality \"2\"^^xsd:nonNegativeInteger ; owl:onClass ex:Zp ], "
                      "[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality \"1\"^^xsd:nonNegativeInteger ; owl:onClass ex:Q ] .\n")
-    assert kb.tbox.is_subclass(N("X"), N("P"))
+    assert sorted(kb.name(x) for x in kb.tbox._up[i("X")] if kb.terms.is_iri(x)) == ["Other", "Zp"]
     assert r.card_on_class(N("K"), i("p"), N("X")) == (0, 1)
     assert r.card_on_class(N("K"), i("p"), N("Q")) == (1, 1)
 
