@@ -624,7 +624,8 @@ def test_selected_values_not_yet_in_a_siblings_domain_are_refined_towards_it(nes
 def test_a_value_goes_through_the_sub_property_a_sibling_from_elsewhere_asks_for(nested):
     """x ⊑ hasWheel exactly 1 (its own class A), and y ⊑ p some (hasFront some C) with y −p→ x: x's
     two items are siblings, the hasWheel item taken first (a custom criterion); its value goes
-    through hasFront, which no restriction on x's own types names, so one wheel meets both."""
+    through hasFront, which no restriction on x's own types names, so one wheel meets both, in one
+    step (through hasWheel, y's requirement would ask again and w0 be told twice)."""
     one = "ex:A rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:hasWheel ; " \
           "owl:cardinality \"1\"^^xsd:nonNegativeInteger ] .\n"
     kb, pl, i = nested(SIBLINGS.split("ex:R rdfs:subClassOf")[0] + one
@@ -636,6 +637,7 @@ def test_a_value_goes_through_the_sub_property_a_sibling_from_elsewhere_asks_for
                                                                        func=lambda pl_, it: int(it.prop == wheel)),))
     _run(pl, i("y"))
     assert list(kb.store.objects(i("x"), front)) == [i("w0")] and pl.r.values(i("x"), wheel) == (i("w0"),), _steps(kb, pl)
+    assert _steps(kb, pl) == [("integrate x −hasWheel→ Thing", "STEP", ["x hasFront w0"])]  # one step, one triple
 
 
 def test_a_full_sub_property_of_two_is_counted_once_per_value(nested):
