@@ -747,11 +747,12 @@ def test_the_sibling_rule_reads_every_parent_with_a_maximum(rk):
     reference §2.1, through the parent that has a maximum)."""
     kb, r, i, N = rk("ex:X a owl:Class ; rdfs:subClassOf ex:Other, ex:Zp, "
                      "[ a owl:Restriction ; owl:onProperty ex:r ; owl:someValuesFrom ex:A ] .\n"
-                     "ex:Other a owl:Class .\nex:Zp a owl:Class .\nex:Q a owl:Class ; rdfs:subClassOf ex:Zp .\n"
+                     "ex:Other a owl:Class .\nex:Aaa a owl:Class ; rdfs:subClassOf ex:Other .\nex:Zp a owl:Class .\nex:Q a owl:Class ; rdfs:subClassOf ex:Zp .\n"
                      "ex:K a owl:Class ; rdfs:subClassOf "
                      "[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality \"2\"^^xsd:nonNegativeInteger ; owl:onClass ex:Zp ], "
                      "[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality \"1\"^^xsd:nonNegativeInteger ; owl:onClass ex:Q ] .\n")
-    assert sorted(kb.name(x) for x in kb.tbox._up[i("X")] if kb.terms.is_iri(x)) == ["Other", "Zp"]
+    # Other first (the store lists super-classes in the order they are first used as one: Aaa's)
+    assert [kb.name(x) for x in kb.tbox._up[i("X")] if kb.terms.is_iri(x)] == ["Other", "Zp"]
     assert r.card_on_class(N("K"), i("p"), N("X")) == (0, 1)
     assert r.card_on_class(N("K"), i("p"), N("Q")) == (1, 1)
 
