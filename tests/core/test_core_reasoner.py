@@ -815,6 +815,13 @@ def test_the_range_refinement_of_a_restriction_class_reads_its_fillers_subjects(
     Kart), so the range is refined on Kart: Wheel."""
     kb, r, i, N = rk(base=LEAVES)
     assert r.range_on_class(Some(i("mounted"), N("Engine")), i("has")) == (N("Wheel"),)
+    # a restriction that asks for no value (mounted max 1 Engine) gives no candidate range of its
+    # own (reference §2.1: some, only, or card with min > 0); has's declared range Part is refined
+    # all the same on ρ(mounted⁻, Engine) = Kart (§2.1 step 2, "or on ρ(Q⁻, D) when C is a
+    # restriction on Q"): the reference's reading, kept
+    at_most = Card(i("mounted"), 0, 1, N("Engine"))
+    assert r.range_on_class(at_most, i("has")) == (N("Wheel"),)
+    assert r.range_on_class(Card(i("mounted"), 0, 1, kb.tbox.THING), i("has")) == (N("Part"),)
 
 
 def test_a_value_of_a_more_specific_type_is_no_way_for_an_existential_under_the_inner_rule(rk):
