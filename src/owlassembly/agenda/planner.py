@@ -15,6 +15,7 @@ from enum import Enum
 from itertools import chain as _chain
 from typing import TYPE_CHECKING
 
+from .. import nextfree
 from ..classexpr import And, Card, Named, OneOf, Or, Some, Value, inv, is_restriction
 from ..reasoning.core import Reasoner
 from ..reasoning.explain import Classify, Individual, Individuals, Specify
@@ -323,6 +324,8 @@ class Planner:
         self._keys[item.key()] += n
         if _reserves(item):
             self._reserved[item.subject] += n
+            if n < 0:
+                self.r.reserved_epoch += 1
         gkey = (_cause_key(item.cause), item.prop)
         group = self._by_cause.setdefault(gkey, {})
         same = self._by_subject.setdefault(item.subject, {})
@@ -358,6 +361,7 @@ class Planner:
         items = list(self.agenda)
         self._keys = Counter(it.key() for it in items)
         self._reserved.clear()
+        self.r.reserved_epoch += 1
         self._reserved.update(it.subject for it in items if _reserves(it))
         self._by_cause = {}
         self._by_subject = {}
@@ -691,16 +695,15 @@ class Planner:
         entry = self._cands.get(key)
         if entry is None or entry[0] != token:
             cands = list(r.iter_instances(domain))
-            entry = self._cands[key] = [token, cands, range(len(cands)), set(), {}]
-        _token, cands, order, held, sole = entry
-        if len(held) > 64 and 2 * len(held) > len(order):
-            # a new list (a walk under way keeps the old one); held indexes stay held
-            order = entry[2] = [i for i in order if i not in held]
+            # [token, instances, held indexes, sole holders' indexes, next-free pointers over the held]
+            entry = self._cands[key] = [token, cands, set(), {}, nextfree.pointers(len(cands))]
+        _token, cands, held, sole, jump = entry
         mine = sole.get(s)
         # a walk costs what it tests, not the instances the domain has: the caller stops at the
-        # first candidate that fits. (index, 0): in store order; (index, 1): held by s alone
-        walk = (heapq.merge(((i, 0) for i in order), ((i, 1) for i in sorted(mine))) if mine
-                else ((i, 0) for i in order))
+        # first candidate that fits, and runs of held candidates are jumped over, not walked.
+        # (index, 0): in store order; (index, 1): held by s alone
+        ahead = ((i, 0) for i in nextfree.unmarked(jump))
+        walk = heapq.merge(ahead, ((i, 1) for i in sorted(mine))) if mine else ahead
         for i, alone in walk:
             if alone:
                 yield cands[i]
@@ -715,6 +718,7 @@ class Planner:
                     # held through p (or its specialisation) by a subject: never a candidate
                     # again while the token holds, but to a sole holder (see above)
                     held.add(i)
+                    nextfree.mark(jump, i)
                     if len(holders) == 1:
                         sole.setdefault(next(iter(holders)), []).append(i)
                     if s not in holders or len(holders) > 1:
