@@ -108,8 +108,19 @@ def test_buckets_file_items_by_types():
     b.put(one, (5,))
     b.put(two, (5,))
     assert b.by_types == {(5,): {1: one, 2: two}} and b.where == {1: (5,), 2: (5,)}
-    b.put(one, (5,))            # same types: stays
-    assert b.by_types == {(5,): {1: one, 2: two}}
+    b.put(one, (5,))            # same types: stays, in its place (the order decisions are shared in)
+    assert b.by_types == {(5,): {1: one, 2: two}} and list(b.by_types[(5,)]) == [1, 2]
+    one2 = one.evolve(card=2)   # a new version of the item (its card changed on the agenda)
+    b.put(one2, (5,))
+    assert list(b.by_types[(5,)].items()) == [(1, one2), (2, two)]
+    lone = Item(3, ItemKind.INTEGRATE, 12, 3, Named(4), 1, 0, None)
+    b.put(lone, (7,))
+    b.put(Item(4, ItemKind.INTEGRATE, 13, 3, Named(4), 1, 0, None), (8,))
+    b.put(lone.evolve(card=3), (7,))  # alone in its bucket: the bucket keeps its place too
+    assert list(b.by_types) == [(5,), (7,), (8,)]
+    b.drop(3)
+    b.drop(4)
+    b.put(one, (5,))
     b.put(one, (6,))            # other types: moves
     assert b.by_types == {(5,): {2: two}, (6,): {1: one}} and b.where[1] == (6,)
     b.drop(1)
