@@ -14,7 +14,7 @@ from owlassembly.agenda.items import Item
 from owlassembly.agenda.planner import Outcome, Planner
 from owlassembly.agenda.specification import SPECIFICATION_METHODS, Defer, Restrict
 from owlassembly.agenda.strategy import Strategy
-from owlassembly.classexpr import Named, inv
+from owlassembly.classexpr import Named, Some, inv
 from owlassembly.reasoning.explain import Individual, Individuals
 
 from .test_core_planner_steps import check_indexes
@@ -322,6 +322,33 @@ def test_a_subject_that_cannot_take_the_value_decides_alone(nested):
     assert not any(it.startswith("decompose b2 −q→ C_1") for it in items)
 
 
+def test_a_value_without_room_for_subjects_of_one_type_is_shared_with_the_others(nested):
+    """C ⊑ q⁻ exactly 0 F: a C takes no F as its q⁻ value. b2 is an F and decides alone; b3, of no
+    type, shares b1's C_1, whichever of them is looked at first."""
+    no_f = "ex:C rdfs:subClassOf [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:q ] ; " \
+           "owl:qualifiedCardinality \"0\"^^xsd:nonNegativeInteger ; owl:onClass ex:F ] .\n"
+    for typed in ("b2", "b3"):
+        kb, pl, i = nested(SHARE + no_f, SHARE_FACTS + f"ex:{typed} a ex:F .\n", decomposable=("q",))
+        _run(pl, i("x"))
+        other = "b3" if typed == "b2" else "b2"
+        items = [s.item for s in pl.steps]
+        assert items[0] == "decompose b1 −q→ C" and f"decompose {other} −q→ C_1" in items, items
+        assert f"decompose {typed} −q→ C" in items and kb.name(pl.created[0]) == "C_1" and len(pl.created) == 2
+
+
+def test_a_value_is_shared_only_as_far_as_it_has_room_for_subjects_of_their_type(nested):
+    """C ⊑ q⁻ exactly 2 F, x's values four Fs: C_1 takes b1 and b2, C_2 b3 and b4 (the room of the
+    subjects' own types, counted over the subjects decided)."""
+    two_f = "ex:C rdfs:subClassOf [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:q ] ; " \
+            "owl:qualifiedCardinality \"2\"^^xsd:nonNegativeInteger ; owl:onClass ex:F ] .\n"
+    kb, pl, i = nested(SHARE + two_f, SHARE_FACTS + "ex:x ex:p ex:b4 .\n"
+                       + "".join(f"ex:b{k} a ex:F .\n" for k in range(1, 5)), decomposable=("q",))
+    _run(pl, i("x"))
+    q = i("q")
+    assert [sorted(kb.name(b) for b in kb.store.subjects(q, c)) for c in pl.created] == [["b1", "b2"], ["b3", "b4"]], \
+        _steps(kb, pl)
+
+
 def test_only_items_of_one_cardinality_share(nested):
     """x's values need two q values in C each; b1 has one already, so its item asks for one and
     b2's for two: b1's decision is not b2's."""
@@ -534,9 +561,6 @@ SIBLINGS = "ex:hasWheel a owl:ObjectProperty . ex:hasFront a owl:ObjectProperty 
     "owl:cardinality \"3\"^^xsd:nonNegativeInteger ] .\n"
 
 
-@pytest.mark.xfail(strict=True, reason="planner gap (issue 20 report): the hasWheel ×3 item and its sibling "
-                   "hasFront ×1 are specified through the most specific property of the two (infer_domain), so "
-                   "all three wheels become front wheels although R ⊑ hasFront exactly 1 C")
 def test_siblings_do_not_overfill_a_sub_property(nested):
     """R ⊑ hasFront exactly 1 C ⊓ hasWheel exactly 3, hasFront ⊑ hasWheel: one front wheel and
     three wheels in all."""
@@ -544,6 +568,101 @@ def test_siblings_do_not_overfill_a_sub_property(nested):
     _run(pl, i("car"))
     front = list(kb.store.objects(i("car"), i("hasFront")))
     assert len(front) == 1 and len(pl.r.values(i("car"), i("hasWheel"))) == 3, _steps(kb, pl)
+
+
+def test_a_sibling_asking_for_more_values_keeps_the_rest(nested):
+    """The same car with hasWheel's range C, and a strategy that takes the hasFront item first: it
+    takes one wheel, which the hasWheel ×3 sibling counts; the sibling stays with two more to
+    integrate, as hasWheel values (hasFront is full)."""
+    kb, pl, i = nested(SIBLINGS + "ex:hasWheel rdfs:range ex:C .\n",
+                       "ex:car a ex:R .\n" + "".join(f"ex:w{k} a ex:C .\n" for k in range(4)))
+    front_first = Criterion(CriterionKind.PATTERN, 10, pattern=Pattern("front first", prop=i("hasFront")))
+    pl.strategy = Strategy("front first", (), (), (front_first,))
+    _run(pl, i("car"))
+    assert _steps(kb, pl) == [("integrate car −hasFront→ C", "STEP", ["car hasFront w0"]),
+                              ("integrate car −hasWheel→ Thing ×2", "STEP", ["car hasWheel w1", "car hasWheel w2"])]
+
+
+def test_a_sibling_with_a_decided_value_leaves_with_the_step_that_takes_it(nested):
+    """A ⊑ p some (q value c) ⊓ p some (q some D), x's value b: b's two q items are siblings; the
+    D item taken first (a custom criterion) takes c, the value its sibling is decided to, which leaves the
+    agenda with the step (not popped later as done)."""
+    val = "[ a owl:Restriction ; owl:onProperty ex:q ; owl:hasValue ex:c ]"
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('p', val)}, {some('p', some('q', 'ex:D'))} .\n",
+                       "ex:x a ex:A ; ex:p ex:b .\nex:d a ex:D .\nex:c a ex:D .\n")
+    d_first = Criterion(CriterionKind.CUSTOM, 10, name="classes first", func=lambda pl_, it: int(type(it.domain) is Named))
+    pl.strategy = Strategy("D first", (), (), (d_first,))
+    pl.start(i("x"))
+    assert _items(kb, pl) == ["integrate b −q→ D", "integrate b −q→ c"]
+    st = pl.step()
+    assert st is not None and st.asserted == ((i("b"), i("q"), i("c")),)
+    assert _items(kb, pl) == [] and pl.step() is None and len(pl.steps) == 1
+
+
+def test_selected_values_not_yet_in_a_siblings_domain_are_refined_towards_it(nested):
+    """A ⊑ p some (q exactly 2 D) ⊓ p some (q exactly 2 (q2 some F)), x's value b: b's two q items are
+    siblings; the D item takes d1 and d2, d1 has its q2 F already, d2 has not: the sibling derives
+    d2's item, which answers for the sibling's requirement (b needs q values that have a q2 F) by
+    way of d2, and the plan goes on to give d2 its F."""
+    ex2 = lambda f: (f'[ a owl:Restriction ; owl:onProperty ex:q ; owl:qualifiedCardinality "2"^^xsd:nonNegativeInteger ; '
+                     f'owl:onClass {f} ]')
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('p', ex2('ex:D'))}, {some('p', ex2(some('q2', 'ex:F')))} .\n",
+                       "ex:x a ex:A ; ex:p ex:b .\nex:d1 a ex:D ; ex:q2 ex:f .\nex:f a ex:F .\nex:d2 a ex:D .\n")
+    pl.start(i("x"))
+    sib = list(pl.agenda)[1]
+    st = pl.step()
+    assert st is not None and st.selection == (i("d1"), i("d2"))
+    (it,) = list(pl.agenda)
+    has_f = Some(i("q2"), Named(i("F")))
+    assert it.describe(kb) == "integrate d2 −q2→ F" and it.cause == sib.cause and it.depth == sib.depth
+    assert it.local == (i("b"), Some(i("q"), has_f)) and it.inner == (i("d2"), has_f)
+    _run(pl, i("x"))
+    assert [s.item for s in pl.steps] == ["integrate b −q→ D ×2", "integrate d2 −q2→ F"]
+    assert pl.r.is_instance(i("d2"), has_f) and pl.steps[1].asserted == ((i("d2"), i("q2"), i("f")),)
+
+
+def test_a_value_goes_through_the_sub_property_a_sibling_from_elsewhere_asks_for(nested):
+    """x ⊑ hasWheel exactly 1 (its own class A), and y ⊑ p some (hasFront some C) with y −p→ x: x's
+    two items are siblings, the hasWheel item taken first (a custom criterion); its value goes
+    through hasFront, which no restriction on x's own types names, so one wheel meets both, in one
+    step (through hasWheel, y's requirement would ask again and w0 be told twice)."""
+    one = "ex:A rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:hasWheel ; " \
+          "owl:cardinality \"1\"^^xsd:nonNegativeInteger ] .\n"
+    kb, pl, i = nested(SIBLINGS.split("ex:R rdfs:subClassOf")[0] + one
+                       + f"ex:Y rdfs:subClassOf {some('p', some('hasFront', 'ex:C'))} .\n",
+                       "ex:y a ex:Y ; ex:p ex:x .\nex:x a ex:A .\n" + "".join(f"ex:w{k} a ex:C .\n" for k in range(2)),
+                       decomposable=("p",))
+    wheel, front = i("hasWheel"), i("hasFront")
+    pl.strategy = Strategy("wheels first", (i("p"),), (), (Criterion(CriterionKind.CUSTOM, 10, name="wheels first",
+                                                                       func=lambda pl_, it: int(it.prop == wheel)),))
+    _run(pl, i("y"))
+    assert list(kb.store.objects(i("x"), front)) == [i("w0")] and pl.r.values(i("x"), wheel) == (i("w0"),), _steps(kb, pl)
+    assert _steps(kb, pl) == [("integrate x −hasWheel→ Thing", "STEP", ["x hasFront w0"])]  # one step, one triple
+
+
+def test_a_full_sub_property_of_two_is_counted_once_per_value(nested):
+    """R2 ⊑ hasFront exactly 2 C ⊓ hasWheel exactly 3, the car with one front wheel: a second C
+    wheel still goes through hasFront, a third not."""
+    two = SIBLINGS.replace("ex:R rdfs:subClassOf", "ex:R2 rdfs:subClassOf").replace(
+        'owl:qualifiedCardinality \"1\"', 'owl:qualifiedCardinality \"2\"')
+    assert 'owl:qualifiedCardinality \"2\"' in two
+    kb, pl, i = nested(two, "ex:car a ex:R2 ; ex:hasFront ex:w0 .\n" + "".join(f"ex:w{k} a ex:C .\n" for k in range(3)))
+    assert pl.specialise_property(i("car"), i("hasWheel"), i("w1")) == i("hasFront")
+    with kb.store.transaction():
+        kb.store.add(i("car"), i("hasFront"), i("w1"))
+    assert pl.specialise_property(i("car"), i("hasWheel"), i("w2")) == i("hasWheel")
+
+
+def test_a_value_through_a_full_sub_property_is_a_value_of_the_property_only(nested):
+    """R ⊑ hasFront exactly 1 C ⊓ hasWheel exactly 3, car has its front wheel already: a hasWheel
+    value that is a C is asserted as hasWheel (hasFront would take a second front wheel); without
+    one it is a hasFront value (assert_triple's specialisation)."""
+    kb, pl, i = nested(SIBLINGS, "ex:car a ex:R .\n" + "".join(f"ex:w{k} a ex:C .\n" for k in range(3)))
+    assert pl.specialise_property(i("car"), i("hasWheel"), i("w1")) == i("hasFront")
+    with kb.store.transaction():
+        kb.store.add(i("car"), i("hasFront"), i("w0"))
+    assert pl.specialise_property(i("car"), i("hasWheel"), i("w1")) == i("hasWheel")
+    assert pl.specialise_property(i("car"), i("hasWheel"), i("w0")) == i("hasFront")  # its own value
 
 
 def test_a_refresh_adds_the_items_a_new_belief_asks_for_one_level_down(nested):

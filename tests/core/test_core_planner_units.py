@@ -5,6 +5,7 @@ inference. Each test takes milliseconds. Part of the fast test set of ``make mut
 
 from __future__ import annotations
 
+import itertools
 from collections import Counter
 
 import pytest
@@ -107,8 +108,19 @@ def test_buckets_file_items_by_types():
     b.put(one, (5,))
     b.put(two, (5,))
     assert b.by_types == {(5,): {1: one, 2: two}} and b.where == {1: (5,), 2: (5,)}
-    b.put(one, (5,))            # same types: stays
-    assert b.by_types == {(5,): {1: one, 2: two}}
+    b.put(one, (5,))            # same types: stays, in its place (the order decisions are shared in)
+    assert b.by_types == {(5,): {1: one, 2: two}} and list(b.by_types[(5,)]) == [1, 2]
+    one2 = one.evolve(card=2)   # a new version of the item (its card changed on the agenda)
+    b.put(one2, (5,))
+    assert list(b.by_types[(5,)].items()) == [(1, one2), (2, two)]
+    lone = Item(3, ItemKind.INTEGRATE, 12, 3, Named(4), 1, 0, None)
+    b.put(lone, (7,))
+    b.put(Item(4, ItemKind.INTEGRATE, 13, 3, Named(4), 1, 0, None), (8,))
+    b.put(lone.evolve(card=3), (7,))  # alone in its bucket: the bucket keeps its place too
+    assert list(b.by_types) == [(5,), (7,), (8,)]
+    b.drop(3)
+    b.drop(4)
+    b.put(one, (5,))
     b.put(one, (6,))            # other types: moves
     assert b.by_types == {(5,): {2: two}, (6,): {1: one}} and b.where[1] == (6,)
     b.drop(1)
@@ -378,6 +390,39 @@ def test_an_integrate_item_whose_domain_stays_a_restriction_is_restricted_not_sp
     assert not pl.failing and pl.gave_up is None
 
 
+def test_a_restricted_item_takes_the_restriction_computed_from_its_siblings(car):
+    """car −paint→ Thing with a sibling −paint→ (paint value w1) on the agenda: the computed domain
+    is the sibling's restriction, not atomic, so the item goes back with it as its domain."""
+    kb, pl, i, N = car()
+    car_, paint = i("car"), i("paint")
+    value = Value(paint, i("w1"))
+    cause = (car_, Some(paint, kb.tbox.THING))
+    pl.insert(Item(6, ItemKind.INTEGRATE, car_, paint, value, 1, 2, cause))
+    item = Item(5, ItemKind.INTEGRATE, car_, paint, kb.tbox.THING, 1, 2, cause)
+    step = pl.perform(item)
+    assert step.outcome is Outcome.RESTRICTED and step.asserted == ()
+    back = pl.agenda.current(5)
+    assert back is not None and back.domain == value and pl._present(back.key())
+
+
+def test_siblings_are_found_past_items_of_another_kind(car):
+    """On car's agenda, in order: a classify item, the item itself and a hasFrontWheel item: the
+    siblings of a hasWheel item are itself and the hasFrontWheel item, whatever lies between."""
+    kb, pl, i, N = car()
+    car_ = i("car")
+    cause = (car_, Some(i("hasPart"), N("Part")))
+    classify = Item(1, ItemKind.CLASSIFY, car_, kb.RDF_TYPE, N("Racer"), 1, 0, cause)
+    wheel = Item(2, ItemKind.INTEGRATE, car_, i("hasWheel"), N("Wheel"), 1, 0, cause)
+    front = Item(3, ItemKind.INTEGRATE, car_, i("hasFrontWheel"), N("Wheel"), 1, 0, cause)
+    paint = Item(4, ItemKind.INTEGRATE, car_, i("paint"), N("Colour"), 1, 0, cause)
+    for it in (classify, wheel, paint, front):
+        pl.insert(it)
+    assert [it.serial for it in pl.agenda] == [1, 2, 4, 3]
+    assert [it.serial for it in pl.siblings(wheel)] == [2, 3]
+    popped = Item(5, ItemKind.INTEGRATE, car_, i("hasPart"), N("Part"), 1, 0, cause)
+    assert [it.serial for it in pl.siblings(popped)] == [5, 2, 3]
+
+
 def test_choosing_a_value_to_integrate(car):
     kb, pl, i, N = car(extra="ex:w3 a ex:Wheel .\nex:racer ex:mountsTight ex:w3 .\n")
     car_, w1, w2, w3, w9 = i("car"), i("w1"), i("w2"), i("w3"), i("w9")
@@ -517,3 +562,24 @@ def test_the_reserved_holes_of_a_panel_are_jumped_over(monkeypatch):
     p = plan(kb, target, strategy=strategy)
     assert p.complete
     assert 0 < looked["n"] <= 8 * n
+
+
+# ------------------------------------------------------------------------------ bounds
+def test_planning_and_the_traversal_of_linked_individuals_are_bounded(car):
+    """Time and memory bounded on any input: run() stops after 10,000 steps by default, and the
+    individuals linked to a root are collected up to 10,000 (here a hasPart chain of 10,050)."""
+    kb, pl, i, N = car()
+    dummy = object()
+
+    def step():
+        pl.steps.append(dummy)
+        return dummy
+    pl.step = step
+    assert len(pl.run()) == 10000
+    kb, pl, i, N = car()
+    chain = [i("car")] + [kb.terms.iri(f"http://example.org/t#link{k}") for k in range(10050)]
+    with kb.store.transaction():
+        for a, b in itertools.pairwise(chain):
+            kb.store.add(a, i("hasPart"), b)
+    linked = pl._linked(i("car"))
+    assert len(linked) == 10001 and linked[:2] == chain[:2] and set(linked) <= set(chain) | {i("w1")}

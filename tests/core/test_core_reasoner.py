@@ -702,3 +702,231 @@ def test_expanding_chains_of_chains_and_inverses(rk):
                      "ex:ff a owl:ObjectProperty ; owl:propertyChainAxiom ( ex:f ex:f2 ) .\n")
     assert r.unwrap_chain(Card(i("ff"), 2, None, N("B"))) == Some(i("f"), Card(i("f2"), 2, None, N("B")))
     assert r.unwrap_chain(Card(i("ff"), 1, None, N("B"))) == Some(i("f"), Card(i("f2"), 1, None, N("B")))
+
+
+# ------------------------------------------------------------------ fourth pass (issue 20)
+def test_values_follow_a_change_of_the_subjects_own_triples(rk):
+    """a1's p values, asked, then a triple more and one less; u1, whose triples never changed
+    since loading, asked before and after its first p value."""
+    kb, r, i, _N = rk()
+    a1, u1, p = i("a1"), i("u1"), i("p")
+    assert r.values(a1, p) == (i("b1"), i("c1"))
+    with kb.store.transaction():
+        kb.store.add(a1, p, i("d1"))
+    assert sorted(r.values(a1, p)) == sorted((i("b1"), i("c1"), i("d1")))
+    with kb.store.transaction():
+        kb.store.remove(a1, p, i("b1"))
+    assert sorted(r.values(a1, p)) == sorted((i("c1"), i("d1")))
+    assert r.values(u1, p) == ()
+    with kb.store.transaction():
+        kb.store.add(u1, p, i("b1"))
+    assert r.values(u1, p) == (i("b1"),) and r.values(i("b1"), inv(p)) == (u1,)
+
+
+def test_a_forbidden_way_takes_no_value_until_it_is_allowed_again(rk):
+    """forbid(s, p): s takes no new p value in this attempt (what was derived before is derived
+    again); allow(s, p) takes it back."""
+    kb, r, i, N = rk("ex:n1 a ex:NeedsB .\n")
+    n1, p = i("n1"), i("p")
+    need = Some(p, N("B"))
+    assert r.up_to(n1, need) == [Specify(n1, p, N("B"), 1)] and r.decomposable(n1, p, N("B"), 1)
+    r.forbid(n1, p)
+    assert r.takes_no_value(n1, p) and not r.decomposable(n1, p, N("B"), 1)
+    assert r.forbidden == {(n1, p)} and not r.takes_no_value(n1, i("r"))
+    r.forbid(n1, i("r"))
+    r.allow(n1, p)
+    assert r.forbidden == {(n1, i("r"))}
+    assert not r.takes_no_value(n1, p) and r.decomposable(n1, p, N("B"), 1)
+    assert r.up_to(n1, need) == [Specify(n1, p, N("B"), 1)]
+    r.allow(n1, p)  # not forbidden: nothing changes
+    assert r.forbidden == {(n1, i("r"))}
+
+
+def test_the_sibling_rule_reads_every_parent_with_a_maximum(rk):
+    """K ⊑ p exactly 2 Zp ⊓ p exactly 1 Q, Q ⊑ Zp; X ⊑ Other (on which K has no maximum), X ⊑ Zp and X ⊑ (r some A): at most 2 − 1 = 1 p value of K is an X (the sibling rule,
+    reference §2.1, through the parent that has a maximum)."""
+    kb, r, i, N = rk("ex:X a owl:Class ; rdfs:subClassOf ex:Other, ex:Zp, "
+                     "[ a owl:Restriction ; owl:onProperty ex:r ; owl:someValuesFrom ex:A ] .\n"
+                     "ex:Other a owl:Class .\nex:Aaa a owl:Class ; rdfs:subClassOf ex:Other .\nex:Zp a owl:Class .\nex:Q a owl:Class ; rdfs:subClassOf ex:Zp .\n"
+                     "ex:K a owl:Class ; rdfs:subClassOf "
+                     "[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality \"2\"^^xsd:nonNegativeInteger ; owl:onClass ex:Zp ], "
+                     "[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality \"1\"^^xsd:nonNegativeInteger ; owl:onClass ex:Q ] .\n")
+    # Other first (the store lists super-classes in the order they are first used as one: Aaa's)
+    assert [kb.name(x) for x in kb.tbox._up[i("X")] if kb.terms.is_iri(x)] == ["Other", "Zp"]
+    assert r.card_on_class(N("K"), i("p"), N("X")) == (0, 1)
+    assert r.card_on_class(N("K"), i("p"), N("Q")) == (1, 1)
+
+
+def test_a_chain_existential_through_class_level_values_is_searched_forwards(rk):
+    """m5 −r→ m6a, m6b, m6c, m6a an HVS (HVS ⊑ s value v), v the only X: m5 : rs some X (rs = r∘s)
+    through m6a's class-level value, which a backward search from v (its told s⁻ values: none)
+    would not see."""
+    kb, r, i, N = rk("ex:HVS a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:s ; owl:hasValue ex:v ] .\n"
+                     "ex:X a owl:Class .\nex:v a ex:X .\nex:m5 ex:r ex:m6a, ex:m6b, ex:m6c .\nex:m6a a ex:HVS .\n")
+    assert r.values(i("m5"), i("rs")) == (i("v"),)
+    assert r.is_instance(i("m5"), Some(i("rs"), N("X")))
+    assert r.is_instance(i("m5"), Some(i("r"), Some(i("s"), N("X"))))
+    assert not r.is_instance(i("m6b"), Some(i("s"), N("X")))
+
+
+def test_a_chain_existential_to_a_defined_class_is_met_by_a_defined_instance(rk):
+    """g0 −u→ g1, g1b, g1c and g1 −w→ g2, g2 −p→ b1 (a B): g2 is an E (E ≡ p some B) by its
+    definition only, so g0 : uw some E (uw = u∘w, properties without class-level values) — the
+    filler's told instances (none) are not all its instances."""
+    kb, r, i, N = rk("ex:u a owl:ObjectProperty .\nex:w a owl:ObjectProperty .\n"
+                     "ex:uw a owl:ObjectProperty ; owl:propertyChainAxiom ( ex:u ex:w ) .\n"
+                     "ex:g0 ex:u ex:g1, ex:g1b, ex:g1c .\nex:g1 ex:w ex:g2 .\nex:g2 ex:p ex:b1 .\n"
+                     "ex:g7 ex:u ex:g8 .\nex:g8 ex:w ex:g9 .\n")
+    assert r.is_instance(i("g2"), N("E")) and not list(kb.store.subjects(kb.RDF_TYPE, i("E")))
+    assert r.is_instance(i("g0"), Some(i("uw"), N("E")))
+    assert r.is_instance(i("g0"), Some(i("u"), Some(i("w"), N("E"))))
+    assert not r.is_instance(i("g7"), Some(i("uw"), N("E")))
+
+
+LEAVES = """\
+ex:has a owl:ObjectProperty ; rdfs:range ex:Part .
+ex:other a owl:ObjectProperty .
+ex:mounted a owl:ObjectProperty .
+ex:Part a owl:Class .
+ex:Wheel a owl:Class ; rdfs:subClassOf ex:Part .
+ex:Seat a owl:Class ; rdfs:subClassOf ex:Part .
+ex:Kart a owl:Class ; rdfs:subClassOf
+    [ a owl:Restriction ; owl:onProperty ex:has ; owl:qualifiedCardinality "4"^^xsd:nonNegativeInteger ; owl:onClass ex:Wheel ],
+    [ a owl:Restriction ; owl:onProperty ex:other ; owl:qualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:Seat ] .
+ex:Loose a owl:Class ; rdfs:subClassOf
+    [ a owl:Restriction ; owl:onProperty ex:has ; owl:minQualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:Wheel ] .
+ex:Engine a owl:Class ; rdfs:subClassOf
+    [ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:mounted ] ; owl:allValuesFrom ex:Kart ] .
+"""
+
+
+def test_the_range_refinement_reads_positive_minima_of_the_property_only(rk):
+    """ρ(has, Kart) = Wheel: Seat, the other leaf of Part, has a minimum on another property only
+    (reference §2.1 step 2). A minQualifiedCardinality is no minimum under the reference's
+    reading (Options.qualified_minmax='ignore') and one under 'enforce'."""
+    kb, r, i, N = rk(base=LEAVES)
+    assert r.range_on_class(N("Kart"), i("has")) == (N("Wheel"),)
+    assert r.range_on_class(N("Loose"), i("has")) == (N("Part"),)
+    assert Reasoner(kb, Options(qualified_minmax="enforce")).range_on_class(N("Loose"), i("has")) == (N("Wheel"),)
+
+
+def test_the_range_refinement_of_a_restriction_class_reads_its_fillers_subjects(rk):
+    """ρ(has, mounted some Engine): what an Engine is mounted on is a Kart (Engine ⊑ mounted⁻ only
+    Kart), so the range is refined on Kart: Wheel."""
+    kb, r, i, N = rk(base=LEAVES)
+    assert r.range_on_class(Some(i("mounted"), N("Engine")), i("has")) == (N("Wheel"),)
+    # a restriction that asks for no value (mounted max 1 Engine) gives no candidate range of its
+    # own (reference §2.1: some, only, or card with min > 0); has's declared range Part is refined
+    # all the same on ρ(mounted⁻, Engine) = Kart (§2.1 step 2, "or on ρ(Q⁻, D) when C is a
+    # restriction on Q"): the reference's reading, kept
+    at_most = Card(i("mounted"), 0, 1, N("Engine"))
+    assert r.range_on_class(at_most, i("has")) == (N("Wheel"),)
+    assert r.range_on_class(Card(i("mounted"), 0, 1, kb.tbox.THING), i("has")) == (N("Part"),)
+
+
+def test_a_value_of_a_more_specific_type_is_no_way_for_an_existential_under_the_inner_rule(rk):
+    """The reference's inner rule (reference §2.3, §2.4): x7's only p value c1 is a B through its
+    type C only, so it is not a way to x7 : p some B — up-to asks for a new value even though x7
+    is an instance; a value of the exact type is one (b1, no frontier). Nested in another
+    requirement (inner), x7 with no room for a second p value cannot be specialised to it."""
+    kb, r, i, N = rk("ex:x7 ex:p ex:c1 .\nex:x6 ex:p ex:b1 .\nex:Full a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; "
+                     "owl:onProperty ex:p ; owl:qualifiedCardinality \"1\"^^xsd:nonNegativeInteger ; owl:onClass ex:B ] .\nex:x5 a ex:Full ; ex:p ex:c1 .\n")
+    x7, p, B = i("x7"), i("p"), N("B")
+    assert r.is_instance(x7, Some(p, B)) and r.up_to(x7, Some(p, B)) == [Specify(x7, p, B, 1)]
+    assert r.up_to(i("x6"), Some(p, B)) == []
+    assert r.specializable(i("x5"), Some(p, B)) and not r.specializable(i("x5"), Some(p, B), outer=False)
+    assert r.specializable(x7, Some(p, B), outer=False)  # room for a new B
+
+
+def test_a_satisfied_value_restriction_inside_a_conjunction_asks_for_nothing(rk):
+    """a1 has p b1 already: up-to of (p value b1 ⊓ q some D) is the q part only."""
+    kb, r, i, N = rk()
+    a1 = i("a1")
+    assert r.up_to(a1, And((Value(i("p"), i("b1")), Some(i("q"), N("D"))))) == [Specify(a1, i("q"), N("D"), 1)]
+    assert r.up_to(a1, And((Value(i("p"), i("d1")), Some(i("q"), N("D"))))) == [
+        Specify(a1, i("p"), Individual(i("d1")), 1), Specify(a1, i("q"), N("D"), 1)]
+
+
+def test_an_ignored_qualified_minimum_leaves_the_other_cardinalities_of_its_filler(rk):
+    """K1 and K2 ⊑ p min 1 B (minQualifiedCardinality: ignored by default) and p exactly 2 B, in
+    either order: card(K, p, B) = (2, 2)."""
+    mq = '[ a owl:Restriction ; owl:onProperty ex:p ; owl:minQualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:B ]'
+    ex2 = '[ a owl:Restriction ; owl:onProperty ex:p ; owl:qualifiedCardinality "2"^^xsd:nonNegativeInteger ; owl:onClass ex:B ]'
+    kb, r, i, N = rk(f"ex:K1 a owl:Class ; rdfs:subClassOf {mq}, {ex2} .\nex:K2 a owl:Class ; rdfs:subClassOf {ex2}, {mq} .\n")
+    assert r.card_on_class(N("K1"), i("p"), N("B")) == (2, 2) == r.card_on_class(N("K2"), i("p"), N("B"))
+
+
+def test_requirements_are_followed_down_to_the_nesting_bound(rk):
+    """x0 −p→ x1 −p→ … −p→ x40, and x0 asked for p some (p some … (p some C)), 41 levels: the
+    frontier is x40's, at depth 40, the deepest _up explores (reference §2.4's recursion, bounded:
+    one level more is not explored)."""
+    from owlassembly.reasoning.core import _MAX_DEPTH
+
+    assert _MAX_DEPTH == 40
+    chain = "".join(f"ex:x{k} ex:r ex:x{k + 1} .\n" for k in range(41))
+    kb, r, i, N = rk(chain)
+    rr = i("r")
+
+    def nest(n):
+        d = N("C")
+        for _ in range(n):
+            d = Some(rr, d)
+        return d
+    assert r.up_to(i("x0"), nest(41)) == [Specify(i("x40"), rr, N("C"), 1)]
+    assert r.up_to(i("x0"), nest(42)) == []
+
+
+def test_inner_specializability_of_universals_values_and_cardinalities(rk):
+    """Nested in another requirement (outer=False, the reference's inner rule): x7, whose p value
+    c1 is a B through C only, cannot be specialised to p only B (c1 ≫ B is false inside); a1,
+    which has p b1, can be to p value b1; a class whose instances take no p B (K0 ⊑ p exactly
+    0 B) cannot be to p exactly 1 B."""
+    kb, r, i, N = rk("ex:x7 ex:p ex:c1 .\nex:K0 a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:p ; "
+                     "owl:qualifiedCardinality \"0\"^^xsd:nonNegativeInteger ; owl:onClass ex:B ] .\n")
+    p, B = i("p"), N("B")
+    assert r.specializable(i("x7"), Only(p, B)) and not r.specializable(i("x7"), Only(p, B), outer=False)
+    assert r.specializable(i("x7"), Only(p, N("C")), outer=False)
+    assert r.specializable(i("a1"), Value(p, i("b1")), outer=False)
+    assert not r.specializable(N("K0"), Card(p, 1, 1, B)) and r.specializable(N("A"), Card(p, 1, 1, B))
+
+
+def test_the_instances_of_an_expression_without_a_named_class_are_the_typed_individuals_once(rk):
+    """instances_of(p some B): the typed individuals with a p value in B, each once however many
+    types it has (x6, untyped, is not listed: the store lists typed individuals only)."""
+    kb, r, i, N = rk("ex:x6 ex:p ex:b1 .\nex:a9 a ex:A, ex:D ; ex:p ex:b1 .\n")
+    assert r.is_instance(i("x6"), Some(i("p"), N("B")))
+    assert r.instances_of(Some(i("p"), N("B"))) == [i("a1"), i("a9")]
+
+
+def test_values_through_other_individuals_follow_a_change_of_those_individuals(rk):
+    """Values read beyond s's own triples (transitive, inverse-transitive, chain) are not kept by
+    s's node version: t1's trans values after t3 −trans→ t4, t3's trans⁻ values after t0 −trans→
+    t1, m0's rs values after m1 −s→ m2b (none of which touches the subject's own triples)."""
+    kb, r, i, _N = rk("ex:t4 a ex:A .\nex:t0 a ex:A .\nex:m2b a ex:A .\n")
+    trans, rs = i("trans"), i("rs")
+
+    def add(s, p, o):
+        with kb.store.transaction():
+            kb.store.add(i(s), p, i(o))
+    assert r.values(i("t1"), trans) == (i("t2"), i("t3"))
+    add("t3", trans, "t4")
+    assert set(r.values(i("t1"), trans)) == {i("t2"), i("t3"), i("t4")}
+    assert set(r.values(i("t3"), inv(trans))) == {i("t2"), i("t1")}
+    add("t0", trans, "t1")
+    assert set(r.values(i("t3"), inv(trans))) == {i("t2"), i("t1"), i("t0")}
+    assert r.values(i("m0"), rs) == (i("m2"),)
+    add("m1", i("s"), "m2b")
+    assert set(r.values(i("m0"), rs)) == {i("m2"), i("m2b")}
+
+
+def test_a_property_chain_through_itself_ends(rk):
+    """anc holds par and anc∘par (a chain that names itself): anc's values are computed once per belief
+    state, the chain guarded against its own recursion, and follow a new par triple."""
+    kb, r, i, _N = rk("ex:par a owl:ObjectProperty ; rdfs:subPropertyOf ex:anc .\n"
+                      "ex:anc a owl:ObjectProperty ; owl:propertyChainAxiom ( ex:anc ex:par ) .\n"
+                      "ex:k0 ex:par ex:k1 . ex:k1 ex:par ex:k2 . ex:k3 a ex:A .\n")
+    k0, anc = i("k0"), i("anc")
+    assert i("k1") in r.values(k0, anc)
+    with kb.store.transaction():
+        kb.store.add(k0, i("par"), i("k3"))
+    assert {i("k1"), i("k3")} <= set(r.values(k0, anc))
