@@ -301,6 +301,16 @@ class Graph:
                     out.update(os_)
         return out
 
+    def occurs(self, t: str) -> bool:
+        """Does ``t`` occur in a triple (``t in self.terms()``, without building the set)?"""
+        ps = self.spo.get(t)
+        if ps and any(ps.values()):
+            return True
+        po = self.pos.get(t)
+        if po and any(po.values()):
+            return True
+        return any(po.get(t) for po in self.pos.values())
+
     def copy(self) -> Graph:
         g = Graph()
         g.spo = {s: {p: dict(os_) for p, os_ in ps.items()} for s, ps in self.spo.items()}
@@ -412,6 +422,7 @@ class Ontology:
             if chain and all(x is not None for x in chain):
                 self._chains.setdefault(s, []).append([x for x in chain if x is not None])
         self._sub_cache: dict[str, tuple[str, ...]] = {}
+        self._restr_cache: dict[str, tuple[PropExpr | None, str, str, int, bool, bool]] = {}
         self._class_cache: dict[str, tuple[tuple[str, ...], tuple[tuple[str, str], ...]]] = {}
 
     # -- properties
@@ -447,6 +458,40 @@ class Ontology:
 
     def chains(self, p: str) -> list[list[PropExpr]]:
         return self._chains.get(p, [])
+
+    def restriction(self, r: str) -> tuple[PropExpr | None, str, str, int, bool, bool]:
+        """A restriction node read once: ``(property, kind, filler or value, n, bounds from below,
+        bounds from above)``; kind is some, all, value, self, card or unsupported (property None:
+        no usable ``owl:onProperty``)."""
+        got = self._restr_cache.get(r)
+        if got is None:
+            got = self._restr_cache[r] = self._read_restriction(r)
+        return got
+
+    def _read_restriction(self, r: str) -> tuple[PropExpr | None, str, str, int, bool, bool]:
+        g = self.g
+        p = g.first(r, OWL + "onProperty")
+        pe = self.prop_expr(p) if p is not None else None
+        if pe is None:
+            return None, "unsupported", "", 0, False, False
+        for key, kind in (("someValuesFrom", "some"), ("allValuesFrom", "all"), ("hasValue", "value")):
+            f = g.first(r, OWL + key)
+            if f is not None:
+                return pe, kind, f, 0, False, False
+        if g.first(r, OWL + "hasSelf") is not None:
+            return pe, "self", "", 0, False, False
+        for key, lo, hi, is_qualified in _CARDINALITIES:
+            lit = g.first(r, OWL + key)
+            if lit is None:
+                continue
+            n = literal_int(lit)
+            if n is None:
+                break
+            filler = THING
+            if is_qualified:
+                filler = g.first(r, OWL + "onClass") or g.first(r, OWL + "onDataRange") or THING
+            return pe, "card", filler, n, lo, hi
+        return pe, "unsupported", "", 0, False, False
 
     # -- classes
     def _flatten(self, node: str, named: dict[str, None], restrictions: dict[str, str], origin: str,
@@ -677,71 +722,54 @@ class World:
             self._active.discard(key)
 
     def restriction_prop(self, r: str) -> PropExpr | None:
-        p = self.g.first(r, OWL + "onProperty")
-        return self.onto.prop_expr(p) if p is not None else None
+        return self.onto.restriction(r)[0]
 
     def check(self, x: str, r: str, record: Record | None = None) -> Outcome:
         """Evaluate the restriction node r on x: OK, MISSING (too few values) or EXCESS (too many,
-        or a value outside an ``only`` filler), with a detail text."""
-        g = self.g
-        pe = self.restriction_prop(r)
+        or a value outside an ``only`` filler), with a detail text (made only for a failure)."""
+        pe, kind, f, n, lo, hi = self.onto.restriction(r)
         if pe is None:
             self.unsupported[f"restriction {self.render(r)}"] = None
             return Outcome(UNSUPPORTED)
         vals = self.values(x, pe)
-        pname = self.render_prop(pe)
-
-        def qualified(filler: str) -> list[str]:
-            return [v for v in vals if self.is_instance(v, filler, record)]
+        is_instance = self.is_instance
 
         def note(wit: list[str]) -> None:
             if record is not None and wit:
                 record.append((x, pe, wit))
 
-        f = g.first(r, OWL + "someValuesFrom")
-        if f is not None:
-            wit = qualified(f)
+        if kind == "some":
+            wit = [v for v in vals if is_instance(v, f, record)]
             note(wit)
             if wit:
                 return Outcome(OK, witnesses=wit)
-            return Outcome(MISSING, f"none of its {pname} values ({_names(vals)}) is {self.render(f)}")
-        f = g.first(r, OWL + "allValuesFrom")
-        if f is not None:
-            bad = [v for v in vals if not self.is_instance(v, f, record)]
+            return Outcome(MISSING, f"none of its {self.render_prop(pe)} values ({_names(vals)}) is {self.render(f)}")
+        if kind == "all":
+            bad = [v for v in vals if not is_instance(v, f, record)]
             if not bad:
                 return Outcome(OK)
             return Outcome(EXCESS, f"{_names(bad)} {'is' if len(bad) == 1 else 'are'} not {self.render(f)}")
-        f = g.first(r, OWL + "hasValue")
-        if f is not None:
+        if kind == "value":
             if f in vals:
                 note([f])
                 return Outcome(OK, witnesses=[f])
-            return Outcome(MISSING, f"its {pname} values are {_names(vals)}")
-        if g.first(r, OWL + "hasSelf") is not None:
+            return Outcome(MISSING, f"its {self.render_prop(pe)} values are {_names(vals)}")
+        if kind == "self":
             if x in vals:
                 return Outcome(OK)
-            return Outcome(MISSING, f"it is not its own {pname} value")
-        for kind, lo, hi, is_qualified in _CARDINALITIES:
-            lit = g.first(r, OWL + kind)
-            if lit is None:
-                continue
-            n = literal_int(lit)
-            if n is None:
-                break
-            filler = THING
-            if is_qualified:
-                filler = g.first(r, OWL + "onClass") or g.first(r, OWL + "onDataRange") or THING
-            wit = qualified(filler)
+            return Outcome(MISSING, f"it is not its own {self.render_prop(pe)} value")
+        if kind == "card":
+            wit = list(vals) if f == THING else [v for v in vals if is_instance(v, f, record)]
             if lo and n >= 1:
                 note(wit)
             c = len(wit)
-            what = f"{pname} value{'s' if c != 1 else ''}"
-            if filler != THING:
-                what += f" that {'is' if c == 1 else 'are'} {self.render(filler)}"
-            listing = f" ({_names(wit)})" if wit else ""
-            if lo and c < n:
-                return Outcome(MISSING, f"it has {c} {what}{listing}, needs {n}", wit)
-            if hi and c > n:
+            if (lo and c < n) or (hi and c > n):
+                what = f"{self.render_prop(pe)} value{'s' if c != 1 else ''}"
+                if f != THING:
+                    what += f" that {'is' if c == 1 else 'are'} {self.render(f)}"
+                listing = f" ({_names(wit)})" if wit else ""
+                if lo and c < n:
+                    return Outcome(MISSING, f"it has {c} {what}{listing}, needs {n}", wit)
                 return Outcome(EXCESS, f"it has {c} {what}{listing}, at most {n} allowed", wit)
             return Outcome(OK, witnesses=wit)
         self.unsupported[f"restriction {self.render(r)}"] = None
@@ -954,14 +982,39 @@ class _Bodies:
         return _WORLD if self.held.get(r, 0) > 0 else r
 
 
+#: the predicates whose triples an :class:`Ontology` reads (the property and told class hierarchy,
+#: intersections, restrictions, RDF lists): a change to triples of any other predicate leaves an
+#: ontology built on the graph valid
+SCHEMA_PREDICATES = frozenset({
+    SUBPROP, EQPROP, INVERSE_OF, CHAIN, SUBCLASS, EQCLASS, RDF_FIRST, RDF_REST,
+    *(OWL + k for k in ("intersectionOf", "onProperty", "someValuesFrom", "allValuesFrom", "hasValue", "hasSelf",
+                        "onClass", "onDataRange")),
+    *(OWL + k for k, _lo, _hi, _q in _CARDINALITIES)})
+
+
+def is_schema_predicate(p: str) -> bool:
+    """Is ``p`` one of :data:`SCHEMA_PREDICATES`?"""
+    return p in SCHEMA_PREDICATES
+
+
 class _Validator:
-    def __init__(self, g0: Graph, data: object) -> None:
+    """One validation. ``g0`` is the initial state; it is copied for the final state, unless
+    ``in_place``: then the plan's steps are applied to ``g0`` itself (each effective change
+    recorded in :attr:`undo`, which the caller reverts) and ``onto``, an :class:`Ontology` of
+    ``g0``, serves both states — only allowed when no step changes a triple the ontology reads
+    (:func:`is_schema_predicate`)."""
+
+    def __init__(self, g0: Graph, data: object, *, onto: Ontology | None = None, in_place: bool = False) -> None:
         self.plan = _parse_plan(data)
         self.g0 = g0
         self.v = detect_vocabulary(g0)
         self.notes: list[str] = []
         self.violations: list[Violation] = []
         self._seen: set[tuple[str, str, str]] = set()
+        self.onto = onto
+        self.in_place = in_place
+        #: effective changes made to ``g0`` when in place: (added?, triple), in order
+        self.undo: list[tuple[bool, tuple[str, str, str]]] = []
 
     # -- helpers
     def report(self, code: str, subject: str, message: str) -> None:
@@ -972,8 +1025,15 @@ class _Validator:
 
     def _check_known(self) -> None:
         p = self.plan
-        terms = self.g0.terms()
-        if p.target not in terms:
+        occurs: dict[str, bool] = {}
+
+        def in_graph(t: str) -> bool:
+            got = occurs.get(t)
+            if got is None:
+                got = occurs[t] = self.g0.occurs(t)
+            return got
+
+        if not in_graph(p.target):
             raise PlanInputError(f"the plan's target {p.target} is not in the knowledge base "
                                  "(was the plan made for these ontology files?)")
         created = {p.root}
@@ -981,7 +1041,7 @@ class _Validator:
             created.update(s for s, pr, _o in asserted if pr == RDF_TYPE)
 
         def known(t: str) -> bool:
-            return not is_iri(t) or t in created or t in terms
+            return not is_iri(t) or t in created or in_graph(t)
 
         def need(t: str, where: str) -> None:
             if not known(t):
@@ -1001,9 +1061,11 @@ class _Validator:
 
     def _final_state(self) -> Graph:
         p = self.plan
-        g = self.g0.copy()
+        g = self.g0 if self.in_place else self.g0.copy()
+        undo = self.undo if self.in_place else None
         if not self.w0.has_type(p.root, p.target):
-            g.add(p.root, RDF_TYPE, p.target)
+            if g.add(p.root, RDF_TYPE, p.target) and undo is not None:
+                undo.append((True, (p.root, RDF_TYPE, p.target)))
             self.notes.append(f"initialization: {short(p.root)} is instantiated as {short(p.target)} "
                               "before the first step (the planner does this; it is not listed among the steps)")
         for i, asserted, retracted in p.steps:
@@ -1012,16 +1074,30 @@ class _Validator:
                     raise PlanInputError(
                         f"step {i} retracts ({short(t[0])}, {short(t[1])}, {short(t[2])}), which the knowledge "
                         "base does not hold at that point (is it in its initial state, before planning?)")
+                if undo is not None:
+                    undo.append((False, t))
             for t in asserted:
-                g.add(*t)
+                if g.add(*t) and undo is not None:
+                    undo.append((True, t))
         return g
+
+    def _initially(self, fn: Callable[[World], object]):
+        """``fn(w0)`` on the initial state (in place: with the steps taken back meanwhile)."""
+        if not self.in_place:
+            return fn(self.w0)
+        revert(self.g0, self.undo)
+        try:
+            return fn(self.w0)
+        finally:
+            for added, t in self.undo:
+                (self.g0.add if added else self.g0.remove)(*t)
 
     # -- structure helpers over the final world
     def _setup(self) -> None:
         self._check_known()
-        self.w0 = World(self.g0)
+        self.w0 = World(self.g0, self.onto)
         self.g = self._final_state()
-        self.w = World(self.g)
+        self.w = World(self.g, self.onto if self.in_place else None)
         w, v = self.w, self.v
         onto = w.onto
         self.consume_props = set(onto.sub_props(v.consumesAffordance))
@@ -1032,16 +1108,41 @@ class _Validator:
         self.links_props = set(onto.sub_props(v.linksAssemblage))
         self.linked_by_props = set(onto.sub_props(v.linkedByAssemblage))
         self.part_props = set(onto.sub_props(v.hasPart))
+        # the individuals with an IRI type that are assemblages, in the order of their first IRI
+        # type; found per type (a told type of an assemblage class), not by the told types of
+        # every typed individual: the same individuals as asking ``has_type(s, Assemblage)``
+        typed = self.g.pos.get(RDF_TYPE, {})
+        candidates: set[str] = set()
+        for o, ss in typed.items():
+            if ss and v.Assemblage in self._type_closure(o):
+                candidates.update(ss)
         asm: dict[str, None] = {}
-        for s, o in self.g.pairs(RDF_TYPE):
-            if is_iri(o) and w.has_type(s, v.Assemblage):
-                asm[s] = None
+        if candidates:
+            for o, ss in typed.items():
+                if is_iri(o):
+                    for s in ss:
+                        if s in candidates:
+                            asm[s] = None
         for s, _o in w.pairs(v.usesConnection):
             asm[s] = None
         self.assemblages = list(asm)
         self.asm_set = set(asm)
-        self.established0 = {a for a in self.assemblages
-                             if any(literal_true(o) for o in self.w0.values(a, (v.assemblageEstablished, False)))}
+        est = (v.assemblageEstablished, False)
+        self.established0 = self._initially(
+            lambda w0: {a for a in self.assemblages if any(literal_true(o) for o in w0.values(a, est))})
+
+    def _type_closure(self, t: str) -> frozenset[str] | tuple[str, ...]:
+        """The named classes an individual told to be of type ``t`` is an instance of (as
+        :meth:`World._type_info` finds them for each of its types)."""
+        onto = self.w.onto
+        if is_iri(t):
+            return onto.class_closure(t)[0]
+        found: dict[str, None] = {}
+        onto._flatten(t, found, {}, t, set())
+        out: dict[str, None] = {}
+        for n in found:
+            out.update(dict.fromkeys(onto.class_closure(n)[0]))
+        return frozenset(out)
 
     def connection_of(self, a: str) -> list[str]:
         return self.w.values(a, (self.v.usesConnection, False))
@@ -1446,22 +1547,137 @@ def validate_plan(kb: KnowledgeBase, plan_json: dict) -> Report:
     return _Validator(graph_from_kb(kb), plan_json).run()
 
 
-def validate_final(kb: KnowledgeBase, plan_json: dict) -> Report:
-    """:func:`validate_plan` for a knowledge base in its *final* state, right after planning (as
-    ``owlassembly plan`` does): the initial state is recovered by undoing the plan's steps, last
-    step first (retract what each step asserted, restore what it retracted)."""
-    g = graph_from_kb(kb)
+def _undo_steps(g: Graph, plan_json: dict, undo: list[tuple[bool, tuple[str, str, str]]] | None = None) -> None:
+    """Take the plan's steps back on ``g``, last step first (retract what each step asserted,
+    restore what it retracted); with ``undo``, record each effective change there."""
     steps = plan_json.get("steps") if isinstance(plan_json, dict) else None
     for st in reversed(steps if isinstance(steps, list) else []):
         if not isinstance(st, dict):
             continue
         for t in st.get("asserted") or ():
             if isinstance(t, (list, tuple)) and len(t) == 3:
-                g.remove(*map(str, t))
+                x = (str(t[0]), str(t[1]), str(t[2]))
+                if g.remove(*x) and undo is not None:
+                    undo.append((False, x))
         for t in st.get("retracted") or ():
             if isinstance(t, (list, tuple)) and len(t) == 3:
-                g.add(*map(str, t))
-    return _Validator(g, plan_json).run()
+                x = (str(t[0]), str(t[1]), str(t[2]))
+                if g.add(*x) and undo is not None:
+                    undo.append((True, x))
+
+
+def revert(g: Graph, undo: list[tuple[bool, tuple[str, str, str]]]) -> None:
+    """Take back the effective changes ``undo`` records ((added?, triple), in the order made)."""
+    for added, t in reversed(undo):
+        if added:
+            g.remove(*t)
+        else:
+            g.add(*t)
+
+
+def _touches_schema(plan_json: dict) -> bool:
+    steps = plan_json.get("steps") if isinstance(plan_json, dict) else None
+    for st in steps if isinstance(steps, list) else []:
+        if isinstance(st, dict):
+            for key in ("asserted", "retracted"):
+                for t in st.get(key) or ():
+                    if isinstance(t, (list, tuple)) and len(t) == 3 and is_schema_predicate(str(t[1])):
+                        return True
+    return False
+
+
+def validate_final(kb: KnowledgeBase, plan_json: dict, *, mirror: Mirror | None = None) -> Report:
+    """:func:`validate_plan` for a knowledge base in its *final* state, right after planning (as
+    ``owlassembly plan`` does): the initial state is recovered by undoing the plan's steps, last
+    step first (retract what each step asserted, restore what it retracted).
+
+    With a ``mirror`` (:class:`Mirror`, the validator's own graph of ``kb`` kept up to date) the
+    graph is not built again: it is brought to the store's state, the steps are undone and redone
+    on it in place and every change is taken back afterwards (the mirror again equals the store),
+    and its ontology is reused while no change touched the triples it reads. The verdict is the
+    same as without it."""
+    if mirror is None or not isinstance(plan_json, dict) or _touches_schema(plan_json):
+        g = mirror.graph_copy(kb) if mirror is not None else graph_from_kb(kb)
+        _undo_steps(g, plan_json)
+        return _Validator(g, plan_json).run()
+    g = mirror.current(kb)
+    undo: list[tuple[bool, tuple[str, str, str]]] = []
+    validator = None
+    try:
+        _undo_steps(g, plan_json, undo)
+        validator = _Validator(g, plan_json, onto=mirror.ontology(), in_place=True)
+        return validator.run()
+    except BaseException:
+        mirror.invalidate()   # never leave a graph that may differ from the store
+        raise
+    finally:
+        if validator is not None:
+            revert(g, validator.undo)
+        revert(g, undo)
+
+
+class Mirror:
+    """The validator's own string graph of one knowledge base, kept equal to its store so that a
+    validation need not copy the whole knowledge base again (the loop checks every repair of a
+    task's plan; issue 17).
+
+    It is built once with :func:`graph_from_kb` and then follows the store by the changes it is
+    given (:meth:`advance`): each comes with the store version it starts from and the version it
+    brings the store to, and is applied only when the mirror is at the start version (the store's
+    version moves with every change, a rolled-back one too). A mirror that cannot follow — changes
+    it was not given, an error during a validation — rebuilds itself from the store the next time
+    it is used (:meth:`current`; :attr:`rebuilds` counts the builds). It keeps an :class:`Ontology`
+    of its graph while no change touched a predicate the ontology reads (:func:`is_schema_predicate`).
+    Only the store's triples are read, through the term table's texts, never the planner's
+    reasoning."""
+
+    def __init__(self) -> None:
+        self.graph: Graph | None = None
+        self.version: int | None = None
+        self.rebuilds = 0
+        self._onto: Ontology | None = None
+
+    def invalidate(self) -> None:
+        self.version = None
+
+    def current(self, kb: KnowledgeBase) -> Graph:
+        """The graph, equal to ``kb``'s store now (rebuilt if it could not follow)."""
+        if self.graph is None or self.version != kb.store.version or self.graph.size != len(kb.store):
+            self.graph = graph_from_kb(kb)
+            self.version = kb.store.version
+            self._onto = None
+            self.rebuilds += 1
+        return self.graph
+
+    def graph_copy(self, kb: KnowledgeBase) -> Graph:
+        return self.current(kb).copy()
+
+    def ontology(self) -> Ontology:
+        if self._onto is None:
+            assert self.graph is not None, "the ontology of a built mirror"
+            self._onto = Ontology(self.graph)
+        return self._onto
+
+    def advance(self, kb: KnowledgeBase, changes: Iterable[tuple[bool, tuple[int, int, int]]],
+                before: int, after: int) -> bool:
+        """Apply ``changes`` ((added?, (s, p, o)) of the store's term ids, in order), which took
+        the store from version ``before`` to ``after``. Returns whether the mirror follows (it is
+        at ``after``); otherwise it is stale and rebuilds when next used."""
+        if self.graph is None or self.version is None or self.version != before:
+            self.version = None
+            return False
+        text = kb.terms.text
+        g = self.graph
+        for added, (s, p, o) in changes:
+            ts, tp, to = text(s), text(p), text(o)
+            if added:
+                g.add(ts, tp, to)
+            else:
+                g.remove(ts, tp, to)
+            if is_schema_predicate(tp):
+                self._onto = None
+        self.version = after
+        return True
 
 
 def read_plan_file(path: str | os.PathLike) -> dict:
@@ -1495,6 +1711,7 @@ def validate_plan_file(kb: KnowledgeBase, path: str | os.PathLike) -> Report:
     return validate_plan(kb, read_plan_file(path))
 
 
-__all__ = ["ALL_CODES", "KNOWROB", "OWLASSEMBLY", "STRUCTURAL_CODES", "Graph", "Ontology", "PlanInputError",
-           "Report", "Violation", "Vocabulary", "World", "detect_vocabulary", "graph_from_kb", "read_plan_file",
-           "short", "validate_final", "validate_plan", "validate_plan_file"]
+__all__ = ["ALL_CODES", "KNOWROB", "OWLASSEMBLY", "SCHEMA_PREDICATES", "STRUCTURAL_CODES", "Graph", "Mirror",
+           "Ontology", "PlanInputError", "Report", "Violation", "Vocabulary", "World", "detect_vocabulary",
+           "graph_from_kb", "is_schema_predicate", "read_plan_file", "short", "validate_final", "validate_plan",
+           "validate_plan_file"]

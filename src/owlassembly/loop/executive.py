@@ -24,6 +24,7 @@ from ..classexpr import Card, Named, Some, inv
 from ..errors import BeliefConflictError, OwlAssemblyError, UnknownTermError
 from ..reasoning.notation import expr_str
 from ..store import Op
+from ..validator import Mirror
 from ..vocab import XSD_BOOLEAN
 from .events import check_event, check_strategy
 from .failures import (
@@ -37,7 +38,7 @@ from .failures import (
     plural,
     reason_words,
 )
-from .repair import check_remaining
+from .repair import check_remaining, follow, mirror_of
 
 if TYPE_CHECKING:
     from ..kb import KnowledgeBase
@@ -122,7 +123,17 @@ def _operation(fn: _F) -> _F:
     def wrapper(self, *args, **kwargs):
         self._depth = getattr(self, "_depth", 0) + 1
         try:
-            result = fn(self, *args, **kwargs)
+            if self._depth == 1:
+                # the outermost operation is one store transaction: its log keeps the validator's
+                # mirror of the beliefs up to date (:func:`~owlassembly.loop.repair.follow`)
+                st = self.kb.store
+                v0 = st.version
+                with st.transaction() as changes:
+                    result = fn(self, *args, **kwargs)
+                if self.mirror is not None:
+                    follow(self, changes, v0)
+            else:
+                result = fn(self, *args, **kwargs)
         finally:
             self._depth -= 1
         if self._depth == 0 and self.observers:
@@ -196,6 +207,9 @@ class AssemblyTask:
         self.observers: list[TaskObserver] = []
         self._observed = 0     # timeline entries handed to the observers so far
         self._depth = 0        # nesting of operations (report calls perceive)
+        #: the validator's own graph of the beliefs, made at the first repair check and kept up to
+        #: date from each operation's changes (:class:`owlassembly.validator.Mirror`)
+        self.mirror: Mirror | None = None
 
     # ------------------------------------------------------------------ planning
     @property
@@ -757,21 +771,23 @@ class AssemblyTask:
         # connections of fixtures (not of this task) that held the part are gone with it
         gone = [c for aff in affs for c in m.r.values(aff, inv(m.consumes))
                 if not any(a in self.scope for a in m.assemblages_using(c))]
-        for c in gone:
-            self._erase(c)
-        est = kb.terms.iri(m.v.assemblageEstablished)
-        broken = []
-        for x in [part, *affs]:
-            for s, p, o in list(st.match(x, None, None)) + list(st.match(None, None, x)):
-                if s in affs or o in affs:
-                    # a connection that used this part is contradicted: its assemblages are no longer built
-                    c = s if o in affs else None
-                    if c is not None:
-                        for a in m.assemblages_using(c):
-                            for lit in list(st.objects(a, est)):
-                                st.remove(a, est, lit)
-                                broken.append(a)
-                st.remove(s, p, o)
+        v0 = st.version
+        with st.transaction() as loss:   # the part leaving the beliefs (for a repair's check)
+            for c in gone:
+                self._erase(c)
+            est = kb.terms.iri(m.v.assemblageEstablished)
+            broken = []
+            for x in [part, *affs]:
+                for s, p, o in list(st.match(x, None, None)) + list(st.match(None, None, x)):
+                    if s in affs or o in affs:
+                        # a connection that used this part is contradicted: its assemblages are no longer built
+                        c = s if o in affs else None
+                        if c is not None:
+                            for a in m.assemblages_using(c):
+                                for lit in list(st.objects(a, est)):
+                                    st.remove(a, est, lit)
+                                    broken.append(a)
+                    st.remove(s, p, o)
         self.avoided.discard(part)
         self.defective.pop(part, None)
         self.to_detach = [x for x in self.to_detach if x[1] != part]
@@ -783,7 +799,7 @@ class AssemblyTask:
         if broken:
             msg += "; no longer established: " + ", ".join(kb.name(a) for a in dict.fromkeys(broken))
         elif slots and self._plan_holds() and not self.to_detach:
-            repaired = self._repair_vanished(part, types, slots)
+            repaired = self._repair_vanished(part, types, slots, (loss, v0, st.version))
             if repaired is not None:
                 return msg + "; " + repaired, _REPAIRED
         taken = self._take_back_unexecuted(keep=[a for a in broken if a in self.scope])
@@ -794,7 +810,7 @@ class AssemblyTask:
             msg += f"; {kb.name(spare)} takes its place"
         return msg, True
 
-    def _repair_vanished(self, part: int, types: list, slots: list) -> str | None:
+    def _repair_vanished(self, part: int, types: list, slots: list, loss=None) -> str | None:
         """Repair the plan after a part it uses vanished, taking back only the decisions that
         depend on the part (paper §9, future work: taking back decisions): the connections that
         needed it get a spare of the same types in its place (:meth:`_substitute`); every other
@@ -803,14 +819,23 @@ class AssemblyTask:
         the beliefs before the repair as the initial state, the substitution as its step, the
         actions still to execute) finds no violation. Otherwise nothing is changed and None is
         returned: the caller takes back every unexecuted decision and replans (as before).
-        Called within the perception's store transaction, after the part left the beliefs."""
+        Called within the perception's store transaction, after the part left the beliefs
+        (``loss``: that transaction's changes, and the store versions before and after it, which
+        bring the validator's mirror of the beliefs up to date)."""
         kb, m = self.kb, self.model
+        st = kb.store
         n = len(self.timeline)
         why = "no spare of the same types with free affordances"
+        mirror = mirror_of(self)
+        if loss is not None:
+            mirror.advance(kb, [(c.op is Op.ASSERT, c.triple) for c in loss[0]], loss[1], loss[2])
+        ch: list = []
+        v1 = st.version
         try:
-            with kb.store.transaction():
-                with kb.store.transaction() as ch:
+            with st.transaction():
+                with st.transaction() as ch:
                     spare = self._substitute(part, types, slots)
+                mirror.advance(kb, [(c.op is Op.ASSERT, c.triple) for c in ch], v1, st.version)
                 if spare is None:
                     raise _NoAlternative
                 why = f"{kb.name(self.root)} is not fully specified with {kb.name(spare)}"
@@ -827,6 +852,10 @@ class AssemblyTask:
                     why = "the validator disagrees: " + "; ".join(report.lines()[:3])
                     raise _NoAlternative
         except _NoAlternative:
+            # the substitution was rolled back: so is it in the mirror
+            v2 = mirror.version
+            if v2 is not None:
+                mirror.advance(kb, [(c.op is not Op.ASSERT, c.triple) for c in reversed(ch)], v2, st.version)
             del self.timeline[n:]
             self._log("repair", f"{kb.name(part)} vanished: no repair in place ({why}); replanning")
             return None

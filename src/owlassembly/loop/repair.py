@@ -18,10 +18,35 @@ from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
 from ..assembly.actions import ActionPlanner, AssembleAction
-from ..validator import Report, validate_final
+from ..store import Change, Op
+from ..validator import Mirror, Report, validate_final
 
 if TYPE_CHECKING:
     from .executive import AssemblyTask
+
+
+def mirror_of(task: AssemblyTask) -> Mirror:
+    """The task's :class:`~owlassembly.validator.Mirror` (made on first use; it builds its graph
+    from the store when a check first needs it)."""
+    if task.mirror is None:
+        task.mirror = Mirror()
+    return task.mirror
+
+
+def follow(task: AssemblyTask, changes: Iterable[Change], before: int) -> None:
+    """Bring the task's mirror up to date after an operation: ``changes``, the log of the
+    operation's store transaction, which began at version ``before``. The mirror may already
+    hold a first part of them (a repair's check within the operation advanced it to a version in
+    between): only the changes after its version are applied. A mirror at any other version is
+    left stale (it rebuilds when next used)."""
+    mirror = task.mirror
+    if mirror is None or mirror.version is None:
+        return
+    now, at = task.kb.store.version, mirror.version
+    if not before <= at <= now:
+        mirror.invalidate()
+        return
+    mirror.advance(task.kb, [(c.op is Op.ASSERT, c.triple) for c in changes if c.version > at], at, now)
 
 
 def remaining_actions(task: AssemblyTask) -> list[AssembleAction]:
@@ -63,5 +88,7 @@ def remaining_plan_json(task: AssemblyTask, asserted: Iterable[tuple[int, int, i
 
 def check_remaining(task: AssemblyTask, asserted: Iterable[tuple[int, int, int]] = (),
                     retracted: Iterable[tuple[int, int, int]] = ()) -> Report:
-    """The independent validator's verdict on the task's remaining plan (see the module text)."""
-    return validate_final(task.kb, remaining_plan_json(task, asserted, retracted))
+    """The independent validator's verdict on the task's remaining plan (see the module text), on
+    the task's mirror of the beliefs (:func:`mirror_of`: the validator's own graph, not built
+    again for each check)."""
+    return validate_final(task.kb, remaining_plan_json(task, asserted, retracted), mirror=mirror_of(task))
