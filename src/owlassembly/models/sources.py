@@ -173,9 +173,10 @@ def load_source(files: Iterable[str | os.PathLike] = (), *, product: str | None 
                 package_paths: Iterable[str] | None = None,
                 catalog: str | os.PathLike | dict[str, str] | None = None, strict: bool = False,
                 target: str | None = None, strategy: str | None = None,
-                policy: FilePolicy | None = None) -> Loaded:
+                policy: FilePolicy | None = None, compile_tbox: bool = True) -> Loaded:
     """Load a bundled ``product`` (default: the plane, when no file is given either) or ontology
-    ``files``; the TBox is compiled here, as part of loading.
+    ``files``; the TBox is compiled here, as part of loading (``compile_tbox=False``: when it is
+    first used — the service's task creation, which may copy a task planned before instead).
 
     ``target``/``strategy`` override the product's. For files without ``target``, the target is
     the class the files record as ``oa:targetAssemblage`` when there is exactly one; otherwise it
@@ -193,7 +194,8 @@ def load_source(files: Iterable[str | os.PathLike] = (), *, product: str | None 
     else:
         b = bundled_product(product or DEFAULT_PRODUCT)
         loaded = Loaded(b.kb, target or b.target, strategy or b.strategy)
-    _ = loaded.kb.tbox
+    if compile_tbox:
+        _ = loaded.kb.tbox
     return loaded
 
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 import builtins
 import contextlib
 import copy
+import functools
 import hashlib
 import json
 import os
@@ -85,7 +86,10 @@ def service_policy(roots=None, *, read_timeout: float | None = limits.READ_TIMEO
     return FilePolicy.inside(roots, also=[bundled], timeout=read_timeout, max_bytes=max_bytes)
 
 
+@functools.cache
 def engine_version() -> str:
+    """The installed owlassembly's version (read once per process: every task creation keys its
+    template and its journal row with it, and reading the package metadata costs milliseconds)."""
     try:
         from importlib.metadata import version
         return version("owlassembly")
@@ -282,18 +286,22 @@ class TaskSpec:
                 "catalog": self.catalog, "target": self.target, "strategy": self.strategy, "root": self.root,
                 "max_retries": self.max_retries}
 
-    def load(self, policy: FilePolicy | None = None):
+    def load(self, policy: FilePolicy | None = None, *, compile_tbox: bool = True):
         """``(kb, target, strategy)``: the loaded knowledge base and the effective target/strategy.
-        Files are read within ``policy`` (the service's: inside its data roots)."""
+        Files are read within ``policy`` (the service's: inside its data roots). Without
+        ``compile_tbox`` the TBox is compiled when first used (a creation that copies a template
+        never uses it: the copy shares the template's)."""
         if self.product:
             if self.product not in PRODUCTS:
                 raise OperationError(f"unknown bundled product {self.product!r}; products: {', '.join(PRODUCTS)}")
-            loaded = load_source(product=self.product, target=self.target, strategy=self.strategy)
+            loaded = load_source(product=self.product, target=self.target, strategy=self.strategy,
+                                 compile_tbox=compile_tbox)
         else:
             if policy is not None:
                 self.check_paths(policy)
             loaded = load_source(self.files, package_paths=self.package_paths, catalog=self.catalog,
-                                 target=self.target, strategy=self.strategy, policy=policy)
+                                 target=self.target, strategy=self.strategy, policy=policy,
+                                 compile_tbox=compile_tbox)
         return loaded.kb, loaded.target, loaded.strategy
 
 
@@ -527,7 +535,7 @@ class TaskManager:
     def create(self, request: dict) -> LiveTask:
         spec = TaskSpec.from_request(request, self.policy)
         try:
-            kb, target, strategy = spec.load(self.policy)
+            kb, target, strategy = spec.load(self.policy, compile_tbox=self.templates is None)
             if spec.strategy:
                 check_strategy(kb, spec.strategy)
             src, files = sources_digest(kb, self.policy)
