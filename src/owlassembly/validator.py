@@ -423,6 +423,7 @@ class Ontology:
                 self._chains.setdefault(s, []).append([x for x in chain if x is not None])
         self._sub_cache: dict[str, tuple[str, ...]] = {}
         self._restr_cache: dict[str, tuple[PropExpr | None, str, str, int, bool, bool]] = {}
+        self._expansions: dict[tuple[str, bool], tuple] = {}
         self._class_cache: dict[str, tuple[tuple[str, ...], tuple[tuple[str, str], ...]]] = {}
 
     # -- properties
@@ -458,6 +459,20 @@ class Ontology:
 
     def chains(self, p: str) -> list[list[PropExpr]]:
         return self._chains.get(p, [])
+
+    def expansion(self, p: str, inv: bool) -> tuple[bool, tuple[tuple[str, tuple[str, ...], tuple[tuple, ...]], ...]]:
+        """How :meth:`World.values` finds p's values (inverted when ``inv``), read once: for each
+        sub-property q (in :meth:`sub_props` order) its named inverses and its chains as steps
+        from the subject; and whether there is nothing but sub-properties (no inverse, no chain)."""
+        key = (p, inv)
+        got = self._expansions.get(key)
+        if got is None:
+            plan = tuple((q, tuple(self.inverses(q)),
+                          tuple(tuple(chain) if not inv else tuple((pp, not ii) for pp, ii in reversed(chain))
+                                for chain in self.chains(q)))
+                         for q in self.sub_props(p))
+            got = self._expansions[key] = (all(not rs and not cs for _q, rs, cs in plan), plan)
+        return got
 
     def restriction(self, r: str) -> tuple[PropExpr | None, str, str, int, bool, bool]:
         """A restriction node read once: ``(property, kind, filler or value, n, bounds from below,
@@ -559,6 +574,9 @@ class Outcome:
         return self.status in (OK, UNSUPPORTED)
 
 
+_NO_CUT: frozenset = frozenset()
+
+
 class World:
     """Closed-world view of one graph: property values (with sub-properties, inverses and chains),
     told types and a recursive class-expression evaluator."""
@@ -574,7 +592,7 @@ class World:
 
     # -- property values
     def values(self, x: str, pe: PropExpr) -> list[str]:
-        return self._vals(x, pe[0], pe[1], frozenset())[0]
+        return self._vals(x, pe[0], pe[1], _NO_CUT)[0]
 
     def _vals(self, x: str, p: str, inv: bool, stack: frozenset) -> tuple[list[str], frozenset]:
         """Values of p (inverted when ``inv``) on x, and the properties whose evaluation was cut
@@ -584,24 +602,34 @@ class World:
         key = (x, p, inv)
         got = self._values.get(key)
         if got is not None:
-            return got, frozenset()
+            return got, _NO_CUT
+        g = self.g
+        simple, plan = self.onto.expansion(p, inv)
+        if simple:   # sub-properties only: nothing to recurse into, the result is complete
+            if len(plan) == 1:
+                res = g.subjects(p, x) if inv else g.objects(x, p)
+            else:
+                out: dict[str, None] = {}
+                for q, _rs, _cs in plan:
+                    out.update(dict.fromkeys(g.subjects(q, x) if inv else g.objects(x, q)))
+                res = list(out)
+            self._values[key] = res
+            return res, _NO_CUT
         me = (p, inv)
         if me in stack:
             return [], frozenset((me,))
         stack = stack | {me}
-        cut: frozenset = frozenset()
-        out: dict[str, None] = {}
-        g, onto = self.g, self.onto
-        for q in onto.sub_props(p):
+        cut: frozenset = _NO_CUT
+        out = {}
+        for q, rs, chains in plan:
             for v in (g.subjects(q, x) if inv else g.objects(x, q)):
                 out[v] = None
-            for r in onto.inverses(q):
+            for r in rs:
                 vs, c = self._vals(x, r, not inv, stack)
                 cut |= c
                 out.update(dict.fromkeys(vs))
-            for chain in onto.chains(q):
-                steps = chain if not inv else [(pp, not ii) for pp, ii in reversed(chain)]
-                vs, c = self._chain_vals(x, tuple(steps), stack)
+            for steps in chains:
+                vs, c = self._chain_vals(x, steps, stack)
                 cut |= c
                 out.update(dict.fromkeys(vs))
         res = list(out)
