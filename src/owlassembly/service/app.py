@@ -14,9 +14,11 @@ server stays up), 503 the journal cannot be written. A rejected request changes 
 from __future__ import annotations
 
 import asyncio
+import inspect
 import json
 import logging
 import os
+import re
 import secrets
 from contextlib import asynccontextmanager
 from types import ModuleType
@@ -27,7 +29,7 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, StreamingResponse
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
-from pydantic import BaseModel, ConfigDict, Field, StrictBool, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, ValidationError, model_validator
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from .. import limits
@@ -134,15 +136,26 @@ State = Literal["beliefs", "planned"]
 
 
 # ====================================================================================== the guard
+#: the robot's two requests per cycle, answered without FastAPI's routing (:class:`RequestGuard`)
+_HOT = re.compile(r"^/tasks/([^/]+)/(next-action|report)$")
+
+
 class RequestGuard:
     """ASGI middleware in front of the routes: the bearer token is checked before any byte of the
     body is read (401), the body is read up to ``max_body`` bytes (413 beyond), and a JSON body
-    with NaN/Infinity or nested too deeply for the parser is refused (422) before FastAPI parses it."""
+    with NaN/Infinity or nested too deeply for the parser is refused (422) before FastAPI parses it.
+
+    With ``hot`` (``hot(operation, task_id, body) -> awaitable answer or None``) it answers the
+    robot's cycle itself, after those checks: ``POST /tasks/{id}/next-action`` and a
+    ``POST /tasks/{id}/report`` whose JSON body is a valid :class:`Report`, the same operation and
+    the same answer as their routes, without FastAPI's routing, dependencies and encoding. Anything
+    else, a report body that does not validate included, goes to the routes (which give the
+    errors their usual shape); ``hot`` returns None for what it leaves to them."""
 
     OPEN: ClassVar[set[tuple[str, str]]] = {("GET", "/health"), ("HEAD", "/health")}
 
-    def __init__(self, app, *, token: bytes, max_body: int) -> None:
-        self.app, self.token, self.max_body = app, token, max_body
+    def __init__(self, app, *, token: bytes, max_body: int, hot=None) -> None:
+        self.app, self.token, self.max_body, self.hot = app, token, max_body, hot
 
     def _authorised(self, headers: dict) -> bool:
         value = headers.get(b"authorization", b"")
@@ -199,6 +212,13 @@ class RequestGuard:
                 pass  # FastAPI answers 422 with the position
             except ValueError as e:  # NaN, Infinity
                 return await self._answer(send, 422, f"invalid request: {e}")
+        if self.hot is not None and scope["method"] == "POST":
+            m = _HOT.match(scope["path"])
+            if m is not None and (m.group(2) == "next-action" or headers.get(b"content-type", b"").split(b";")[0]
+                                  .strip().lower() == b"application/json"):
+                response = await self.hot(scope, m.group(2), m.group(1), body)
+                if response is not None:
+                    return await response(scope, receive, send)
         sent = False
 
         async def replay():
@@ -225,7 +245,7 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
                heartbeat: float = 15.0, verify_each: bool = True, data_roots=None,
                max_body: int = limits.MAX_BODY_BYTES, read_timeout: float | None = limits.READ_TIMEOUT_S,
                max_file_bytes: int = limits.MAX_ONTOLOGY_BYTES, max_live_tasks: int = limits.MAX_LIVE_TASKS,
-               init: bool = False, watcher=None, store: tuple | None = None) -> FastAPI:
+               init: bool = False, watcher=None, store: tuple | None = None, fast_cycle: bool = True) -> FastAPI:
     """The service over the journal at ``db_path``; requests must carry ``Bearer token``.
 
     ``data_roots``: the directories task files may come from (default: the package roots);
@@ -235,7 +255,8 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
     ``watcher``: told of every task (:class:`~owlassembly.service.TaskManager`), closed when the
     service stops (``serve --record/--foxglove``: :class:`owlassembly.ros.service.ServiceRos`).
     ``store``: ``(make_endpoint, graph)`` — the tasks are executives on that shared cell
-    (:mod:`owlassembly.service.shared`)."""
+    (:mod:`owlassembly.service.shared`). ``fast_cycle``: the guard answers next-action and report
+    itself (:class:`RequestGuard`; False: the routes do, the same answers)."""
     if not token:
         raise ValueError("the service needs a non-empty token")
     if max_body < 1:
@@ -265,7 +286,30 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
     app.state.manager = manager
     app.state.journal = journal
     app.state.policy = policy
-    app.add_middleware(RequestGuard, token=expected, max_body=max_body)
+    async def hot(scope, which: str, task_id: str, body: bytes) -> JSONResponse | None:
+        """The cycle's two operations (see :class:`RequestGuard`): the response, or None to let
+        the routes answer."""
+        if which == "next-action":
+            op, args = "next_action", {}
+        else:
+            try:
+                rep = Report.model_validate_json(body)
+            except ValidationError:
+                return None       # the route gives the 422 with its usual locations and texts
+            op, args = "report", {"action_id": rep.action_id, "success": rep.success,
+                                  "details": rep.details.model_dump(exclude_none=True) if rep.details else {}}
+        try:
+            answer = await run_in_threadpool(manager.perform, task_id, op, args)
+        except Exception as exc:   # the app's own handler for it, as the routes would use
+            handler = next((app.exception_handlers[c] for c in type(exc).__mro__ if c in app.exception_handlers),
+                           None)
+            if handler is None:  # pragma: no cover - Exception has a handler
+                raise
+            got = handler(Request(scope), exc)   # every handler of this app is a coroutine
+            return await got if inspect.isawaitable(got) else got  # type: ignore[return-value]
+        return JSONResponse(answer)
+
+    app.add_middleware(RequestGuard, token=expected, max_body=max_body, hot=hot if fast_cycle else None)
 
     bearer = HTTPBearer(auto_error=False, description="the service token (`owlassembly serve` prints it)")
 
