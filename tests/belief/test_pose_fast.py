@@ -86,3 +86,19 @@ def test_the_constructor_gives_the_bits_of_the_checked_calls() -> None:
         assert p.translation == want_t and p.quaternion == want_q, (t, q)
         assert p._matrix.tobytes() == want_m.tobytes(), (t, q)
         assert all(type(v) is float for v in (*p.translation, *p.quaternion))
+
+
+def test_unit_vectors_have_the_bits_of_numpys_norm():
+    """``_unit`` takes ``sqrt(v.dot(v))`` directly for a contiguous float64 vector: the bits of
+    ``v / np.linalg.norm(v)`` (and a strided or integer vector goes through ``norm`` itself)."""
+    from owlassembly.belief.pose import _unit
+
+    rng = np.random.default_rng(17)
+    for _ in range(5000):
+        v = rng.normal(size=int(rng.choice([3, 4]))) * 10.0 ** int(rng.integers(-9, 9))
+        assert _unit(v).tobytes() == (v / np.linalg.norm(v)).tobytes()
+    strided = rng.normal(size=8)[::2]
+    assert _unit(strided).tobytes() == (strided / np.linalg.norm(strided)).tobytes()
+    assert _unit(np.array([3, 4])).tolist() == [0.6, 0.8]
+    zero = np.zeros(4)
+    assert _unit(zero) is zero

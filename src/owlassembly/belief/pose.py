@@ -33,8 +33,13 @@ def _floats(values: Iterable[float], n: int, what: str) -> tuple[float, ...]:
 
 
 def _unit(v: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    """``pytransform3d.rotations.norm_vector`` (the same operations)."""
-    n = np.linalg.norm(v)
+    """``pytransform3d.rotations.norm_vector`` (the same operations). For a contiguous vector of
+    float64, ``np.linalg.norm`` is ``sqrt(v.dot(v))`` (numpy computes it so); taken directly it
+    costs a third (both square roots are the correctly rounded IEEE one)."""
+    if v.ndim == 1 and v.dtype == np.float64 and v.flags.c_contiguous:
+        n = math.sqrt(v.dot(v))
+    else:
+        n = float(np.linalg.norm(v))
     return v if n == 0.0 else v / n
 
 
