@@ -11,7 +11,7 @@ import pytransform3d.rotations as pr
 import pytransform3d.transformations as pt
 
 from owlassembly.belief import Pose
-from owlassembly.belief.pose import _quaternion_from_valid_rotation
+from owlassembly.belief.pose import _quaternion_from_valid_rotation, _unit
 
 
 def _random_rotations(n: int, seed: int) -> list[np.ndarray]:
