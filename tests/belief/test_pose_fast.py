@@ -91,8 +91,6 @@ def test_the_constructor_gives_the_bits_of_the_checked_calls() -> None:
 def test_unit_vectors_have_the_bits_of_numpys_norm():
     """``_unit`` takes ``sqrt(v.dot(v))`` directly for a contiguous float64 vector: the bits of
     ``v / np.linalg.norm(v)`` (and a strided or integer vector goes through ``norm`` itself)."""
-    from owlassembly.belief.pose import _unit
-
     rng = np.random.default_rng(17)
     for _ in range(5000):
         v = rng.normal(size=int(rng.choice([3, 4]))) * 10.0 ** int(rng.integers(-9, 9))
