@@ -77,6 +77,18 @@ codes are reported, and of ``connection-consumes`` only what cannot be repaired 
 unfinished plan, so ``connection-parts`` (too few parts) is not reported for them either. Such a plan is *valid as far as it goes*: ``Report.valid`` is true when it has no
 structural violation, and ``Report.complete`` is false.
 
+Checking on a mirror (:class:`Mirror`, the loop's repair checks): the validator's own string graph
+of a knowledge base, built once by :func:`graph_from_kb` and then brought up to date by the changes
+a task's operations made to the store (each applied only when the mirror is at the store version
+it starts from; otherwise it is rebuilt). It stays an independent check of the full claim: the
+triples are the store's, read through the term table's texts as :func:`graph_from_kb` reads them —
+the only thing the validator ever took from the knowledge base — and every derived notion (the
+property and class hierarchy, class expressions, the required closure, the actions' replay) is
+this module's, computed for each check on that graph; what a check reuses is the graph itself and
+its :class:`Ontology`, which depends only on the triples of :data:`SCHEMA_PREDICATES` and is
+dropped when one of those changes. A check on a mirror gives the verdict of a check on a fresh
+graph (``tests/loop/test_repair_mirror.py``).
+
 Replaying the actions: an assemblage is established if it is ``assemblageEstablished true`` in the
 initial state or an earlier action built it; a connection is established if an established
 assemblage uses it or no assemblage uses it at all (a part sitting in a holder). Connections listed

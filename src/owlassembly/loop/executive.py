@@ -831,11 +831,13 @@ class AssemblyTask:
             mirror.advance(kb, [(c.op is Op.ASSERT, c.triple) for c in loss[0]], loss[1], loss[2])
         ch: list = []
         v1 = st.version
+        v_sub = None   # the version right after the substitution
         try:
             with st.transaction():
                 with st.transaction() as ch:
                     spare = self._substitute(part, types, slots)
-                mirror.advance(kb, [(c.op is Op.ASSERT, c.triple) for c in ch], v1, st.version)
+                v_sub = st.version
+                mirror.advance(kb, [(c.op is Op.ASSERT, c.triple) for c in ch], v1, v_sub)
                 if spare is None:
                     raise _NoAlternative
                 why = f"{kb.name(self.root)} is not fully specified with {kb.name(spare)}"
@@ -852,10 +854,12 @@ class AssemblyTask:
                     why = "the validator disagrees: " + "; ".join(report.lines()[:3])
                     raise _NoAlternative
         except _NoAlternative:
-            # the substitution was rolled back: so is it in the mirror
-            v2 = mirror.version
-            if v2 is not None:
-                mirror.advance(kb, [(c.op is not Op.ASSERT, c.triple) for c in reversed(ch)], v2, st.version)
+            # the substitution was rolled back: so is it in the mirror (if the mirror holds exactly
+            # the state after it; otherwise it rebuilds when next used)
+            if v_sub is not None and mirror.version == v_sub:
+                mirror.advance(kb, [(c.op is not Op.ASSERT, c.triple) for c in reversed(ch)], v_sub, st.version)
+            else:
+                mirror.invalidate()
             del self.timeline[n:]
             self._log("repair", f"{kb.name(part)} vanished: no repair in place ({why}); replanning")
             return None
