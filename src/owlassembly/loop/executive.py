@@ -124,14 +124,26 @@ def _operation(fn: _F) -> _F:
         self._depth = getattr(self, "_depth", 0) + 1
         try:
             if self._depth == 1:
-                # the outermost operation is one store transaction: its log keeps the validator's
-                # mirror of the beliefs up to date (:func:`~owlassembly.loop.repair.follow`)
+                # the outermost operation runs in a store transaction whose log keeps the
+                # validator's mirror of the beliefs up to date (:func:`~owlassembly.loop.repair.
+                # follow`); an error is re-raised after it, so that it takes back nothing the
+                # operation's own transactions did not (as without it), and the mirror, which
+                # may hold what those took back, rebuilds when next used
                 st = self.kb.store
                 v0 = st.version
+                error: BaseException | None = None
                 with st.transaction() as changes:
-                    result = fn(self, *args, **kwargs)
+                    try:
+                        result = fn(self, *args, **kwargs)
+                    except BaseException as e:
+                        error = e
                 if self.mirror is not None:
-                    follow(self, changes, v0)
+                    if error is None:
+                        follow(self, changes, v0)
+                    else:
+                        self.mirror.invalidate()
+                if error is not None:
+                    raise error
             else:
                 result = fn(self, *args, **kwargs)
         finally:
