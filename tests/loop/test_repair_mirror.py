@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from owlassembly.errors import BeliefConflictError
+from owlassembly.errors import BeliefConflictError, PlanningError
 from owlassembly.loop import ActionRequest, AssemblyTask, simulate
 from owlassembly.loop import repair as repair_module
 from owlassembly.loop.repair import check_remaining, remaining_plan_json
@@ -189,3 +189,27 @@ def test_the_mirror_drops_its_ontology_when_a_change_touches_the_schema():
     assert not mirror.advance(kb, [(False, (a, sub, b))], v1, st.version)
     assert mirror.version is None
     assert mirror.current(kb) is not g and mirror.rebuilds == 2
+
+
+def test_an_operation_that_raises_keeps_what_its_transactions_did_and_drops_the_mirror(monkeypatch):
+    """The outermost operation's store transaction (which feeds the mirror) takes back nothing on
+    an error: what the operation's own transactions committed stays, as before; the mirror, which
+    cannot know, rebuilds when next used."""
+    t = _task("plane")
+    _spare_then_vanish(t, "First")   # a repair: the mirror is built
+    assert t.mirror is not None and t.mirror.version == t.kb.store.version
+    req = t.next_action()
+    assert isinstance(req, ActionRequest)
+    part = req.action.mobile
+
+    def broken(why):
+        raise PlanningError("replanning failed (made up for the test)")
+
+    monkeypatch.setattr(t, "replan", broken)
+    with pytest.raises(PlanningError):   # no spare: the vanished part makes the task replan
+        t.perceive({"kind": "part-vanished", "part": t.kb.text(part)})
+    assert not any(True for _ in t.kb.store.match(part, None, None)), "the part left the beliefs"
+    assert t.mirror.version is None
+    monkeypatch.undo()
+    g = t.mirror.current(t.kb)
+    assert _triples(g) == _triples(graph_from_kb(t.kb)) and t.mirror.rebuilds == 2
