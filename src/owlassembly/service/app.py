@@ -135,6 +135,12 @@ class StrategySwitch(BaseModel):
 State = Literal["beliefs", "planned"]
 
 
+def _report_args(body: Report) -> dict:
+    """The report operation's arguments from its request body (the route's and the guard's)."""
+    return {"action_id": body.action_id, "success": body.success,
+            "details": body.details.model_dump(exclude_none=True) if body.details else {}}
+
+
 # ====================================================================================== the guard
 #: the robot's two requests per cycle, answered without FastAPI's routing (:class:`RequestGuard`)
 _HOT = re.compile(r"^/tasks/([^/]+)/(next-action|report)$")
@@ -296,8 +302,7 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
                 rep = Report.model_validate_json(body)
             except ValidationError:
                 return None       # the route gives the 422 with its usual locations and texts
-            op, args = "report", {"action_id": rep.action_id, "success": rep.success,
-                                  "details": rep.details.model_dump(exclude_none=True) if rep.details else {}}
+            op, args = "report", _report_args(rep)
         try:
             answer = await run_in_threadpool(manager.perform, task_id, op, args)
         except Exception as exc:   # the app's own handler for it, as the routes would use
@@ -417,9 +422,7 @@ def create_app(db_path: str | os.PathLike, token: str, *, poll_interval: float =
 
     @api.post("/tasks/{task_id}/report", tags=["executive"], summary="report an action's success or failure")
     def report(task_id: str, body: Report) -> dict:
-        args = {"action_id": body.action_id, "success": body.success,
-                "details": body.details.model_dump(exclude_none=True) if body.details else {}}
-        return JSONResponse(manager.perform(task_id, "report", args))  # type: ignore[return-value]
+        return JSONResponse(manager.perform(task_id, "report", _report_args(body)))  # type: ignore[return-value]
 
     @api.post("/tasks/{task_id}/perceive", tags=["executive"], summary="a perception changes the beliefs")
     def perceive(task_id: str, body: Perceive) -> dict:
