@@ -75,6 +75,8 @@ def test_evolve_is_replace_for_every_field():
     assert repr(x.evolve()) == repr(dataclasses.replace(x))
     for name, value in values.items():
         assert repr(x.evolve(**{name: value})) == repr(dataclasses.replace(x, **{name: value})), name
+    # every field at once (a new item in all but the class)
+    assert repr(x.evolve(**values)) == repr(dataclasses.replace(x, **values))
     with pytest.raises(TypeError, match="no field 'bogus'"):
         x.evolve(bogus=1)
 

@@ -510,6 +510,29 @@ def test_two_reserving_items_on_one_subject(nested):
     assert pl.pop() is not None and not pl.r.reserved.get(s_)
 
 
+def test_every_release_of_a_reservation_is_a_new_reserved_epoch(nested):
+    """Reasoner._first_unreserved keeps the reserved values it met for as long as reservations
+    only grow: the planner gives the reasoner an epoch never seen before whenever one is released
+    (an item popped, the agenda rebuilt by _retain), and none when one is made (fifth pass)."""
+    inverse = "[ a owl:Restriction ; owl:onProperty [ owl:inverseOf ex:{} ] ; owl:someValuesFrom ex:D ]"
+    kb, pl, i = nested(f"ex:A rdfs:subClassOf {inverse.format('q')}, {inverse.format('r')}, {inverse.format('p')} .\n",
+                       "ex:s a ex:A .\n", decomposable=("q⁻", "r⁻", "p⁻"))
+    s_ = i("s")
+    seen = [pl.r.reserved_epoch]
+    pl.start(s_)
+    assert pl.r.reserved.get(s_) == 3
+    assert pl.r.reserved_epoch == seen[0]  # reservations made: the marks stay valid
+    assert pl.pop() is not None and pl.r.reserved.get(s_) == 2
+    assert pl.r.reserved_epoch not in seen
+    seen.append(pl.r.reserved_epoch)
+    pl._retain(lambda it: True)  # rebuilt: every reservation counted again
+    assert pl.r.reserved.get(s_) == 2 and pl.r.reserved_epoch not in seen
+    seen.append(pl.r.reserved_epoch)
+    assert pl.pop() is not None and pl.r.reserved_epoch not in seen
+    seen.append(pl.r.reserved_epoch)
+    assert pl.pop() is not None and not pl.r.reserved.get(s_) and pl.r.reserved_epoch not in seen
+
+
 def test_a_classification_of_the_cause_itself_stays_at_its_depth(nested):
     """x : A, A ⊑ p some (p⁻ some D), D ⊑ A: the way back from x's value b1 is x itself, so x is
     to be classified a D; that is x's own requirement, and the items D adds are at x's depth."""

@@ -507,6 +507,26 @@ def test_integrate_candidates_leave_out_values_held_elsewhere(car):
 
 
 
+def test_integrate_candidates_leave_out_values_held_through_the_specialised_property(car):
+    """p not inverse-functional, but specialised on the subject's types to one that is (a Clamp's
+    grips value is a clamps value, as a connection's needsAffordance is a consumesAffordance): a
+    value another subject holds through the specialisation is left out for a Clamp, offered to a
+    subject p is not specialised on (fifth pass, issue 20)."""
+    kb, pl, i, N = car(extra="ex:grips a owl:ObjectProperty .\n"
+                             "ex:clamps a owl:ObjectProperty, owl:InverseFunctionalProperty ; rdfs:subPropertyOf ex:grips .\n"
+                             "ex:Clamp a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:clamps ; "
+                             "owl:someValuesFrom ex:Wheel ] .\n"
+                             "ex:k1 a ex:Clamp . ex:k2 a ex:Clamp ; ex:clamps ex:w2 .\n")
+
+    def cands(s, p, dom):
+        return [kb.name(x) for x in pl._integrate_candidates(i(s), i(p), dom)]
+    assert kb.name(pl._orient(i("k1"), i("grips"), i("w1"))[1]) == "clamps"
+    assert cands("k1", "grips", N("Wheel")) == ["w1", "w9"]
+    assert cands("car", "grips", N("Wheel")) == ["w1", "w2", "w9"]
+    assert cands("k2", "grips", N("Wheel")) == ["w1", "w2", "w9"]  # its own value: in its place
+    assert cands("k1", "grips", N("Wheel")) == ["w1", "w9"]
+
+
 def test_a_stack_of_blocks_walks_each_held_candidate_once(monkeypatch):
     # the consumed affordances of a stack of N blocks come before the free one in store order:
     # each integrate step used to walk all of them again (N²); now a held run is jumped over

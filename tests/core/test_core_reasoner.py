@@ -930,3 +930,67 @@ def test_a_property_chain_through_itself_ends(rk):
     with kb.store.transaction():
         kb.store.add(k0, i("par"), i("k3"))
     assert {i("k1"), i("k3")} <= set(r.values(k0, anc))
+
+
+# ------------------------------------------------------------------ fifth pass (issue 20)
+def _first_of(r, o1, i, N):
+    """The value the nested existential o1 : r some (p some C) is built around (its Classify),
+    asked in a new belief state (a triple elsewhere: a planning step), as the planner asks it."""
+    kb = r.kb
+    with kb.store.transaction():
+        kb.store.add(kb.terms.iri("http://example.org/t#tick"), i("s"), kb.terms.iri(f"http://example.org/t#t{kb.store.version}"))
+    got = r.up_to(o1, Some(i("r"), Some(i("p"), N("C"))))
+    assert len(got) == 1 and type(got[0]) is Classify
+    return got[0].subject
+
+
+def test_the_first_unreserved_value_follows_reservations_made_and_released(rk):
+    """Reasoner._first_unreserved: a nested existential is built around the first value no
+    agenda item has reserved; reservations that grow are jumped over, and a release
+    (reserved_epoch bumped, or a new reservation table) or a change of the values themselves
+    makes the values met before candidates again."""
+    kb, r, i, N = rk("ex:o1 a ex:A ; ex:r ex:n1 .\nex:n1 a ex:A ; ex:p ex:b1, ex:b2, ex:b3 .\n"
+                     "ex:b2 a ex:B .\nex:b3 a ex:B .\n")
+    o1, n1, b1, b2, b3 = i("o1"), i("n1"), i("b1"), i("b2"), i("b3")
+    res = {b1: 1}
+    r.reserved = res
+    assert _first_of(r, o1, i, N) == b2
+    res[b2] = 1  # reservations only grew: b1 and b2 are passed
+    assert _first_of(r, o1, i, N) == b3
+    res[b1] = 0  # b1 released; the planner bumps the epoch when it does
+    r.reserved_epoch += 1
+    assert _first_of(r, o1, i, N) == b1
+    res[b1] = 1
+    assert _first_of(r, o1, i, N) == b3
+    r.reserved = {b3: 1}  # a new table: nothing met before counts
+    assert _first_of(r, o1, i, N) == b1
+    # every value reserved: the first one that can be specialised stands for all, as without
+    r.reserved = {b1: 1, b2: 1, b3: 1}
+    assert _first_of(r, o1, i, N) == b1
+    r.reserved = res  # {b1: 1, b2: 1}, marked before under another table
+    assert _first_of(r, o1, i, N) == b3
+    # n1's values change (b1 removed: the positions shift); the marks of the old tuple go
+    r.reserved = res = {b2: 1}
+    assert _first_of(r, o1, i, N) == b1
+    with kb.store.transaction():
+        kb.store.remove(n1, i("p"), b1)
+    assert _first_of(r, o1, i, N) == b3
+    res[b3] = 1
+    assert _first_of(r, o1, i, N) == b2  # all reserved: the first
+
+
+def test_the_first_unreserved_value_is_one_that_can_be_specialised(rk):
+    """A reserved value is passed, and so is an unreserved one that cannot be specialised to the
+    filler (b1 : D, disjoint in the sense of no C ⊑ D); in the reversed order the same, from the
+    end, with marks of their own."""
+    kb, r, i, N = rk("ex:o1 a ex:A ; ex:r ex:n1 .\nex:n1 a ex:A ; ex:p ex:d1, ex:b1, ex:b2, ex:b3 .\n"
+                     "ex:b2 a ex:B .\nex:b3 a ex:B .\n")
+    o1, b1, b2, b3, d1 = i("o1"), i("b1"), i("b2"), i("b3"), i("d1")
+    r.reserved = {b1: 1}
+    assert _first_of(r, o1, i, N) == b2  # d1 (a D) cannot be a C; b1 reserved
+    r.reverse_alternatives = True
+    assert _first_of(r, o1, i, N) == b3
+    r.reserved[b3] = 1
+    assert _first_of(r, o1, i, N) == b2
+    r.reverse_alternatives = False
+    assert _first_of(r, o1, i, N) == b2
