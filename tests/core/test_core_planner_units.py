@@ -527,6 +527,35 @@ def test_integrate_candidates_leave_out_values_held_through_the_specialised_prop
     assert cands("k1", "grips", N("Wheel")) == ["w1", "w9"]
 
 
+def test_integrate_candidates_leave_out_a_value_held_by_the_subject_and_another(car):
+    """w1 mounted by car and by van (mounts is inverse-functional: an inconsistent state a
+    perception can bring): it is no candidate of either, not even in car's place; w2 held by car
+    alone still is (fifth pass, issue 20)."""
+    kb, pl, i, N = car(extra="ex:car ex:mounts ex:w1, ex:w2 .\nex:van ex:mounts ex:w1 .\n")
+
+    def cands(s):
+        return [kb.name(x) for x in pl._integrate_candidates(i(s), i("mounts"), N("Wheel"))]
+    assert cands("car") == ["w2", "w9"]
+    assert cands("van") == ["w9"]
+    assert cands("car") == ["w2", "w9"]
+
+
+def test_the_indexes_rebuilt_by_retain_leave_individual_domains_out_of_the_groups(car):
+    """Planner._retain rebuilds the indexes as insert keeps them: an item whose domain is an
+    individual is in no (cause, property) group (nothing to share), a class-domain one is
+    (fifth pass, issue 20)."""
+    from .test_core_planner_steps import check_indexes
+
+    kb, pl, i, N = car()
+    cause = (i("car"), Some(i("mounts"), N("Wheel")))
+    pl.insert(Item(1, ItemKind.INTEGRATE, i("car"), i("mounts"), Individual(i("w2")), 1, 0, cause))
+    pl.insert(Item(2, ItemKind.DECOMPOSE, i("car"), i("hasWheel"), N("Wheel"), 1, 0, cause))
+    check_indexes(pl)
+    pl._retain(lambda it: True)
+    check_indexes(pl)
+    assert [list(g) for g in pl._by_cause.values() if g] == [[2]]
+
+
 def test_a_stack_of_blocks_walks_each_held_candidate_once(monkeypatch):
     # the consumed affordances of a stack of N blocks come before the free one in store order:
     # each integrate step used to walk all of them again (N²); now a held run is jumped over

@@ -981,13 +981,14 @@ def test_the_first_unreserved_value_follows_reservations_made_and_released(rk):
 
 def test_the_first_unreserved_value_is_one_that_can_be_specialised(rk):
     """A reserved value is passed, and so is an unreserved one that cannot be specialised to the
-    filler (b1 : D, disjoint in the sense of no C ⊑ D); in the reversed order the same, from the
-    end, with marks of their own."""
+    filler (d1 : D, and C ⋢ D); in the reversed order the same, from the end, with marks of
+    their own."""
     kb, r, i, N = rk("ex:o1 a ex:A ; ex:r ex:n1 .\nex:n1 a ex:A ; ex:p ex:d1, ex:b1, ex:b2, ex:b3 .\n"
                      "ex:b2 a ex:B .\nex:b3 a ex:B .\n")
     o1, b1, b2, b3, d1 = i("o1"), i("b1"), i("b2"), i("b3"), i("d1")
+    assert not r.specializable(d1, N("C"), outer=False)
     r.reserved = {b1: 1}
-    assert _first_of(r, o1, i, N) == b2  # d1 (a D) cannot be a C; b1 reserved
+    assert _first_of(r, o1, i, N) == b2  # d1 cannot be a C; b1 reserved
     r.reverse_alternatives = True
     assert _first_of(r, o1, i, N) == b3
     r.reserved[b3] = 1
