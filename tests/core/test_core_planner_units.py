@@ -556,6 +556,39 @@ def test_the_indexes_rebuilt_by_retain_leave_individual_domains_out_of_the_group
     assert [list(g) for g in pl._by_cause.values() if g] == [[2]]
 
 
+def test_a_dead_end_forbids_its_way_and_records_the_requirement_to_reopen_it(car):
+    """Planner._dead with the domain's dead_end hook saying yes: a decompose item through an
+    inverse property is not performed, its way is forbidden and recorded with the requirement
+    it answers (its local restriction, else its cause) once, however often it is met; an item of
+    another kind, or a cause that is an item, records nothing; the way opens again when the
+    requirement is met (Planner._reopen_met; fifth pass, issue 20)."""
+    kb, pl, i, N = car()
+    asked = []
+    pl.dead_end = lambda item: asked.append(item.serial) or True
+    car_, w1, mounts = i("car"), i("w1"), i("mounts")
+    need_car = (car_, Some(i("hasEngine"), N("Engine")))
+    need_w1 = (w1, Some(i("paint"), N("Colour")))
+    way = (w1, inv(mounts))
+
+    def item(serial, kind=ItemKind.DECOMPOSE, cause=need_car, local=None, subject=w1):
+        return Item(serial, kind, subject, inv(mounts), N("Car"), 1, 0, cause, local=local)
+    assert not pl._dead(item(1, kind=ItemKind.INTEGRATE)) and asked == []
+    assert pl._dead(item(2, local=need_w1))  # the local restriction, not the cause
+    assert way in pl.r.forbidden and pl.dead_ends == [way] and pl._dead_open == [(way, need_w1)]
+    assert pl._dead(item(3))  # forbidden already: recorded once
+    assert pl.dead_ends == [way, way] and pl._dead_open == [(way, need_w1)]
+    other = (car_, inv(mounts))
+    assert pl._dead(item(4, subject=car_))  # no local restriction: the cause
+    assert pl._dead_open == [(way, need_w1), (other, need_car)]
+    assert pl._dead(item(5, subject=i("w2"), cause=item(9)))  # caused by an item: nothing to reopen on
+    assert pl._dead_open == [(way, need_w1), (other, need_car)] and asked == [2, 3, 4, 5]
+    pl._reopen_met()  # neither requirement met
+    assert way in pl.r.forbidden and len(pl._dead_open) == 2
+    kb.store.add(car_, i("hasEngine"), i("e1"))
+    pl._reopen_met()
+    assert other not in pl.r.forbidden and way in pl.r.forbidden and pl._dead_open == [(way, need_w1)]
+
+
 def test_a_stack_of_blocks_walks_each_held_candidate_once(monkeypatch):
     # the consumed affordances of a stack of N blocks come before the free one in store order:
     # each integrate step used to walk all of them again (N²); now a held run is jumped over
