@@ -507,6 +507,88 @@ def test_integrate_candidates_leave_out_values_held_elsewhere(car):
 
 
 
+def test_integrate_candidates_leave_out_values_held_through_the_specialised_property(car):
+    """p not inverse-functional, but specialised on the subject's types to one that is (a Clamp's
+    grips value is a clamps value, as a connection's needsAffordance is a consumesAffordance): a
+    value another subject holds through the specialisation is left out for a Clamp, offered to a
+    subject p is not specialised on (fifth pass, issue 20)."""
+    kb, pl, i, N = car(extra="ex:grips a owl:ObjectProperty .\n"
+                             "ex:clamps a owl:ObjectProperty, owl:InverseFunctionalProperty ; rdfs:subPropertyOf ex:grips .\n"
+                             "ex:Clamp a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:clamps ; "
+                             "owl:someValuesFrom ex:Wheel ] .\n"
+                             "ex:k1 a ex:Clamp . ex:k2 a ex:Clamp ; ex:clamps ex:w2 .\n")
+
+    def cands(s, p, dom):
+        return [kb.name(x) for x in pl._integrate_candidates(i(s), i(p), dom)]
+    assert kb.name(pl._orient(i("k1"), i("grips"), i("w1"))[1]) == "clamps"
+    assert cands("k1", "grips", N("Wheel")) == ["w1", "w9"]
+    assert cands("car", "grips", N("Wheel")) == ["w1", "w2", "w9"]
+    assert cands("k2", "grips", N("Wheel")) == ["w1", "w2", "w9"]  # its own value: in its place
+    assert cands("k1", "grips", N("Wheel")) == ["w1", "w9"]
+
+
+def test_integrate_candidates_leave_out_a_value_held_by_the_subject_and_another(car):
+    """w1 mounted by car and by van (mounts is inverse-functional: an inconsistent state a
+    perception can bring): it is no candidate of either, not even in car's place; w2 held by car
+    alone still is (fifth pass, issue 20)."""
+    kb, pl, i, N = car(extra="ex:car ex:mounts ex:w1, ex:w2 .\nex:van ex:mounts ex:w1 .\n")
+
+    def cands(s):
+        return [kb.name(x) for x in pl._integrate_candidates(i(s), i("mounts"), N("Wheel"))]
+    assert cands("car") == ["w2", "w9"]
+    assert cands("van") == ["w9"]
+    assert cands("car") == ["w2", "w9"]
+
+
+def test_the_indexes_rebuilt_by_retain_leave_individual_domains_out_of_the_groups(car):
+    """Planner._retain rebuilds the indexes as insert keeps them: an item whose domain is an
+    individual is in no (cause, property) group (nothing to share), a class-domain one is
+    (fifth pass, issue 20)."""
+    from .test_core_planner_steps import check_indexes
+
+    kb, pl, i, N = car()
+    cause = (i("car"), Some(i("mounts"), N("Wheel")))
+    pl.insert(Item(1, ItemKind.INTEGRATE, i("car"), i("mounts"), Individual(i("w2")), 1, 0, cause))
+    pl.insert(Item(2, ItemKind.DECOMPOSE, i("car"), i("hasWheel"), N("Wheel"), 1, 0, cause))
+    check_indexes(pl)
+    pl._retain(lambda it: True)
+    check_indexes(pl)
+    assert [list(g) for g in pl._by_cause.values() if g] == [[2]]
+
+
+def test_a_dead_end_forbids_its_way_and_records_the_requirement_to_reopen_it(car):
+    """Planner._dead with the domain's dead_end hook saying yes: a decompose item through an
+    inverse property is not performed, its way is forbidden and recorded with the requirement
+    it answers (its local restriction, else its cause) once, however often it is met; an item of
+    another kind, or a cause that is an item, records nothing; the way opens again when the
+    requirement is met (Planner._reopen_met; fifth pass, issue 20)."""
+    kb, pl, i, N = car()
+    asked = []
+    pl.dead_end = lambda item: asked.append(item.serial) or True
+    car_, w1, mounts = i("car"), i("w1"), i("mounts")
+    need_car = (car_, Some(i("hasEngine"), N("Engine")))
+    need_w1 = (w1, Some(i("paint"), N("Colour")))
+    way = (w1, inv(mounts))
+
+    def item(serial, kind=ItemKind.DECOMPOSE, cause=need_car, local=None, subject=w1):
+        return Item(serial, kind, subject, inv(mounts), N("Car"), 1, 0, cause, local=local)
+    assert not pl._dead(item(1, kind=ItemKind.INTEGRATE)) and asked == []
+    assert pl._dead(item(2, local=need_w1))  # the local restriction, not the cause
+    assert way in pl.r.forbidden and pl.dead_ends == [way] and pl._dead_open == [(way, need_w1)]
+    assert pl._dead(item(3))  # forbidden already: recorded once
+    assert pl.dead_ends == [way, way] and pl._dead_open == [(way, need_w1)]
+    other = (car_, inv(mounts))
+    assert pl._dead(item(4, subject=car_))  # no local restriction: the cause
+    assert pl._dead_open == [(way, need_w1), (other, need_car)]
+    assert pl._dead(item(5, subject=i("w2"), cause=item(9)))  # caused by an item: nothing to reopen on
+    assert pl._dead_open == [(way, need_w1), (other, need_car)] and asked == [2, 3, 4, 5]
+    pl._reopen_met()  # neither requirement met
+    assert way in pl.r.forbidden and len(pl._dead_open) == 2
+    kb.store.add(car_, i("hasEngine"), i("e1"))
+    pl._reopen_met()
+    assert other not in pl.r.forbidden and way in pl.r.forbidden and pl._dead_open == [(way, need_w1)]
+
+
 def test_a_stack_of_blocks_walks_each_held_candidate_once(monkeypatch):
     # the consumed affordances of a stack of N blocks come before the free one in store order:
     # each integrate step used to walk all of them again (N²); now a held run is jumped over
