@@ -695,9 +695,9 @@ class Planner:
         entry = self._cands.get(key)
         if entry is None or entry[0] != token:
             cands = list(r.iter_instances(domain))
-            # [token, instances, held indexes, sole holders' indexes, next-free pointers over the held]
-            entry = self._cands[key] = [token, cands, set(), {}, nextfree.pointers(len(cands))]
-        _token, cands, held, sole, jump = entry
+            # [token, instances, sole holders' indexes, next-free pointers (the held ones marked)]
+            entry = self._cands[key] = [token, cands, {}, nextfree.pointers(len(cands))]
+        _token, cands, sole, jump = entry
         mine = sole.get(s)
         # a walk costs what it tests, not the instances the domain has: the caller stops at the
         # first candidate that fits, and runs of held candidates are jumped over, not walked.
@@ -708,16 +708,13 @@ class Planner:
             if alone:
                 yield cands[i]
                 continue
-            if i in held:
-                continue
-            o = cands[i]
+            o = cands[i]  # not held: the walk leaves out what is marked, also while it goes on
             if p >= 0:
                 spec = not generic and self.options.ifp_after_specialization
                 holders = self._ifp_holders(self._orient(s, p, o)[1] if spec else p, o)
                 if holders:
                     # held through p (or its specialisation) by a subject: never a candidate
                     # again while the token holds, but to a sole holder (see above)
-                    held.add(i)
                     nextfree.mark(jump, i)
                     if len(holders) == 1:
                         sole.setdefault(next(iter(holders)), []).append(i)
