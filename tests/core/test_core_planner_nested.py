@@ -822,20 +822,26 @@ def test_siblings_are_found_past_items_of_other_kinds(nested):
     assert got == [("integrate x −q→ C", ["x zq d"])]
 
 
-def test_a_restricting_method_changes_the_domain_a_value_is_chosen_from(nested):
-    """A specification method restricts x's q item from C to D: the value is a D."""
-    def to_d(planner, item, p, dom, taken):
-        return Restrict(Named(planner.kb.iri("ex:D")))
-    register_specification_method("test-to-d", to_d)
+
+def _first_step_with_method(nested, method, tbox: str, abox: str):
+    """x's first step under a strategy whose perform rule gives x's q items to ``method``."""
+    register_specification_method("test-method", method)
     try:
-        kb, pl, i = nested(f"ex:A rdfs:subClassOf {some('q', 'ex:C')} .\n",
-                           "ex:x a ex:A .\nex:c a ex:C .\nex:d a ex:D .\n")
-        pl.strategy = Strategy("t", (), (), (), perform=((Pattern("q", prop=i("q")), "test-to-d"),))
+        kb, pl, i = nested(tbox, abox)
+        pl.strategy = Strategy("t", (), (), (), perform=((Pattern("q", prop=i("q")), "test-method"),))
         pl._methods = [(pat, SPECIFICATION_METHODS[name]) for pat, name in pl.strategy.perform]
         pl.start(i("x"))
         st = pl.step()
     finally:
-        SPECIFICATION_METHODS.pop("test-to-d", None)
+        SPECIFICATION_METHODS.pop("test-method", None)
+    return kb, pl, i, st
+
+def test_a_restricting_method_changes_the_domain_a_value_is_chosen_from(nested):
+    """A specification method restricts x's q item from C to D: the value is a D."""
+    def to_d(planner, item, p, dom, taken):
+        return Restrict(Named(planner.kb.iri("ex:D")))
+    kb, pl, i, st = _first_step_with_method(nested, to_d, f"ex:A rdfs:subClassOf {some('q', 'ex:C')} .\n",
+                                            "ex:x a ex:A .\nex:c a ex:C .\nex:d a ex:D .\n")
     assert st is not None and st.outcome is Outcome.STEP and st.asserted == ((i("x"), i("q"), i("d")),)
 
 
@@ -844,16 +850,9 @@ def test_a_deferred_item_keeps_the_domain_inferred_for_it(nested):
     it goes back on the agenda with that domain."""
     def later(planner, item, p, dom, taken):
         return Defer("later")
-    register_specification_method("test-later", later)
-    try:
-        kb, pl, i = nested(f"ex:q rdfs:range ex:D .\nex:D rdfs:subClassOf ex:C .\nex:A rdfs:subClassOf {some('q', 'ex:C')} .\n",
-                           "ex:x a ex:A .\n")
-        pl.strategy = Strategy("t", (), (), (), perform=((Pattern("q", prop=i("q")), "test-later"),))
-        pl._methods = [(pat, SPECIFICATION_METHODS[name]) for pat, name in pl.strategy.perform]
-        pl.start(i("x"))
-        st = pl.step()
-    finally:
-        SPECIFICATION_METHODS.pop("test-later", None)
+    kb, pl, i, st = _first_step_with_method(
+        nested, later, f"ex:q rdfs:range ex:D .\nex:D rdfs:subClassOf ex:C .\nex:A rdfs:subClassOf {some('q', 'ex:C')} .\n",
+        "ex:x a ex:A .\n")
     assert st is not None and st.outcome is Outcome.DEFERRED and st.domain == Named(i("D"))
     (it,) = list(pl.agenda)
     assert it.describe(kb) == "integrate x −q→ D" and it.inhibition == 1
